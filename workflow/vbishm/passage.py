@@ -1,0 +1,269 @@
+"""One passage of a vehicle over the bridge: from parameters and a seed to sensor records.
+
+Random streams (all from ``numpy.random.SeedSequence``, never global state):
+
+- a passage's road phases (when ``roughness.per_passage``), its speed and mass
+  draws and its sensor noise come from ``SeedSequence(study_seed,
+  spawn_key=(role, index, purpose))``, role 0 = baseline, 1 = test;
+- the study's single road (``per_passage: false``) comes from
+  ``SeedSequence(study_seed, spawn_key=(2,))``.
+
+So every state (healthy or damaged) crossed with the same test index sees the
+same road, speed, mass and noise draws (common random numbers), and adding
+passages never changes existing ones.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .bridge import Bridge, DamageZone, modal_analysis
+from .errors import ParameterError, require_nonnegative, require_positive
+from .interaction import integrate
+from .roughness import RoadProfile, Roughness, road_profile
+from .sampling import add_noise, decimate, decimation_factor, filter_half_length
+from .vehicle import VehicleModel
+
+ROLES = {"baseline": 0, "test": 1}
+_ROAD_KEY = 2
+_PURPOSE = {"roughness": 0, "operation": 1, "noise": 2}
+ROAD_GRID = 0.01
+"""Spacing of the stored roughness profile, m."""
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """Integration and recording (the contract's ``simulation`` section).
+
+    Parameters
+    ----------
+    time_step : float
+        Newmark step, s.
+    sampling_rate : float
+        Of the stored record, Hz; 1 / time_step must be an integer multiple.
+    free_vibration : float
+        Recorded after the rear contact leaves the bridge, s.
+    noise_ratio : float
+        Sensor noise std as a fraction of each record's RMS.
+    """
+
+    time_step: float = 0.001
+    sampling_rate: float = 100.0
+    free_vibration: float = 0.0
+    noise_ratio: float = 0.0
+
+    def __post_init__(self) -> None:
+        require_positive("simulation.time_step", self.time_step)
+        require_positive("simulation.sampling_rate", self.sampling_rate)
+        require_nonnegative("simulation.free_vibration", self.free_vibration)
+        require_nonnegative("simulation.noise_ratio", self.noise_ratio)
+        ratio = 1.0 / (self.time_step * self.sampling_rate)
+        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
+            raise ParameterError(
+                "simulation.sampling_rate",
+                self.sampling_rate,
+                f"1/time_step = {1 / self.time_step:g} Hz divided by an integer",
+            )
+
+    @property
+    def decimation(self) -> int:
+        return decimation_factor(self.time_step, self.sampling_rate)
+
+
+@dataclass(frozen=True)
+class Operation:
+    """Vehicle speed and its passage-to-passage variability.
+
+    Parameters
+    ----------
+    speed : float
+        Nominal speed, m/s.
+    speed_variation, mass_variation : float
+        Each passage's speed and body mass are uniform in nominal * (1 +- this).
+    """
+
+    speed: float = 10.0
+    speed_variation: float = 0.0
+    mass_variation: float = 0.0
+
+    def __post_init__(self) -> None:
+        require_positive("vehicle.speed", self.speed)
+        for key in ("speed_variation", "mass_variation"):
+            v = getattr(self, key)
+            require_nonnegative(f"vehicle.{key}", v)
+            if not v < 1:
+                raise ParameterError(f"vehicle.{key}", v, "in [0, 1)")
+
+    @property
+    def max_speed(self) -> float:
+        return self.speed * (1 + self.speed_variation)
+
+
+@dataclass(frozen=True)
+class PassageSetup:
+    """Everything that defines the passages of a study, bar the damage state and seed."""
+
+    bridge: Bridge = field(default_factory=Bridge)
+    vehicle: VehicleModel = field(default_factory=lambda: _default_vehicle())
+    operation: Operation = field(default_factory=Operation)
+    roughness: Roughness = field(default_factory=Roughness)
+    simulation: Simulation = field(default_factory=Simulation)
+    sensors: tuple[float, ...] = (5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0)
+
+    def __post_init__(self) -> None:
+        sensors = tuple(float(s) for s in self.sensors)
+        if not sensors:
+            raise ParameterError("sensors", self.sensors, "a non-empty list of positions")
+        for s in sensors:
+            if not 0 < s < self.bridge.span:
+                raise ParameterError("sensors", s, f"strictly inside the span (0, {self.bridge.span}) m")
+        if len(set(sensors)) != len(sensors):
+            raise ParameterError("sensors", self.sensors, "distinct positions")
+        object.__setattr__(self, "sensors", sensors)
+
+    def road_length(self) -> float:
+        """Road a profile must cover for any passage of the study, m.
+
+        From the rear contact's start to the front contact at the end of the
+        longest record plus the filter's look-ahead; it depends on the config
+        only, so a study-wide road is the same for every passage.
+        """
+        wheelbase = self.vehicle.system().length
+        pad = (filter_half_length(self.simulation.decimation) + 2) * self.simulation.time_step
+        return (
+            self.roughness.approach_length
+            + 2 * wheelbase
+            + self.bridge.span
+            + self.operation.max_speed * (self.simulation.free_vibration + pad)
+            + 2 * self.operation.max_speed * self.simulation.time_step
+        )
+
+
+def _default_vehicle():
+    from .vehicle import HalfCar
+
+    return HalfCar()
+
+
+@dataclass(frozen=True, eq=False)
+class Passage:
+    """One simulated passage, as stored in a passage file.
+
+    Attributes
+    ----------
+    time : ndarray (n_time,)
+        s, 0 when the front contact reaches the bridge.
+    sensor_x : ndarray (n_sensor,)
+        m.
+    acceleration, displacement : ndarray (n_sensor, n_time)
+        m s^-2 and m, upward positive, noise included.
+    x_road, roughness : ndarray (n_road,)
+        The profile the wheels saw, m.
+    natural_frequency : ndarray (n_mode,)
+        Hz, of the bridge in this state.
+    speed, mass_factor : float
+        This passage's speed (m/s) and the factor applied to the vehicle's mass.
+    """
+
+    time: np.ndarray
+    sensor_x: np.ndarray
+    acceleration: np.ndarray
+    displacement: np.ndarray
+    x_road: np.ndarray
+    roughness: np.ndarray
+    natural_frequency: np.ndarray
+    speed: float
+    mass_factor: float
+
+
+def seed_sequence(study_seed: int, role: str, index: int, purpose: str) -> np.random.SeedSequence:
+    """The stream of one passage for one purpose (``roughness``, ``operation``, ``noise``)."""
+    if role not in ROLES:
+        raise ParameterError("role", role, f"one of {sorted(ROLES)}")
+    return np.random.SeedSequence(int(study_seed), spawn_key=(ROLES[role], int(index), _PURPOSE[purpose]))
+
+
+def study_road(setup: PassageSetup, study_seed: int) -> RoadProfile:
+    """The single road of a study with ``roughness.per_passage: false``."""
+    rng = np.random.default_rng(np.random.SeedSequence(int(study_seed), spawn_key=(_ROAD_KEY,)))
+    return road_profile(setup.roughness, setup.road_length(), rng)
+
+
+def simulate(
+    setup: PassageSetup,
+    damage: Sequence[DamageZone] = (),
+    *,
+    study_seed: int = 2024,
+    role: str = "test",
+    index: int = 0,
+) -> Passage:
+    """Simulate the passage of (role, index) over the bridge in the given damage state."""
+    op = setup.operation
+    rng_op = np.random.default_rng(seed_sequence(study_seed, role, index, "operation"))
+    speed = op.speed * (1 + op.speed_variation * rng_op.uniform(-1, 1))
+    mass_factor = 1 + op.mass_variation * rng_op.uniform(-1, 1)
+    if setup.roughness.per_passage:
+        rng_road = np.random.default_rng(seed_sequence(study_seed, role, index, "roughness"))
+        road = road_profile(setup.roughness, setup.road_length(), rng_road)
+    else:
+        road = study_road(setup, study_seed)
+    vehicle = setup.vehicle.with_mass_factor(mass_factor) if mass_factor != 1 else setup.vehicle
+    noise_rng = np.random.default_rng(seed_sequence(study_seed, role, index, "noise"))
+    return simulate_on_road(setup, damage, road, speed, noise_rng, vehicle=vehicle, mass_factor=mass_factor)
+
+
+def simulate_on_road(
+    setup: PassageSetup,
+    damage: Sequence[DamageZone],
+    road: RoadProfile,
+    speed: float,
+    noise_rng: np.random.Generator | None = None,
+    *,
+    vehicle: VehicleModel | None = None,
+    mass_factor: float = 1.0,
+) -> Passage:
+    """Simulate one passage with an explicit road, speed and noise stream."""
+    sim = setup.simulation
+    vsys = (vehicle or setup.vehicle).system()
+    modes = modal_analysis(setup.bridge, damage)
+    dt, factor = sim.time_step, sim.decimation
+    half = filter_half_length(factor)
+    start = int(round(setup.roughness.approach_length / (speed * dt)))
+    record_time = (setup.bridge.span + vsys.length) / speed + sim.free_vibration
+    # the last sample is the first at or after the end, so the exit lies inside the record
+    count = int(np.ceil(record_time * sim.sampling_rate - 1e-9)) + 1
+    last = start + (count - 1) * factor
+    response = integrate(modes, vsys, road, speed, dt, start, last + half + 1)
+
+    # the bridge is at rest until the front contact arrives, so zeros are its true past
+    lead = max(0, half - start)
+    modal = np.concatenate([response.modal_displacement, response.modal_acceleration], axis=1)
+    modal = np.concatenate([np.zeros((lead, modal.shape[1])), modal], axis=0)
+    modal_rec = decimate(modal, start + lead, count, factor)  # (count, 2 n_modes)
+    nm = modes.frequencies.size
+    shapes = modes.shape(np.asarray(setup.sensors))  # (sensor, mode)
+    displacement = shapes @ modal_rec[:, :nm].T
+    acceleration = shapes @ modal_rec[:, nm:].T
+    if sim.noise_ratio > 0:
+        if noise_rng is None:
+            raise ValueError("noise_ratio > 0 needs a noise stream")
+        acceleration = add_noise(acceleration, sim.noise_ratio, noise_rng)
+        displacement = add_noise(displacement, sim.noise_ratio, noise_rng)
+
+    x_start = response.contact_position[0].min()
+    x_end = response.contact_position[last, 0]
+    n_road = int(np.floor((x_end - x_start) / ROAD_GRID)) + 2
+    return Passage(
+        time=np.arange(count) / sim.sampling_rate,
+        sensor_x=np.asarray(setup.sensors, dtype=float),
+        acceleration=acceleration,
+        displacement=displacement,
+        x_road=x_start + ROAD_GRID * np.arange(n_road),
+        roughness=road.on_grid(x_start, ROAD_GRID, n_road),
+        natural_frequency=modes.frequencies.copy(),
+        speed=float(speed),
+        mass_factor=float(mass_factor),
+    )
