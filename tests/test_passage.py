@@ -6,7 +6,6 @@ import sys
 
 import numpy as np
 import pytest
-
 from vbishm.bridge import Bridge, DamageZone
 from vbishm.errors import ParameterError
 from vbishm.passage import Operation, PassageSetup, Simulation, simulate, study_road
@@ -45,7 +44,8 @@ def test_same_seed_same_bits_in_another_process():
     digest = hashlib.sha256(p.acceleration.tobytes() + p.roughness.tobytes()).hexdigest()
     code = (
         "import hashlib; from vbishm.passage import PassageSetup, simulate;"
-        "p = simulate(PassageSetup(sensors=(12.5, 25.0, 37.5)), study_seed=5, role='test', index=3);"
+        "p = simulate(PassageSetup(sensors=(12.5, 25.0, 37.5)),"
+        " study_seed=5, role='test', index=3);"
         "print(hashlib.sha256(p.acceleration.tobytes() + p.roughness.tobytes()).hexdigest())"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

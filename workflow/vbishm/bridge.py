@@ -138,14 +138,17 @@ def assemble(bridge: Bridge, damage: Sequence[DamageZone] = ()) -> tuple[np.ndar
     """
     n, h, m = bridge.n_elements, bridge.element_length, bridge.mass_per_length
     ei = element_rigidities(bridge, damage)
-    k_unit = np.array(
-        [
-            [12, 6 * h, -12, 6 * h],
-            [6 * h, 4 * h * h, -6 * h, 2 * h * h],
-            [-12, -6 * h, 12, -6 * h],
-            [6 * h, 2 * h * h, -6 * h, 4 * h * h],
-        ]
-    ) / h**3
+    k_unit = (
+        np.array(
+            [
+                [12, 6 * h, -12, 6 * h],
+                [6 * h, 4 * h * h, -6 * h, 2 * h * h],
+                [-12, -6 * h, 12, -6 * h],
+                [6 * h, 2 * h * h, -6 * h, 4 * h * h],
+            ]
+        )
+        / h**3
+    )
     m_el = (m * h / 420) * np.array(
         [
             [156, 22 * h, 54, -13 * h],

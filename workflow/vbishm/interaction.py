@@ -138,7 +138,9 @@ def integrate(
     a4, a5 = GAMMA / BETA - 1, dt / 2 * (GAMMA / BETA - 2)
     eff = stiff + a0 * mass + a1 * damp
     # H maps the state (u, v, a) at step k to the right-hand side at step k + 1
-    h = np.concatenate([a0 * mass + a1 * damp, a2 * mass + a4 * damp, a3 * mass + a5 * damp], axis=2)
+    h = np.concatenate(
+        [a0 * mass + a1 * damp, a2 * mass + a4 * damp, a3 * mass + a5 * damp], axis=2
+    )
     sol = np.linalg.solve(eff, np.concatenate([h, force[:, :, None]], axis=2))
     gu, fu = sol[:, :, : 3 * n], sol[:, :, 3 * n]
     eye = np.eye(n)

@@ -71,7 +71,9 @@ class Roughness:
         band = tuple(float(v) for v in self.spatial_frequency)
         if len(band) != 2 or not 0 < band[0] < band[1]:
             raise ParameterError(
-                "roughness.spatial_frequency", self.spatial_frequency, "[low, high] with 0 < low < high"
+                "roughness.spatial_frequency",
+                self.spatial_frequency,
+                "[low, high] with 0 < low < high",
             )
         object.__setattr__(self, "spatial_frequency", band)
         require_nonnegative("roughness.approach_length", self.approach_length)
@@ -110,7 +112,9 @@ class RoadProfile:
     @property
     def step(self) -> float:
         """Frequency step dn, cycles/m."""
-        return float(self.frequencies[1] - self.frequencies[0]) if self.frequencies.size > 1 else 1.0
+        return (
+            float(self.frequencies[1] - self.frequencies[0]) if self.frequencies.size > 1 else 1.0
+        )
 
     def at(self, x: np.ndarray) -> np.ndarray:
         """Elevation at arbitrary points by direct summation, m (slow; for checks)."""

@@ -1,0 +1,109 @@
+"""Detection statistics against scipy and Monte Carlo."""
+
+import numpy as np
+import pytest
+from scipy.spatial.distance import mahalanobis
+from scipy.stats import norm
+from vbishm.detection import (
+    DetectionSettings,
+    check_reference,
+    covariance,
+    detect,
+    f_threshold,
+    mahalanobis_sq,
+    roc_auc,
+)
+
+
+def test_distance_matches_scipy():
+    rng = np.random.default_rng(0)
+    ref = rng.normal(size=(30, 5)) @ rng.normal(size=(5, 5))
+    mean, cov = ref.mean(0), covariance(ref)
+    x = rng.normal(size=(7, 5))
+    ours = mahalanobis_sq(x, mean, cov)
+    vi = np.linalg.inv(cov)
+    expected = [mahalanobis(xi, mean, vi) ** 2 for xi in x]
+    np.testing.assert_allclose(ours, expected, rtol=1e-10)
+    np.testing.assert_allclose(cov, np.cov(ref.T), rtol=1e-12)
+
+
+@pytest.mark.parametrize("n", [8, 20])
+def test_f_threshold_false_alarm_rate_by_monte_carlo(n):
+    rng = np.random.default_rng(n)
+    p, level, trials = 5, 0.95, 20000
+    thr = f_threshold(n, p, level)
+    exceed = 0
+    for _ in range(trials):
+        ref = rng.standard_normal((n, p))
+        new = rng.standard_normal(p)
+        exceed += mahalanobis_sq(new, ref.mean(0), covariance(ref)) > thr
+    rate = exceed / trials
+    se = np.sqrt(level * (1 - level) / trials)
+    assert abs(rate - (1 - level)) < 4 * se
+
+
+def test_ledoit_wolf_shrinks_towards_scaled_identity():
+    rng = np.random.default_rng(1)
+    x = rng.normal(size=(8, 5))
+    lw = covariance(x, "ledoit_wolf")
+    s = covariance(x, "sample") * 7 / 8
+    target = np.trace(s) / 5 * np.eye(5)
+    # lw = a target + (1 - a) s with a in [0, 1]
+    a = (lw - s)[0, 1] / (target - s)[0, 1]
+    assert 0 <= a <= 1
+    np.testing.assert_allclose(lw, a * target + (1 - a) * s, atol=1e-12)
+    assert np.all(np.linalg.eigvalsh(lw) > 0)
+
+
+def test_reference_smaller_than_coefficients_is_refused():
+    with pytest.raises(ValueError, match="more than 5"):
+        check_reference(5, 5, "sensor 0")
+
+
+def synthetic_study(shift_by_sensor, n_base=40, n_test=30, p=5, seed=0):
+    rng = np.random.default_rng(seed)
+    n_sensor = len(shift_by_sensor)
+    base = rng.standard_normal((n_base, n_sensor, p))
+    test = rng.standard_normal((2, n_test, n_sensor, p))
+    test[1] += np.asarray(shift_by_sensor)[None, :, None]
+    ok_t = np.ones(test.shape[:3], bool)
+    ok_b = np.ones(base.shape[:2], bool)
+    return test, ok_t, base, ok_b
+
+
+def test_shifted_cloud_detected_and_located_unshifted_not():
+    shifts = [0.0, 0.5, 3.0, 0.5, 0.0]
+    test, ok_t, base, ok_b = synthetic_study(shifts)
+    res = detect(test, ok_t, base, ok_b, DetectionSettings(level=0.99))
+    assert res.detection_rate[1, 2] > 0.9
+    assert res.detection_rate[0].max() < 0.15
+    assert np.argmax(res.damage_index[1]) == 2
+    assert res.auc[1, 2] > 0.95
+    assert abs(res.auc[1, 0] - 0.5) < 0.2
+
+
+def test_in_sample_healthy_sum_is_fixed_baseline_is_not():
+    test, ok_t, base, ok_b = synthetic_study([0.0, 0.0, 0.0], n_test=12)
+    n, p = 12, 5
+    ins = detect(test, ok_t, base, ok_b, DetectionSettings(reference="in_sample"))
+    np.testing.assert_allclose(ins.damage_index[0], (n - 1) * p, rtol=1e-10)
+    assert np.all(ins.mahalanobis_sq[0] <= (n - 1) ** 2 / n + 1e-9)
+    held = detect(test, ok_t, base, ok_b, DetectionSettings(reference="baseline"))
+    assert np.all(np.abs(held.damage_index[0] - (n - 1) * p) > 1e-6)
+
+
+def test_failed_fits_are_excluded_and_counted():
+    test, ok_t, base, ok_b = synthetic_study([1.0, 0.0])
+    ok_t[1, :3, 0] = False
+    ok_b[:2, 1] = False
+    res = detect(test, ok_t, base, ok_b)
+    assert np.isnan(res.mahalanobis_sq[1, :3, 0]).all()
+    assert res.n_valid[1, 0] == 27
+    assert res.n_reference[1] == 38
+
+
+def test_auc_against_gaussian_closed_form():
+    rng = np.random.default_rng(4)
+    d = 1.0
+    neg, pos = rng.normal(size=4000), rng.normal(d, 1, size=4000)
+    assert roc_auc(neg, pos) == pytest.approx(norm.cdf(d / np.sqrt(2)), abs=0.015)

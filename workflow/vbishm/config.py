@@ -1,0 +1,148 @@
+"""From a study config (the contract's YAML, as a dict) to the library's parameter objects.
+
+The JSON schema (``workflow/schemas/config.schema.yaml``) checks names, types
+and simple ranges; the checks here are those that need more than one key
+(sensors inside the span, a damage zone that covers an element, sampling rate
+vs time step, enough baseline passages...). Both run before any job starts.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from .bridge import Bridge, DamageZone, element_rigidities
+from .errors import ParameterError
+from .features import ArimaSpec
+from .passage import Operation, PassageSetup, Simulation
+from .roughness import Roughness
+from .vehicle import MODELS, model_keys
+
+HEALTHY = "healthy"
+OPERATION_KEYS = ("speed", "speed_variation", "mass_variation")
+
+
+def bridge(cfg: Mapping[str, Any]) -> Bridge:
+    return Bridge(**dict(cfg["bridge"]))
+
+
+def vehicle(cfg: Mapping[str, Any]):
+    """The vehicle model; keys that belong to other models are ignored."""
+    section = dict(cfg["vehicle"])
+    name = section.get("model", "half_car")
+    if name not in MODELS:
+        raise ParameterError("vehicle.model", name, f"one of {sorted(MODELS)}")
+    kwargs = {}
+    for key in model_keys(name):
+        if key in section:
+            value = section[key]
+            kwargs[key] = tuple(value) if isinstance(value, list) else value
+    return MODELS[name](**kwargs)
+
+
+def operation(cfg: Mapping[str, Any]) -> Operation:
+    section = cfg["vehicle"]
+    return Operation(**{k: section[k] for k in OPERATION_KEYS if k in section})
+
+
+def roughness(cfg: Mapping[str, Any]) -> Roughness:
+    """The roughness level is ``k``, ``iso_class`` or ``smooth``; k = 3 when none is given."""
+    section = dict(cfg["roughness"])
+    section.setdefault("k", None)
+    if section["k"] is None and section.get("iso_class") is None and not section.get("smooth"):
+        section["k"] = 3.0
+    if "spatial_frequency" in section:
+        section["spatial_frequency"] = tuple(section["spatial_frequency"])
+    return Roughness(**section)
+
+
+def passage_setup(cfg: Mapping[str, Any]) -> PassageSetup:
+    """Everything that defines a passage except the damage state and the seed."""
+    return PassageSetup(
+        bridge=bridge(cfg),
+        vehicle=vehicle(cfg),
+        operation=operation(cfg),
+        roughness=roughness(cfg),
+        simulation=Simulation(**dict(cfg["simulation"])),
+        sensors=tuple(cfg["sensors"]),
+    )
+
+
+def arima_spec(cfg: Mapping[str, Any]) -> ArimaSpec:
+    section = dict(cfg["features"]["arima"])
+    section["order"] = tuple(section.get("order", (3, 0, 2)))
+    return ArimaSpec(**section)
+
+
+def damage_zones(cfg: Mapping[str, Any], case: str, severity: float) -> list[DamageZone]:
+    """The damage state of (case, severity): one zone per centre listed for the case."""
+    if case == HEALTHY:
+        return []
+    cases = cfg["damage"]["cases"]
+    if case not in cases:
+        raise ParameterError("damage case", case, f"one of {sorted(cases)} or {HEALTHY!r}")
+    centres = cases[case]
+    centres = centres if isinstance(centres, list | tuple) else [centres]
+    length = float(cfg["damage"]["length"])
+    return [DamageZone(float(c), length, float(severity)) for c in centres]
+
+
+def states(cfg: Mapping[str, Any]) -> list[tuple[str, float]]:
+    """(case, severity) of every tested state: the healthy one first."""
+    out = [(HEALTHY, 0.0)]
+    for case in cfg["damage"]["cases"]:
+        out.extend((case, float(s)) for s in cfg["damage"]["severities"])
+    return out
+
+
+def validate(cfg: Mapping[str, Any]) -> None:
+    """Build every object a study needs, so a bad config fails before any job runs.
+
+    Raises
+    ------
+    ParameterError
+        Naming the key and the allowed values.
+    """
+    setup = passage_setup(cfg)
+    spec = arima_spec(cfg)
+    cases = cfg["damage"]["cases"]
+    if HEALTHY in cases:
+        raise ParameterError(
+            "damage.cases", HEALTHY, f"a case name other than {HEALTHY!r} (reserved)"
+        )
+    for name in cases:
+        if not str(name).replace("_", "").replace("-", "").isalnum():
+            raise ParameterError("damage.cases", name, "a name of letters, digits, '_' or '-'")
+    severities = [float(s) for s in cfg["damage"]["severities"]]
+    if len(set(severities)) != len(severities):
+        raise ParameterError("damage.severities", severities, "distinct values")
+    for s in severities:
+        if not 0 < s < 1:
+            raise ParameterError("damage.severities", s, "in (0, 1)")
+    for case in cases:
+        zones = damage_zones(cfg, case, severities[0] if severities else 0.5)
+        try:
+            element_rigidities(setup.bridge, zones)
+        except ParameterError as exc:
+            raise ParameterError(f"damage.cases.{case}", cases[case], exc.allowed) from None
+    n_coef = len(spec.terms)
+    obs = cfg["observations"]
+    if obs["baseline"] <= n_coef:
+        raise ParameterError(
+            "observations.baseline",
+            obs["baseline"],
+            f"more than the {n_coef} ARIMA coefficients, or the covariance is singular",
+        )
+    det = cfg["detection"]
+    if det.get("reference", "baseline") == "in_sample" and obs["test"] <= n_coef:
+        raise ParameterError(
+            "observations.test",
+            obs["test"],
+            f"more than the {n_coef} ARIMA coefficients for detection.reference: in_sample",
+        )
+    if float(det["existence_sensor"]) not in setup.sensors:
+        raise ParameterError(
+            "detection.existence_sensor",
+            det["existence_sensor"],
+            f"one of sensors {list(setup.sensors)}",
+        )

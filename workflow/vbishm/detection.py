@@ -1,0 +1,240 @@
+"""Mahalanobis-distance damage detection on ARIMA parameter matrices.
+
+Per sensor, the reference distribution of the coefficient vector x (p terms) is
+estimated from n reference passages: mean mu and covariance S (``sample``:
+unbiased, as the seed paper; ``ledoit_wolf``: shrunk towards a scaled
+identity). Every test passage gets D^2 = (x - mu)^T S^-1 (x - mu).
+
+Reference (``detection.reference``):
+
+- ``baseline`` (default): held-out healthy baseline passages, on their own
+  seeds; healthy test passages are then honest new observations.
+- ``in_sample``: the seed paper's apparent protocol, the healthy test passages
+  themselves. Their D^2 are in-sample: with the sample covariance they sum to
+  exactly (n - 1) p, and each is at most (n - 1)^2 / n, so anything else looks
+  "far". Labelled as such everywhere.
+
+Thresholds at ``level``: ``f``, Hotelling's phase-II limit for a new
+observation, p (n + 1)(n - 1) / (n (n - p)) F(level; p, n - p); ``chi2``, the
+large-sample limit; ``empirical``, the ``level`` quantile of leave-one-out
+distances of the reference passages.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ParameterError
+
+COVARIANCES = ("sample", "ledoit_wolf")
+THRESHOLDS = ("f", "chi2", "empirical")
+REFERENCES = ("baseline", "in_sample")
+
+
+@dataclass(frozen=True)
+class DetectionSettings:
+    """The contract's ``detection`` section (bar ``existence_sensor``)."""
+
+    reference: str = "baseline"
+    covariance: str = "sample"
+    threshold_method: str = "f"
+    level: float = 0.99
+
+    def __post_init__(self) -> None:
+        if self.reference not in REFERENCES:
+            raise ParameterError("detection.reference", self.reference, f"one of {REFERENCES}")
+        if self.covariance not in COVARIANCES:
+            raise ParameterError("detection.covariance", self.covariance, f"one of {COVARIANCES}")
+        if self.threshold_method not in THRESHOLDS:
+            raise ParameterError(
+                "detection.threshold.method", self.threshold_method, f"one of {THRESHOLDS}"
+            )
+        if not 0 < self.level < 1:
+            raise ParameterError("detection.threshold.level", self.level, "in (0, 1)")
+
+
+def covariance(x: np.ndarray, method: str = "sample") -> np.ndarray:
+    """Covariance of the rows of ``x`` (n, p).
+
+    ``sample`` divides by n - 1. ``ledoit_wolf`` is the Ledoit-Wolf (2004)
+    shrinkage of the maximum-likelihood covariance towards (tr S / p) I with
+    the estimated optimal intensity.
+    """
+    n, p = x.shape
+    xc = x - x.mean(axis=0)
+    if method == "sample":
+        return xc.T @ xc / (n - 1)
+    if method != "ledoit_wolf":
+        raise ParameterError("detection.covariance", method, f"one of {COVARIANCES}")
+    s = xc.T @ xc / n
+    mu = np.trace(s) / p
+    target = mu * np.eye(p)
+    d2 = np.sum((s - target) ** 2)
+    outer = np.einsum("ki,kj->kij", xc, xc)
+    b2 = min(np.sum((outer - s) ** 2) / n**2, d2)
+    shrink = b2 / d2 if d2 > 0 else 1.0
+    return shrink * target + (1 - shrink) * s
+
+
+def mahalanobis_sq(x: np.ndarray, mean: np.ndarray, cov: np.ndarray) -> np.ndarray:
+    """Squared distances of the rows of ``x`` (..., p) from N(mean, cov)."""
+    d = x - mean
+    chol = np.linalg.cholesky(cov)
+    z = np.linalg.solve(chol, d.reshape(-1, d.shape[-1]).T)
+    return np.sum(z**2, axis=0).reshape(d.shape[:-1])
+
+
+def check_reference(n: int, p: int, label: str) -> None:
+    """Refuse a reference set with no more passages than coefficients."""
+    if n <= p:
+        raise ValueError(
+            f"{label}: {n} reference passage(s) for {p} coefficients; the covariance is singular. "
+            f"Use more than {p} passages (observations.baseline)."
+        )
+
+
+def f_threshold(n: int, p: int, level: float) -> float:
+    """Hotelling T^2 phase-II upper control limit for one new observation."""
+    from scipy.stats import f
+
+    return p * (n + 1) * (n - 1) / (n * (n - p)) * float(f.ppf(level, p, n - p))
+
+
+def leave_one_out(x: np.ndarray, method: str = "sample") -> np.ndarray:
+    """D^2 of each row of ``x`` from the distribution of the other rows."""
+    n = x.shape[0]
+    out = np.empty(n)
+    for i in range(n):
+        rest = np.delete(x, i, axis=0)
+        out[i] = mahalanobis_sq(x[i], rest.mean(axis=0), covariance(rest, method))
+    return out
+
+
+def threshold(reference: np.ndarray, settings: DetectionSettings) -> float:
+    """Decision threshold on D^2 for the reference rows (n, p)."""
+    n, p = reference.shape
+    if settings.threshold_method == "f":
+        return f_threshold(n, p, settings.level)
+    if settings.threshold_method == "chi2":
+        from scipy.stats import chi2
+
+        return float(chi2.ppf(settings.level, p))
+    loo = leave_one_out(reference, settings.covariance)
+    return float(np.quantile(loo, settings.level))
+
+
+def roc_auc(negatives: np.ndarray, positives: np.ndarray) -> float:
+    """P(positive > negative) + 0.5 P(tie): the Mann-Whitney AUC; NaN if a set is empty."""
+    neg = np.asarray(negatives, dtype=float)
+    pos = np.asarray(positives, dtype=float)
+    neg, pos = neg[np.isfinite(neg)], pos[np.isfinite(pos)]
+    if neg.size == 0 or pos.size == 0:
+        return float("nan")
+    greater = (pos[:, None] > neg[None, :]).sum()
+    ties = (pos[:, None] == neg[None, :]).sum()
+    return float((greater + 0.5 * ties) / (pos.size * neg.size))
+
+
+def spearman_rho(x: np.ndarray, y: np.ndarray) -> float:
+    """Spearman rank correlation (average ranks for ties); NaN with < 3 points."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    ok = np.isfinite(x) & np.isfinite(y)
+    if ok.sum() < 3:
+        return float("nan")
+    from scipy.stats import rankdata
+
+    rx, ry = rankdata(x[ok]), rankdata(y[ok])
+    if rx.std() == 0 or ry.std() == 0:
+        return float("nan")
+    return float(np.corrcoef(rx, ry)[0, 1])
+
+
+@dataclass(frozen=True, eq=False)
+class DetectionResult:
+    """Distances and indices of a study, per sensor.
+
+    Attributes
+    ----------
+    mahalanobis_sq : ndarray (state, observation, sensor)
+        NaN where the passage's fit did not converge.
+    reference_sq : ndarray (reference observation, sensor)
+        Leave-one-out D^2 of the reference passages (``baseline``) or their
+        in-sample D^2 (``in_sample``).
+    threshold : ndarray (sensor,)
+    detection_rate, damage_index, auc, n_valid : ndarray (state, sensor)
+    n_reference : ndarray (sensor,)
+        Converged reference passages used.
+    """
+
+    mahalanobis_sq: np.ndarray
+    reference_sq: np.ndarray
+    threshold: np.ndarray
+    detection_rate: np.ndarray
+    damage_index: np.ndarray
+    auc: np.ndarray
+    n_valid: np.ndarray
+    n_reference: np.ndarray
+
+
+def detect(
+    test: np.ndarray,
+    test_ok: np.ndarray,
+    baseline: np.ndarray,
+    baseline_ok: np.ndarray,
+    settings: DetectionSettings = DetectionSettings(),
+    healthy_state: int = 0,
+) -> DetectionResult:
+    """Distances, thresholds and rates for every state and sensor.
+
+    Parameters
+    ----------
+    test : ndarray (state, observation, sensor, term)
+        Coefficients of the test passages; ``healthy_state`` indexes the healthy test set.
+    test_ok : ndarray of bool (state, observation, sensor)
+        Fit converged. Failed fits are excluded (their D^2 is NaN).
+    baseline : ndarray (baseline observation, sensor, term)
+    baseline_ok : ndarray of bool (baseline observation, sensor)
+    settings : DetectionSettings
+    healthy_state : int
+    """
+    n_state, n_obs, n_sensor, p = test.shape
+    d2 = np.full((n_state, n_obs, n_sensor), np.nan)
+    thr = np.empty(n_sensor)
+    n_ref = np.empty(n_sensor, dtype=int)
+    if settings.reference == "baseline":
+        ref_sq = np.full((baseline.shape[0], n_sensor), np.nan)
+    else:
+        ref_sq = np.full((n_obs, n_sensor), np.nan)
+    for s in range(n_sensor):
+        if settings.reference == "baseline":
+            ok = baseline_ok[:, s]
+            ref = baseline[ok, s]
+        else:
+            ok = test_ok[healthy_state, :, s]
+            ref = test[healthy_state, ok, s]
+        check_reference(ref.shape[0], p, f"sensor {s}: {settings.reference} reference")
+        n_ref[s] = ref.shape[0]
+        mean, cov = ref.mean(axis=0), covariance(ref, settings.covariance)
+        valid = test_ok[:, :, s]
+        d2[:, :, s][valid] = mahalanobis_sq(test[:, :, s][valid], mean, cov)
+        thr[s] = threshold(ref, settings)
+        if settings.reference == "baseline":
+            ref_sq[ok, s] = leave_one_out(ref, settings.covariance)
+        else:
+            ref_sq[ok, s] = mahalanobis_sq(ref, mean, cov)
+    valid = np.isfinite(d2)
+    n_valid = valid.sum(axis=1)
+    with np.errstate(invalid="ignore"):
+        rate = np.where(
+            n_valid > 0, (np.nan_to_num(d2, nan=-np.inf) > thr).sum(axis=1) / n_valid, np.nan
+        )
+    di = np.nansum(d2, axis=1)
+    auc = np.array(
+        [
+            [roc_auc(d2[healthy_state, :, s], d2[k, :, s]) for s in range(n_sensor)]
+            for k in range(n_state)
+        ]
+    )
+    return DetectionResult(d2, ref_sq, thr, rate, di, auc, n_valid, n_ref)

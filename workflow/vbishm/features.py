@@ -1,0 +1,295 @@
+"""Damage-sensitive features: ARIMA(p, d, q) fits of acceleration records.
+
+Two engines give the same quantities:
+
+- ``kalman`` (default): exact Gaussian likelihood from a compiled Kalman filter
+  (:mod:`vbishm._kalman`), concentrated in the mean and the innovation
+  variance, maximised by L-BFGS-B over the partial-autocorrelation transform
+  of the AR and MA coefficients (stationary and invertible by construction),
+  from a Hannan-Rissanen start and from zeros; the better optimum is kept.
+- ``statsmodels``: ``statsmodels.tsa.arima.model.ARIMA(y, order, trend='c').fit()``,
+  the reference.
+
+Signs follow statsmodels and R: y_t - mu = sum phi_i (y_{t-i} - mu) + e_t +
+sum theta_j e_{t-j}. For d > 0 the model is fitted to the d-times differenced
+record (``const`` is then its mean, the drift), as R's ``arima`` does.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+ENGINES = ("kalman", "statsmodels")
+
+
+class FeatureError(ValueError):
+    """A record cannot be fitted at all (not a convergence failure)."""
+
+
+@dataclass(frozen=True)
+class ArimaSpec:
+    """The contract's ``features.arima`` section.
+
+    Parameters
+    ----------
+    order : (int, int, int)
+        (p, d, q).
+    trend : str
+        ``"c"``: with a constant (the process mean for d = 0).
+    engine : str
+        ``"kalman"`` or ``"statsmodels"``.
+    """
+
+    order: tuple[int, int, int] = (3, 0, 2)
+    trend: str = "c"
+    engine: str = "kalman"
+
+    def __post_init__(self) -> None:
+        from .errors import ParameterError
+
+        order = tuple(int(v) for v in self.order)
+        if len(order) != 3 or min(order) < 0 or order[1] > 2 or order[0] + order[2] == 0:
+            raise ParameterError(
+                "features.arima.order",
+                self.order,
+                "[p, d, q] with p, q >= 0, p + q >= 1, d in 0..2",
+            )
+        object.__setattr__(self, "order", order)
+        if self.trend != "c":
+            raise ParameterError("features.arima.trend", self.trend, "'c' (a constant)")
+        if self.engine not in ENGINES:
+            raise ParameterError("features.arima.engine", self.engine, f"one of {ENGINES}")
+
+    @property
+    def terms(self) -> tuple[str, ...]:
+        p, _, q = self.order
+        return tuple(f"ar.L{i}" for i in range(1, p + 1)) + tuple(
+            f"ma.L{j}" for j in range(1, q + 1)
+        )
+
+    @property
+    def n_params(self) -> int:
+        """Counted in AIC/BIC as statsmodels does: coefficients, const and sigma2."""
+        p, _, q = self.order
+        return p + q + 2
+
+
+@dataclass(frozen=True, eq=False)
+class ArimaFit:
+    """One fitted record.
+
+    Attributes
+    ----------
+    coefficients : ndarray (p + q,)
+        AR then MA coefficients.
+    const : float
+        Mean of the (differenced) process, record units.
+    sigma2 : float
+        Innovation variance, record units squared.
+    loglik, aic, bic : float
+        Exact Gaussian log-likelihood of the (differenced) record and criteria.
+    converged : bool
+    nobs : int
+    message : str
+        What the optimiser reported (and which start won).
+    """
+
+    coefficients: np.ndarray
+    const: float
+    sigma2: float
+    loglik: float
+    aic: float
+    bic: float
+    converged: bool
+    nobs: int
+    message: str = ""
+    warnings: tuple[str, ...] = field(default=())
+
+
+def check_record(y: np.ndarray, spec: ArimaSpec, label: str = "record") -> np.ndarray:
+    """Validate a record before fitting; raise :class:`FeatureError` naming ``label``."""
+    y = np.asarray(y, dtype=float)
+    if y.ndim != 1:
+        raise FeatureError(f"{label}: expected a 1-D series, got shape {y.shape}")
+    if not np.all(np.isfinite(y)):
+        bad = int(np.count_nonzero(~np.isfinite(y)))
+        raise FeatureError(f"{label}: {bad} NaN or inf value(s) in the series")
+    p, d, q = spec.order
+    minimum = max(30, 10 * (p + q + 1)) + d
+    if y.size < minimum:
+        raise FeatureError(
+            f"{label}: {y.size} samples are too few for ARIMA{spec.order} (need >= {minimum})"
+        )
+    w = np.diff(y, n=d) if d else y
+    if np.ptp(w) <= 1e-12 * max(1.0, float(np.abs(w).max())):
+        raise FeatureError(f"{label}: the series is constant; no ARIMA model can be fitted")
+    return y
+
+
+def fit(y: np.ndarray, spec: ArimaSpec = ArimaSpec(), label: str = "record") -> ArimaFit:
+    """Fit ARIMA to one record with the chosen engine (see the module docstring)."""
+    y = check_record(y, spec, label)
+    p, d, q = spec.order
+    w = np.diff(y, n=d) if d else y
+    if spec.engine == "statsmodels":
+        return _fit_statsmodels(w, spec)
+    return _fit_kalman(w, spec)
+
+
+def _criteria(loglik: float, nobs: int, spec: ArimaSpec) -> tuple[float, float]:
+    k = spec.n_params
+    return -2 * loglik + 2 * k, -2 * loglik + math.log(nobs) * k
+
+
+def _fit_kalman(w: np.ndarray, spec: ArimaSpec) -> ArimaFit:
+    from scipy.optimize import minimize
+
+    from . import _kalman
+
+    p, _, q = spec.order
+    w = np.ascontiguousarray(w, dtype=float)
+    starts = {"hannan_rissanen": _unconstrain_start(hannan_rissanen(w, p, q), p, q), "zeros": None}
+    starts["zeros"] = np.zeros(p + q)
+    best = None
+    notes = []
+    for name, x0 in starts.items():
+        try:
+            res = minimize(
+                _kalman.objective,
+                x0,
+                args=(w, p, q),
+                jac=True,
+                method="L-BFGS-B",
+                options={"maxiter": 1000, "ftol": 1e-12, "gtol": 1e-6},
+            )
+        except (ValueError, FloatingPointError, np.linalg.LinAlgError) as exc:
+            notes.append(f"{name}: {type(exc).__name__}: {exc}")
+            continue
+        phi, theta = _kalman.constrain(res.x, p, q)
+        ll, mu, s2, ok = _kalman.profile_loglik(w, phi, theta)
+        # L-BFGS-B may stop in the line search at the optimum, where a numerical
+        # gradient is noise; a small gradient counts as converged
+        small_grad = bool(np.all(np.abs(res.jac) < 1e-5))
+        conv = bool(ok and np.isfinite(ll) and (res.success or small_grad))
+        notes.append(f"{name}: {'ok' if conv else 'failed'} ({res.message}, nit={res.nit})")
+        cand = (conv, ll, name, phi, theta, mu, s2)
+        if ok and (best is None or (cand[0], cand[1]) > (best[0], best[1])):
+            best = cand
+    if best is None:
+        return _failed(w, spec, "; ".join(notes))
+    conv, ll, name, phi, theta, mu, s2 = best
+    aic, bic = _criteria(ll, w.size, spec)
+    return ArimaFit(
+        coefficients=np.concatenate([phi, theta]),
+        const=float(mu),
+        sigma2=float(s2),
+        loglik=float(ll),
+        aic=aic,
+        bic=bic,
+        converged=conv,
+        nobs=int(w.size),
+        message=f"best start: {name}; " + "; ".join(notes),
+    )
+
+
+def _failed(w: np.ndarray, spec: ArimaSpec, message: str) -> ArimaFit:
+    p, _, q = spec.order
+    return ArimaFit(
+        coefficients=np.zeros(p + q),
+        const=float(np.mean(w)),
+        sigma2=float(np.var(w)),
+        loglik=float("-inf"),
+        aic=float("inf"),
+        bic=float("inf"),
+        converged=False,
+        nobs=int(w.size),
+        message=message,
+    )
+
+
+def _fit_statsmodels(w: np.ndarray, spec: ArimaSpec) -> ArimaFit:
+    from statsmodels.tsa.arima.model import ARIMA
+
+    p, _, q = spec.order
+    caught: list[str] = []
+    with warnings.catch_warnings(record=True) as record:
+        warnings.simplefilter("always")
+        try:
+            res = ARIMA(w, order=(p, 0, q), trend="c").fit()
+        except (np.linalg.LinAlgError, ValueError) as exc:
+            caught.extend(str(r.message) for r in record)
+            out = _failed(w, spec, f"statsmodels raised {type(exc).__name__}: {exc}")
+            return ArimaFit(**{**out.__dict__, "warnings": tuple(caught)})
+    caught.extend(f"{r.category.__name__}: {r.message}" for r in record)
+    params = np.asarray(res.params)
+    conv = bool(res.mle_retvals.get("converged", False)) if res.mle_retvals else False
+    ll = float(res.llf)
+    aic, bic = _criteria(ll, w.size, spec)
+    return ArimaFit(
+        coefficients=params[1 : 1 + p + q].copy(),
+        const=float(params[0]),
+        sigma2=float(params[-1]),
+        loglik=ll,
+        aic=aic,
+        bic=bic,
+        converged=conv,
+        nobs=int(w.size),
+        message=f"statsmodels lbfgs, converged={conv}",
+        warnings=tuple(caught),
+    )
+
+
+def hannan_rissanen(w: np.ndarray, p: int, q: int) -> tuple[np.ndarray, np.ndarray]:
+    """Two-stage least-squares ARMA estimate (Hannan-Rissanen), for starting values."""
+    x = w - w.mean()
+    n = x.size
+    m = int(min(max(p + q + 1, 10 * math.log10(n)), n // 4))
+    lags = np.column_stack([x[m - i - 1 : n - i - 1] for i in range(m)])
+    a, *_ = np.linalg.lstsq(lags, x[m:], rcond=None)
+    resid = np.zeros(n)
+    resid[m:] = x[m:] - lags @ a
+    k = max(p, q)
+    start = m + k
+    cols = [x[start - i : n - i] for i in range(1, p + 1)]
+    cols += [resid[start - j : n - j] for j in range(1, q + 1)]
+    if not cols or n - start <= p + q:
+        return np.zeros(p), np.zeros(q)
+    b, *_ = np.linalg.lstsq(np.column_stack(cols), x[start:], rcond=None)
+    return b[:p], b[p:]
+
+
+def _pacf_from_ar(phi: np.ndarray) -> np.ndarray:
+    """Inverse of the Levinson map; |result| < 1 exactly when phi is stationary."""
+    phi = np.array(phi, dtype=float)
+    n = phi.size
+    r = np.zeros(n)
+    for k in range(n - 1, -1, -1):
+        r[k] = phi[k]
+        if abs(r[k]) >= 1:
+            return np.full(n, np.nan)
+        if k:
+            phi = (phi[:k] + r[k] * phi[:k][::-1]) / (1 - r[k] ** 2)
+    return r
+
+
+def _unconstrain_start(start: tuple[np.ndarray, np.ndarray], p: int, q: int) -> np.ndarray:
+    phi, theta = start
+    out = []
+    for coef in (phi, -theta):
+        r = _pacf_from_ar(coef) if coef.size else coef
+        if coef.size and not np.all(np.isfinite(r)):
+            r = np.zeros(coef.size)
+        r = np.clip(r, -0.95, 0.95)
+        out.append(r / np.sqrt(1 - r**2))
+    return np.concatenate(out) if out else np.zeros(p + q)
+
+
+def adf_pvalue(y: np.ndarray) -> float:
+    """Augmented Dickey-Fuller p-value (constant, lag order by AIC), as the paper tests."""
+    from statsmodels.tsa.stattools import adfuller
+
+    return float(adfuller(np.asarray(y, dtype=float), regression="c", autolag="AIC")[1])
