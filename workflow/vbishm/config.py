@@ -146,3 +146,30 @@ def validate(cfg: Mapping[str, Any]) -> None:
             det["existence_sensor"],
             f"one of sensors {list(setup.sensors)}",
         )
+
+
+def check_duplicate_keys(path: str) -> None:
+    """Refuse a YAML file that repeats a key (e.g. two damage cases of one name).
+
+    PyYAML keeps the last of repeated keys silently; a study would then lose a
+    case without a word.
+    """
+    import yaml
+
+    class Strict(yaml.SafeLoader):
+        pass
+
+    def construct(loader, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = loader.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise ParameterError(
+                    f"{path} line {key_node.start_mark.line + 1}", key, "a key that appears once"
+                )
+            seen.add(key)
+        return yaml.SafeLoader.construct_mapping(loader, node, deep)
+
+    Strict.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, construct)
+    with open(path) as fh:
+        yaml.load(fh, Loader=Strict)

@@ -1,0 +1,47 @@
+# The default study: quick, with sound statistics. Every key: config/README.md.
+study: default
+bridge:
+  span: 50.0
+  flexural_rigidity: 6.96e+10
+  mass_per_length: 6818.5
+  damping_ratio: 0.05
+  n_elements: 50
+  n_modes: 2
+vehicle:
+  model: half_car
+  speed: 10.0
+  speed_variation: 0.0
+  mass_variation: 0.0
+  body_mass: 16337.0
+  pitch_inertia: 24791.0
+  axle_masses: [700.0, 1100.0]
+  suspension_stiffness: [4.0e+5, 1.0e+6]
+  suspension_damping: [1.0e+4, 2.0e+4]
+  tyre_stiffness: [1.75e+6, 3.5e+6]
+  axle_distances: [3.502, 0.765]
+roughness:
+  k: 3
+  spatial_frequency: [0.02, 4.0]
+  approach_length: 20.0
+  per_passage: true
+simulation:
+  time_step: 0.001
+  sampling_rate: 100.0
+  free_vibration: 0.0
+  noise_ratio: 0.0
+sensors: [5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0]
+damage:
+  length: 1.0
+  cases: {D1: 25.0, D2: 12.5, D3: 37.5}
+  severities: [0.2, 0.4, 0.6]
+observations:
+  baseline: 20
+  test: 10
+  seed: 2024
+features:
+  arima: {order: [3, 0, 2], trend: c, engine: kalman}
+detection:
+  existence_sensor: 25.0
+  reference: baseline
+  covariance: sample
+  threshold: {method: f, level: 0.99}

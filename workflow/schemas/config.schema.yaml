@@ -1,0 +1,180 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: vbishm study configuration
+description: >-
+  Every key of a study. Units: m, kg, N, s, Hz; severity is the fraction of EI lost.
+  See config/README.md for the meaning of each key.
+type: object
+additionalProperties: false
+properties:
+  study:
+    type: string
+    pattern: "^[A-Za-z0-9_.-]+$"
+    default: default
+    description: name of the results folder, results/<study>/
+  bridge:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      span: {type: number, exclusiveMinimum: 0, default: 50.0}
+      flexural_rigidity: {type: number, exclusiveMinimum: 0, default: 6.96e+10}
+      mass_per_length: {type: number, exclusiveMinimum: 0, default: 6818.5}
+      damping_ratio: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.05}
+      n_elements: {type: integer, minimum: 2, default: 50}
+      n_modes: {type: integer, minimum: 1, default: 2}
+  vehicle:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >-
+      Operational keys (speed, speed_variation, mass_variation) and the keys of the
+      chosen model; keys of other models are ignored. Model defaults live in the library.
+    properties:
+      model:
+        type: string
+        enum: [half_car, quarter_car, sprung_mass, moving_force]
+        default: half_car
+      speed: {type: number, exclusiveMinimum: 0, default: 10.0}
+      speed_variation: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.0}
+      mass_variation: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.0}
+      # half_car
+      body_mass: {type: number, exclusiveMinimum: 0}
+      pitch_inertia: {type: number, exclusiveMinimum: 0}
+      axle_masses: {$ref: "#/$defs/pair_positive"}
+      suspension_stiffness:
+        oneOf: [{$ref: "#/$defs/pair_positive"}, {type: number, exclusiveMinimum: 0}]
+      suspension_damping:
+        oneOf: [{$ref: "#/$defs/pair_nonnegative"}, {type: number, minimum: 0}]
+      tyre_stiffness:
+        oneOf: [{$ref: "#/$defs/pair_positive"}, {type: number, exclusiveMinimum: 0}]
+      axle_distances: {$ref: "#/$defs/pair_positive"}
+      # quarter_car
+      axle_mass: {type: number, exclusiveMinimum: 0}
+      # sprung_mass
+      mass: {type: number, exclusiveMinimum: 0}
+      stiffness: {type: number, exclusiveMinimum: 0}
+      damping: {type: number, minimum: 0}
+      # moving_force
+      force: {type: number, exclusiveMinimum: 0}
+  roughness:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      k: {type: [number, "null"], exclusiveMinimum: 0}
+      iso_class: {type: [string, "null"], enum: [A, B, C, D, E, F, G, H, null]}
+      smooth: {type: boolean, default: false}
+      spatial_frequency:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 2
+        maxItems: 2
+        default: [0.02, 4.0]
+      approach_length: {type: number, minimum: 0, default: 20.0}
+      per_passage: {type: boolean, default: true}
+  simulation:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      time_step: {type: number, exclusiveMinimum: 0, default: 0.001}
+      sampling_rate: {type: number, exclusiveMinimum: 0, default: 100.0}
+      free_vibration: {type: number, minimum: 0, default: 0.0}
+      noise_ratio: {type: number, minimum: 0, default: 0.0}
+  sensors:
+    type: array
+    items: {type: number}
+    minItems: 1
+    uniqueItems: true
+    default: [5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0]
+  damage:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      length: {type: number, exclusiveMinimum: 0, default: 1.0}
+      cases:
+        type: object
+        description: "name: centre of the damaged zone (m), or a list of centres"
+        propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_-]*$", not: {const: healthy}}
+        additionalProperties:
+          oneOf:
+            - {type: number}
+            - {type: array, items: {type: number}, minItems: 1}
+        default: {D1: 25.0, D2: 12.5, D3: 37.5}
+      severities:
+        type: array
+        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+        uniqueItems: true
+        default: [0.2, 0.4, 0.6]
+  observations:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      baseline: {type: integer, minimum: 1, default: 20}
+      test: {type: integer, minimum: 1, default: 10}
+      seed: {type: integer, minimum: 0, default: 2024}
+  features:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      arima:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          order:
+            type: array
+            items: {type: integer, minimum: 0}
+            minItems: 3
+            maxItems: 3
+            default: [3, 0, 2]
+          trend: {type: string, enum: [c], default: c}
+          engine: {type: string, enum: [kalman, statsmodels], default: kalman}
+      order_selection:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          records: {type: integer, minimum: 1, default: 4}
+          max_p: {type: integer, minimum: 0, maximum: 8, default: 4}
+          max_q: {type: integer, minimum: 0, maximum: 8, default: 3}
+          d: {type: array, items: {type: integer, minimum: 0, maximum: 2}, default: [0, 1]}
+  detection:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      existence_sensor: {type: number, default: 25.0}
+      reference: {type: string, enum: [baseline, in_sample], default: baseline}
+      covariance: {type: string, enum: [sample, ledoit_wolf], default: sample}
+      threshold:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          method: {type: string, enum: [f, chi2, empirical], default: f}
+          level: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.99}
+  plots:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: figure styling only; changing it reruns only the figure rules
+    properties:
+      dpi: {type: integer, minimum: 50, maximum: 1200, default: 200}
+      width: {type: number, exclusiveMinimum: 0, default: 6.5}
+      height: {type: number, exclusiveMinimum: 0, default: 4.0}
+      style: {type: string, default: default}
+$defs:
+  pair_positive:
+    type: array
+    items: {type: number, exclusiveMinimum: 0}
+    minItems: 2
+    maxItems: 2
+  pair_nonnegative:
+    type: array
+    items: {type: number, minimum: 0}
+    minItems: 2
+    maxItems: 2

@@ -1,0 +1,58 @@
+"""Support for the workflow's thin scripts: logging, warnings and metadata of a job."""
+
+from __future__ import annotations
+
+import logging
+import sys
+import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any
+
+
+@contextmanager
+def job_log(smk: Any) -> Iterator[logging.Logger]:
+    """Send logging and every Python warning of a Snakemake job to its ``log:`` file.
+
+    On an exception the traceback is logged before it propagates, so the job's
+    log says why it failed.
+    """
+    logger = logging.getLogger("vbishm")
+    # the log file only: Snakemake shows it when a job fails (show-failed-logs)
+    handlers: list[logging.Handler] = []
+    if getattr(smk, "log", None):
+        handlers.append(logging.FileHandler(smk.log[0], mode="w"))
+    else:
+        handlers.append(logging.StreamHandler(sys.stderr))
+    fmt = logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s")
+    root = logging.getLogger()
+    for h in handlers:
+        h.setFormatter(fmt)
+        root.addHandler(h)
+    root.setLevel(logging.INFO)
+    logging.captureWarnings(True)
+    warnings.simplefilter("always")
+    try:
+        yield logger
+    except Exception:
+        logger.exception("job failed")
+        raise
+    finally:
+        for h in handlers:
+            root.removeHandler(h)
+            h.close()
+        logging.captureWarnings(False)
+
+
+def job_metadata(smk: Any) -> dict[str, Any]:
+    """Wildcards, rule name and library version, for a file's global attributes."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        lib = version("vbishm")
+    except PackageNotFoundError:
+        lib = "unknown"
+    meta = {f"wildcards.{k}": str(v) for k, v in dict(smk.wildcards.items()).items()}
+    meta["rule"] = str(getattr(smk, "rule", ""))
+    meta["vbishm_version"] = lib
+    return meta

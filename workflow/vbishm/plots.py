@@ -1,0 +1,231 @@
+"""Figures of a study, drawn from its files alone (no refitting)."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .io import atomic_path
+
+
+@dataclass(frozen=True)
+class Style:
+    """The contract's ``plots`` section: styling only."""
+
+    dpi: int = 200
+    width: float = 6.5
+    height: float = 4.0
+    style: str = "default"
+
+    @classmethod
+    def from_config(cls, section: Mapping[str, Any] | None) -> Style:
+        return cls(**dict(section or {}))
+
+
+def _figure(style: Style, nrows=1, ncols=1, height_factor=1.0, **kw):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    plt.style.use(style.style)
+    fig, axes = plt.subplots(
+        nrows, ncols, figsize=(style.width, style.height * height_factor), squeeze=False, **kw
+    )
+    return fig, axes
+
+
+def _save(fig, path: str | os.PathLike, style: Style) -> None:
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=style.dpi, format="png")
+    plt.close(fig)
+
+
+def _protocol(ds) -> str:
+    return (
+        "in-sample reference (paper's protocol)"
+        if ds.attrs["reference"] == "in_sample"
+        else "held-out baseline"
+    )
+
+
+def _case_colours(cases: Sequence[str]) -> dict[str, Any]:
+    import matplotlib
+
+    cmap = matplotlib.colormaps["tab10"]
+    return {c: cmap(i % 10) for i, c in enumerate(cases)}
+
+
+def _damaged_cases(ds) -> list[str]:
+    return [c for c in dict.fromkeys(str(v) for v in ds.case.values) if c != str(ds.case.values[0])]
+
+
+def existence(ds, path: str | os.PathLike, style: Style = Style()) -> None:
+    """D^2 vs observation at the existence sensor, one panel per severity (paper Fig. 7)."""
+    s = int(np.argmin(np.abs(ds.sensor_x.values - ds.attrs["existence_sensor"])))
+    severities = sorted({float(v) for v in ds.severity.values[1:]})
+    fig, axes = _figure(style, 1, max(1, len(severities)), sharey=True)
+    colours = _case_colours(_damaged_cases(ds))
+    obs = np.arange(1, ds.sizes["observation"] + 1)
+    d2 = ds.mahalanobis_sq.values
+    for ax, sev in zip(axes[0], severities or [0.0], strict=False):
+        ax.semilogy(obs, d2[0, :, s], "o-", color="k", label="healthy (test)", ms=4)
+        for k in range(1, ds.sizes["state"]):
+            if float(ds.severity.values[k]) == sev:
+                case = str(ds.case.values[k])
+                ax.semilogy(obs, d2[k, :, s], "s--", color=colours[case], label=case, ms=4)
+        ax.axhline(float(ds.threshold.values[s]), color="r", lw=1, label="threshold")
+        ax.set_title(f"severity {sev:.0%}")
+        ax.set_xlabel("observation (test passage)")
+        ax.xaxis.get_major_locator().set_params(integer=True)
+    axes[0, 0].set_ylabel("squared Mahalanobis distance D$^2$ (-)")
+    axes[0, -1].legend(fontsize="small")
+    fig.suptitle(
+        f"Existence at x = {ds.sensor_x.values[s]:g} m; {_protocol(ds)}", fontsize="medium"
+    )
+    _save(fig, path, style)
+
+
+def location(ds, path: str | os.PathLike, style: Style = Style()) -> None:
+    """Damage index vs sensor position per case, one panel per severity (paper Fig. 8)."""
+    severities = sorted({float(v) for v in ds.severity.values[1:]})
+    fig, axes = _figure(style, 1, max(1, len(severities)), sharey=True)
+    colours = _case_colours(_damaged_cases(ds))
+    x = ds.sensor_x.values
+    di = ds.damage_index.values
+    for ax, sev in zip(axes[0], severities or [0.0], strict=False):
+        ax.semilogy(x, di[0], "o-", color="k", label="healthy (test)", ms=4)
+        for k in range(1, ds.sizes["state"]):
+            if float(ds.severity.values[k]) != sev:
+                continue
+            case = str(ds.case.values[k])
+            ax.semilogy(x, di[k], "s--", color=colours[case], label=case, ms=4)
+            for c in str(ds.damage_centres.values[k]).split(","):
+                if c:
+                    ax.axvline(float(c), color=colours[case], lw=0.8, alpha=0.6)
+        ax.set_title(f"severity {sev:.0%}")
+        ax.set_xlabel("sensor position (m)")
+    axes[0, 0].set_ylabel("damage index $\\sum D^2$ (-)")
+    axes[0, -1].legend(fontsize="small")
+    fig.suptitle(
+        f"Location (vertical lines: true damage centres); {_protocol(ds)}", fontsize="medium"
+    )
+    _save(fig, path, style)
+
+
+def severity(ds, path: str | os.PathLike, style: Style = Style()) -> None:
+    """Damage index vs severity per case at the sensor nearest each damage (paper Fig. 9)."""
+    fig, axes = _figure(style)
+    ax = axes[0, 0]
+    colours = _case_colours(_damaged_cases(ds))
+    x = ds.sensor_x.values
+    for case in _damaged_cases(ds):
+        idx = [k for k in range(ds.sizes["state"]) if str(ds.case.values[k]) == case]
+        centres = [float(c) for c in str(ds.damage_centres.values[idx[0]]).split(",") if c]
+        s = int(np.argmin(np.abs(x - centres[0]))) if centres else 0
+        sev = [0.0] + [float(ds.severity.values[k]) for k in idx]
+        di = [float(ds.damage_index.values[0, s])] + [
+            float(ds.damage_index.values[k, s]) for k in idx
+        ]
+        rho = float(ds.severity_spearman.values[idx[0], s])
+        ax.semilogy(
+            np.array(sev) * 100,
+            di,
+            "o-",
+            color=colours[case],
+            label=f"{case} at x = {x[s]:g} m (rho = {rho:.2f})",
+        )
+    ax.set_xlabel("severity (% of EI lost)")
+    ax.set_ylabel("damage index $\\sum D^2$ (-)")
+    ax.legend(fontsize="small")
+    ax.set_title(f"Severity; {_protocol(ds)}", fontsize="medium")
+    _save(fig, path, style)
+
+
+def passage_overview(
+    healthy,
+    damaged,
+    modes_x: np.ndarray,
+    mode_shapes: np.ndarray,
+    sensor: float,
+    path: str | os.PathLike,
+    style: Style = Style(),
+) -> None:
+    """Roughness, one acceleration record (healthy vs damaged, same seed) and mode shapes."""
+    fig, axes = _figure(style, 3, 1, height_factor=2.0)
+    ax = axes[0, 0]
+    ax.plot(healthy.x_road.values, healthy.roughness.values * 1e3, lw=0.7)
+    ax.axvspan(0, float(modes_x[-1]), color="0.9", label="bridge")
+    ax.set_xlabel("road position (m, 0 = bridge entrance)")
+    ax.set_ylabel("roughness (mm)")
+    ax.legend(fontsize="small")
+    ax = axes[1, 0]
+    s = int(np.argmin(np.abs(healthy.sensor_x.values - sensor)))
+    ax.plot(healthy.time.values, healthy.acceleration.values[s], lw=0.8, label="healthy")
+    if damaged is not None:
+        label = f"{damaged.attrs.get('case')} at {float(damaged.attrs.get('severity', 0)):.0%}"
+        ax.plot(damaged.time.values, damaged.acceleration.values[s], lw=0.8, alpha=0.8, label=label)
+    ax.set_xlabel("time since the front axle reached the bridge (s)")
+    ax.set_ylabel(f"acceleration at x = {healthy.sensor_x.values[s]:g} m (m s$^{{-2}}$)")
+    ax.legend(fontsize="small")
+    ax = axes[2, 0]
+    freqs = healthy.natural_frequency.values
+    for m in range(mode_shapes.shape[1]):
+        shape = mode_shapes[:, m] / np.abs(mode_shapes[:, m]).max()
+        ax.plot(modes_x, shape, label=f"mode {m + 1}: {freqs[m]:.3f} Hz")
+    for xs in healthy.sensor_x.values:
+        ax.axvline(xs, color="0.7", lw=0.5)
+    ax.set_xlabel("position on the span (m; grey: sensors)")
+    ax.set_ylabel("mode shape (normalised)")
+    ax.legend(fontsize="small")
+    _save(fig, path, style)
+
+
+def order_selection(
+    table: Sequence[Mapping[str, Any]], chosen: Sequence[int], path, style: Style = Style()
+):
+    """Median AIC and BIC over the (p, q) grid for each d, the chosen order marked."""
+    ds = sorted({int(r["d"]) for r in table})
+    ps = sorted({int(r["p"]) for r in table})
+    qs = sorted({int(r["q"]) for r in table})
+    fig, axes = _figure(style, len(ds), 2, height_factor=0.8 * len(ds))
+    for i, d in enumerate(ds):
+        for j, crit in enumerate(("aic", "bic")):
+            grid = np.full((len(ps), len(qs)), np.nan)
+            for r in table:
+                if int(r["d"]) == d:
+                    grid[ps.index(int(r["p"])), qs.index(int(r["q"]))] = float(r[f"median_{crit}"])
+            ax = axes[i, j]
+            im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis_r")
+            ax.set_xticks(range(len(qs)), qs)
+            ax.set_yticks(range(len(ps)), ps)
+            ax.set_xlabel("q (MA order)")
+            ax.set_ylabel("p (AR order)")
+            best = (
+                np.unravel_index(np.nanargmin(grid), grid.shape)
+                if np.isfinite(grid).any()
+                else None
+            )
+            if best is not None:
+                ax.plot(best[1], best[0], "r*", ms=12, label="lowest")
+            if int(chosen[1]) == d and chosen[0] in ps and chosen[2] in qs:
+                ax.plot(
+                    qs.index(chosen[2]),
+                    ps.index(chosen[0]),
+                    "wo",
+                    mfc="none",
+                    ms=12,
+                    mew=2,
+                    label="configured",
+                )
+            ax.set_title(f"median {crit.upper()}, d = {d}", fontsize="medium")
+            fig.colorbar(im, ax=ax)
+    axes[0, 0].legend(fontsize="x-small", loc="upper right")
+    _save(fig, path, style)
