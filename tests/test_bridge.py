@@ -10,12 +10,7 @@ TEESTA = Bridge(n_modes=3)
 
 def closed_form_frequencies(bridge, n):
     n = np.arange(1, n + 1)
-    return (
-        n**2
-        * np.pi
-        / (2 * bridge.span**2)
-        * np.sqrt(bridge.flexural_rigidity / bridge.mass_per_length)
-    )
+    return n**2 * np.pi / (2 * bridge.span**2) * np.sqrt(bridge.flexural_rigidity / bridge.mass_per_length)
 
 
 def test_natural_frequencies_match_closed_form():
@@ -89,9 +84,7 @@ def test_zero_severity_reproduces_healthy_exactly():
 
 
 def test_zones_combine_and_select_elements_by_centre():
-    ei = element_rigidities(
-        Bridge(n_elements=50), [DamageZone(25.0, 1.0, 0.4), DamageZone(10.0, 2.0, 0.5)]
-    )
+    ei = element_rigidities(Bridge(n_elements=50), [DamageZone(25.0, 1.0, 0.4), DamageZone(10.0, 2.0, 0.5)])
     h = 1.0
     damaged = np.flatnonzero(ei < 6.96e10)
     centres = (damaged + 0.5) * h

@@ -14,9 +14,7 @@ def arma_series(n, seed, mean=0.002, scale=0.01):
     from statsmodels.tsa.arima_process import arma_generate_sample
 
     rng = np.random.default_rng(seed)
-    y = arma_generate_sample(
-        np.r_[1, -PHI], np.r_[1, THETA], n, distrvs=rng.standard_normal, burnin=500
-    )
+    y = arma_generate_sample(np.r_[1, -PHI], np.r_[1, THETA], n, distrvs=rng.standard_normal, burnin=500)
     return mean + scale * y
 
 
@@ -69,9 +67,7 @@ def test_at_least_as_good_as_statsmodels_and_agrees_at_the_optimum(statsmodels_a
 def test_on_passage_records_not_worse_than_statsmodels(statsmodels_arima):
     from vbishm.passage import PassageSetup, Simulation, simulate
 
-    p = simulate(
-        PassageSetup(simulation=Simulation(noise_ratio=0.05), sensors=(12.5, 25.0)), index=1
-    )
+    p = simulate(PassageSetup(simulation=Simulation(noise_ratio=0.05), sensors=(12.5, 25.0)), index=1)
     for rec in p.acceleration:
         ours = fit(rec)
         with warnings.catch_warnings():
@@ -106,3 +102,16 @@ def test_unfittable_record_is_reported_not_raised():
     assert isinstance(res.converged, bool)
     assert res.coefficients.shape == (5,)
     assert res.message
+
+
+def test_adf_pvalue_matches_statsmodels():
+    from statsmodels.tsa.stattools import adfuller
+    from vbishm.features import adf_pvalue
+
+    rng = np.random.default_rng(0)
+    for i in range(4):
+        y = np.cumsum(rng.standard_normal(400)) * 0.1 + (rng.standard_normal(400) if i % 2 else 0)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            expected = adfuller(y, regression="c", autolag="AIC")[1]
+        assert adf_pvalue(y) == pytest.approx(expected, rel=1e-8, abs=1e-14)

@@ -61,8 +61,7 @@ def test_half_car_dynamic_amplification_on_smooth_road():
     # static maximum of the midspan deflection under both axle loads, full FE model
     fronts = np.arange(0.0, setup.bridge.span + vsys.length, 0.05)
     static = [
-        static_deflection(setup.bridge, fx + vsys.offsets, vsys.static_loads, [25.0])[0]
-        for fx in fronts
+        static_deflection(setup.bridge, fx + vsys.offsets, vsys.static_loads, [25.0])[0] for fx in fronts
     ]
     static_peak = -min(static)
     assert 6.5e-3 < static_peak < 6.7e-3  # a few mm, 6.61 mm by hand

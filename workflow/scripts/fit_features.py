@@ -7,9 +7,7 @@ with job_log(snakemake) as log:
 
     source = snakemake.input[0]
     sensor_x, acceleration, passage_attrs = io.read_acceleration(source)
-    spec = features.ArimaSpec(
-        **{**snakemake.params.arima, "order": tuple(snakemake.params.arima["order"])}
-    )
+    spec = features.ArimaSpec(**{**snakemake.params.arima, "order": tuple(snakemake.params.arima["order"])})
     fits, adf = [], []
     for i, x in enumerate(sensor_x):
         label = f"{source}: sensor {i} (x = {x:g} m)"
@@ -28,7 +26,5 @@ with job_log(snakemake) as log:
     keep = ("case", "severity", "role", "seed", "observations.seed")
     attrs = {k: passage_attrs[k] for k in keep if k in passage_attrs}
     attrs["source"] = source
-    io.write_features(
-        snakemake.output[0], sensor_x, fits, adf, spec, {**attrs, **job_metadata(snakemake)}
-    )
+    io.write_features(snakemake.output[0], sensor_x, fits, adf, spec, {**attrs, **job_metadata(snakemake)})
     log.info("fitted %d records, %d converged", len(fits), sum(f.converged for f in fits))

@@ -10,13 +10,9 @@ with job_log(snakemake) as log:
     physics = snakemake.params.physics
     damage = snakemake.params.damage
     setup = config.passage_setup(physics)
-    zones = [
-        DamageZone(float(c), float(damage["length"]), damage["severity"]) for c in damage["centres"]
-    ]
+    zones = [DamageZone(float(c), float(damage["length"]), damage["severity"]) for c in damage["centres"]]
     ei = element_rigidities(setup.bridge, zones)
-    damaged_length = float(
-        (ei < setup.bridge.flexural_rigidity).sum() * setup.bridge.element_length
-    )
+    damaged_length = float((ei < setup.bridge.flexural_rigidity).sum() * setup.bridge.element_length)
     wc = snakemake.wildcards
     passage = simulate(
         setup,

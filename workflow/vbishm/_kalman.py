@@ -9,7 +9,9 @@ in Harvey's state-space form with r = max(p, q + 1) states, started from the
 stationary distribution. The likelihood is concentrated in mu (GLS, by running
 the filter on y and on a column of ones at once) and in sigma2, so the optimiser
 only sees the p + q coefficients, through the partial-autocorrelation transform
-that keeps them stationary and invertible.
+that keeps them stationary and invertible. The optimiser is Levenberg-Marquardt
+on the exact likelihood written as a sum of squares, compiled with the filter,
+so a fit makes no Python-level calls per iteration.
 """
 
 from __future__ import annotations
@@ -192,37 +194,6 @@ def profile_loglik(y, phi, theta):
 
 
 @njit(cache=True)
-def objective(x, y, p, q):
-    """Negative profile loglik per observation and its forward-difference gradient.
-
-    Forward differences cost p + q filter passes instead of 2 (p + q); at a
-    relative step of 1e-7 their error is far below the 0.01 loglik tolerance.
-    """
-    n = y.shape[0]
-    m = x.shape[0]
-    phi, theta = constrain(x, p, q)
-    ll, _, _, ok = profile_loglik(y, phi, theta)
-    if not ok:
-        return 1e10, np.zeros(m)
-    grad = np.zeros(m)
-    xp = x.copy()
-    for i in range(m):
-        h = 1e-7 * max(1.0, abs(x[i]))
-        xp[i] = x[i] + h
-        ph, th = constrain(xp, p, q)
-        lp, _, _, okp = profile_loglik(y, ph, th)
-        if not okp:
-            xp[i] = x[i] - h
-            ph, th = constrain(xp, p, q)
-            lp, _, _, okp = profile_loglik(y, ph, th)
-            h = -h
-        xp[i] = x[i]
-        if okp:
-            grad[i] = -(lp - ll) / h / n
-    return -ll / n, grad
-
-
-@njit(cache=True)
 def gaussian_loglik(y, mu, phi, theta, sigma2):
     """Exact loglik at given parameters (no concentration), as statsmodels' ``loglike``."""
     syy, sy1, s11, slog, ok = filter_arma(y, phi, theta)
@@ -231,3 +202,166 @@ def gaussian_loglik(y, mu, phi, theta, sigma2):
     n = y.shape[0]
     ss = syy - 2 * mu * sy1 + mu * mu * s11
     return -0.5 * n * (LOG_2PI + np.log(sigma2)) - 0.5 * ss / sigma2 - 0.5 * slog
+
+
+@njit(cache=True)
+def _innovations(y, phi, theta, vy, v1, fs):
+    """One filter pass storing the innovations of y and of ones and their variances."""
+    p, q = phi.shape[0], theta.shape[0]
+    r = max(p, q + 1)
+    ph = np.zeros(r)
+    ph[:p] = phi
+    rv = np.zeros(r)
+    rv[0] = 1.0
+    for j in range(q):
+        rv[j + 1] = theta[j]
+    pm, ok = _stationary_cov(ph, rv)
+    if not ok or not (pm[0, 0] > 0.0) or not np.isfinite(pm[0, 0]):
+        return False
+    pm = 0.5 * (pm + pm.T)
+    ay = np.zeros(r)
+    a1 = np.zeros(r)
+    kg = np.zeros(r)
+    tp = np.zeros((r, r))
+    steady = False
+    for t in range(y.shape[0]):
+        f = pm[0, 0]
+        if not (f > 0.0):
+            return False
+        vy[t] = y[t] - ay[0]
+        v1[t] = 1.0 - a1[0]
+        fs[t] = f
+        for i in range(r):
+            nxt = pm[i + 1, 0] if i + 1 < r else 0.0
+            kg[i] = (ph[i] * pm[0, 0] + nxt) / f
+        y0 = ay[0]
+        o0 = a1[0]
+        for i in range(r):
+            ny = ay[i + 1] if i + 1 < r else 0.0
+            n1 = a1[i + 1] if i + 1 < r else 0.0
+            ay[i] = ph[i] * y0 + ny + kg[i] * vy[t]
+            a1[i] = ph[i] * o0 + n1 + kg[i] * v1[t]
+        if steady:
+            continue
+        for i in range(r):
+            for j in range(r):
+                nxt = pm[i + 1, j] if i + 1 < r else 0.0
+                tp[i, j] = ph[i] * pm[0, j] + nxt
+        change = 0.0
+        for i in range(r):
+            for j in range(r):
+                nxt = tp[i, j + 1] if j + 1 < r else 0.0
+                val = tp[i, 0] * ph[j] + nxt + rv[i] * rv[j] - kg[i] * kg[j] * f
+                change = max(change, abs(val - pm[i, j]))
+                pm[i, j] = val
+        if change < 1e-19 * pm[0, 0]:
+            steady = True
+    return True
+
+
+@njit(cache=True)
+def scaled_residuals(x, y, p, q, out, vy, v1, fs):
+    """Residuals whose sum of squares is the exact concentrated -2 loglik (up to a constant).
+
+    r_t = (v^y_t - mu v^1_t) / sqrt(F_t) * (prod F)^(1 / 2n), mu by GLS (Ansley's
+    device: the exact likelihood as a sum of squares). Returns ok.
+    """
+    phi, theta = constrain(x, p, q)
+    if not _innovations(y, phi, theta, vy, v1, fs):
+        return False
+    n = y.shape[0]
+    sy1 = 0.0
+    s11 = 0.0
+    slog = 0.0
+    for t in range(n):
+        sy1 += vy[t] * v1[t] / fs[t]
+        s11 += v1[t] * v1[t] / fs[t]
+        slog += np.log(fs[t])
+    if not (s11 > 0.0):
+        return False
+    mu = sy1 / s11
+    scale = np.exp(slog / (2 * n))
+    for t in range(n):
+        out[t] = (vy[t] - mu * v1[t]) / np.sqrt(fs[t]) * scale
+    return True
+
+
+@njit(cache=True)
+def fit_lm(y, x0, p, q, max_iter, lam0=1.0):
+    """Levenberg-Marquardt on :func:`scaled_residuals` from ``x0``.
+
+    Returns (x, loglik, mu, sigma2, converged, iterations). The Jacobian is by
+    forward differences; the damping follows the usual x10 / /10 rule. A large
+    initial damping (1: gradient-like first steps) keeps the path in the start's
+    basin, which on these multimodal surfaces found better optima than bold
+    Gauss-Newton jumps (measured on 48 passage records: never below
+    statsmodels' optimum, against 2 of 48 with 1e-3).
+    """
+    n = y.shape[0]
+    m = x0.shape[0]
+    x = x0.copy()
+    vy = np.empty(n)
+    v1 = np.empty(n)
+    fs = np.empty(n)
+    r = np.empty(n)
+    rt = np.empty(n)
+    jac = np.empty((n, m))
+    if not scaled_residuals(x, y, p, q, r, vy, v1, fs):
+        return x, -np.inf, 0.0, 0.0, False, 0
+    cost = np.dot(r, r)
+    lam = lam0
+    converged = False
+    it = 0
+    xt = x.copy()
+    for it in range(1, max_iter + 1):
+        for i in range(m):
+            h = 1e-7 * max(1.0, abs(x[i]))
+            xt[:] = x
+            xt[i] = x[i] + h
+            if not scaled_residuals(xt, y, p, q, rt, vy, v1, fs):
+                xt[i] = x[i] - h
+                h = -h
+                if not scaled_residuals(xt, y, p, q, rt, vy, v1, fs):
+                    return x, -np.inf, 0.0, 0.0, False, it
+            for t in range(n):
+                jac[t, i] = (rt[t] - r[t]) / h
+        jtj = jac.T @ jac
+        g = jac.T @ r
+        gmax = 0.0
+        for i in range(m):
+            gmax = max(gmax, abs(g[i]) / (cost + 1e-300))
+        if gmax < 1e-9:
+            converged = True
+            break
+        improved = False
+        for _ in range(30):
+            a = jtj.copy()
+            for i in range(m):
+                a[i, i] += lam * max(jtj[i, i], 1e-12)
+            step = -g.copy()
+            if not _solve_in_place(a, step):
+                lam *= 10.0
+                continue
+            for i in range(m):
+                xt[i] = x[i] + step[i]
+            if scaled_residuals(xt, y, p, q, rt, vy, v1, fs):
+                new_cost = np.dot(rt, rt)
+                if new_cost < cost:
+                    rel = (cost - new_cost) / cost
+                    x[:] = xt
+                    r[:] = rt
+                    cost = new_cost
+                    lam = max(lam / 10.0, 1e-12)
+                    improved = True
+                    break
+            lam *= 10.0
+        if not improved:
+            # no descent left along the damped Gauss-Newton directions: a stationary point
+            converged = gmax < 1e-6
+            break
+        if rel < 1e-13:
+            converged = True
+            break
+    phi, theta = constrain(x, p, q)
+    ll, mu, sigma2, ok = profile_loglik(y, phi, theta)
+    return x, ll, mu, sigma2, converged and ok, it

@@ -57,9 +57,7 @@ class Bridge:
             raise ParameterError("bridge.n_elements", self.n_elements, "an integer >= 2")
         # 2 (N + 1) nodal DOFs less the two fixed supports
         if int(self.n_modes) != self.n_modes or not 1 <= self.n_modes <= 2 * self.n_elements:
-            raise ParameterError(
-                "bridge.n_modes", self.n_modes, f"an integer in [1, {2 * self.n_elements}]"
-            )
+            raise ParameterError("bridge.n_modes", self.n_modes, f"an integer in [1, {2 * self.n_elements}]")
 
     @property
     def element_length(self) -> float:

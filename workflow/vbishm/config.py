@@ -107,9 +107,7 @@ def validate(cfg: Mapping[str, Any]) -> None:
     spec = arima_spec(cfg)
     cases = cfg["damage"]["cases"]
     if HEALTHY in cases:
-        raise ParameterError(
-            "damage.cases", HEALTHY, f"a case name other than {HEALTHY!r} (reserved)"
-        )
+        raise ParameterError("damage.cases", HEALTHY, f"a case name other than {HEALTHY!r} (reserved)")
     for name in cases:
         if not str(name).replace("_", "").replace("-", "").isalnum():
             raise ParameterError("damage.cases", name, "a name of letters, digits, '_' or '-'")

@@ -48,9 +48,7 @@ class DetectionSettings:
         if self.covariance not in COVARIANCES:
             raise ParameterError("detection.covariance", self.covariance, f"one of {COVARIANCES}")
         if self.threshold_method not in THRESHOLDS:
-            raise ParameterError(
-                "detection.threshold.method", self.threshold_method, f"one of {THRESHOLDS}"
-            )
+            raise ParameterError("detection.threshold.method", self.threshold_method, f"one of {THRESHOLDS}")
         if not 0 < self.level < 1:
             raise ParameterError("detection.threshold.level", self.level, "in (0, 1)")
 
@@ -227,14 +225,9 @@ def detect(
     valid = np.isfinite(d2)
     n_valid = valid.sum(axis=1)
     with np.errstate(invalid="ignore"):
-        rate = np.where(
-            n_valid > 0, (np.nan_to_num(d2, nan=-np.inf) > thr).sum(axis=1) / n_valid, np.nan
-        )
+        rate = np.where(n_valid > 0, (np.nan_to_num(d2, nan=-np.inf) > thr).sum(axis=1) / n_valid, np.nan)
     di = np.nansum(d2, axis=1)
     auc = np.array(
-        [
-            [roc_auc(d2[healthy_state, :, s], d2[k, :, s]) for s in range(n_sensor)]
-            for k in range(n_state)
-        ]
+        [[roc_auc(d2[healthy_state, :, s], d2[k, :, s]) for s in range(n_sensor)] for k in range(n_state)]
     )
     return DetectionResult(d2, ref_sq, thr, rate, di, auc, n_valid, n_ref)

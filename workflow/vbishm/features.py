@@ -4,9 +4,11 @@ Two engines give the same quantities:
 
 - ``kalman`` (default): exact Gaussian likelihood from a compiled Kalman filter
   (:mod:`vbishm._kalman`), concentrated in the mean and the innovation
-  variance, maximised by L-BFGS-B over the partial-autocorrelation transform
-  of the AR and MA coefficients (stationary and invertible by construction),
-  from a Hannan-Rissanen start and from zeros; the better optimum is kept.
+  variance,
+  maximised by Levenberg-Marquardt over the partial-autocorrelation transform
+  of the AR and MA coefficients (stationary and invertible by construction)
+  from three starts (Hannan-Rissanen, zeros, and a Nyquist-null MA start);
+  the surface is multimodal on these records, so the best optimum is kept.
 - ``statsmodels``: ``statsmodels.tsa.arima.model.ARIMA(y, order, trend='c').fit()``,
   the reference.
 
@@ -24,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 ENGINES = ("kalman", "statsmodels")
+MAX_ITERATIONS = 300
 
 
 class FeatureError(ValueError):
@@ -67,9 +70,7 @@ class ArimaSpec:
     @property
     def terms(self) -> tuple[str, ...]:
         p, _, q = self.order
-        return tuple(f"ar.L{i}" for i in range(1, p + 1)) + tuple(
-            f"ma.L{j}" for j in range(1, q + 1)
-        )
+        return tuple(f"ar.L{i}" for i in range(1, p + 1)) + tuple(f"ma.L{j}" for j in range(1, q + 1))
 
     @property
     def n_params(self) -> int:
@@ -121,9 +122,7 @@ def check_record(y: np.ndarray, spec: ArimaSpec, label: str = "record") -> np.nd
     p, d, q = spec.order
     minimum = max(30, 10 * (p + q + 1)) + d
     if y.size < minimum:
-        raise FeatureError(
-            f"{label}: {y.size} samples are too few for ARIMA{spec.order} (need >= {minimum})"
-        )
+        raise FeatureError(f"{label}: {y.size} samples are too few for ARIMA{spec.order} (need >= {minimum})")
     w = np.diff(y, n=d) if d else y
     if np.ptp(w) <= 1e-12 * max(1.0, float(np.abs(w).max())):
         raise FeatureError(f"{label}: the series is constant; no ARIMA model can be fitted")
@@ -145,43 +144,35 @@ def _criteria(loglik: float, nobs: int, spec: ArimaSpec) -> tuple[float, float]:
     return -2 * loglik + 2 * k, -2 * loglik + math.log(nobs) * k
 
 
-def _fit_kalman(w: np.ndarray, spec: ArimaSpec) -> ArimaFit:
-    from scipy.optimize import minimize
+NYQUIST_NULL_MA = (1.9, 0.9025)
+"""MA start with a double root at z = -0.95: the anti-alias filter leaves a spectral
+null near Nyquist that pulls noise-free records' MA roots towards -1."""
 
+
+def _fit_kalman(w: np.ndarray, spec: ArimaSpec) -> ArimaFit:
     from . import _kalman
 
     p, _, q = spec.order
     w = np.ascontiguousarray(w, dtype=float)
-    starts = {"hannan_rissanen": _unconstrain_start(hannan_rissanen(w, p, q), p, q), "zeros": None}
-    starts["zeros"] = np.zeros(p + q)
+    hr = hannan_rissanen(w, p, q)
+    starts = {"hannan_rissanen": hr, "zeros": (np.zeros(p), np.zeros(q))}
+    if q == 2:
+        starts["nyquist_null"] = (hr[0], np.array(NYQUIST_NULL_MA))
     best = None
     notes = []
-    for name, x0 in starts.items():
-        try:
-            res = minimize(
-                _kalman.objective,
-                x0,
-                args=(w, p, q),
-                jac=True,
-                method="L-BFGS-B",
-                options={"maxiter": 1000, "ftol": 1e-12, "gtol": 1e-6},
-            )
-        except (ValueError, FloatingPointError, np.linalg.LinAlgError) as exc:
-            notes.append(f"{name}: {type(exc).__name__}: {exc}")
+    for name, start in starts.items():
+        x0 = _unconstrain_start(start, p, q)
+        x, ll, mu, s2, conv, nit = _kalman.fit_lm(w, x0, p, q, MAX_ITERATIONS)
+        notes.append(f"{name}: loglik {ll:.6g}, {'converged' if conv else 'not converged'} in {nit} it")
+        if not np.isfinite(ll):
             continue
-        phi, theta = _kalman.constrain(res.x, p, q)
-        ll, mu, s2, ok = _kalman.profile_loglik(w, phi, theta)
-        # L-BFGS-B may stop in the line search at the optimum, where a numerical
-        # gradient is noise; a small gradient counts as converged
-        small_grad = bool(np.all(np.abs(res.jac) < 1e-5))
-        conv = bool(ok and np.isfinite(ll) and (res.success or small_grad))
-        notes.append(f"{name}: {'ok' if conv else 'failed'} ({res.message}, nit={res.nit})")
-        cand = (conv, ll, name, phi, theta, mu, s2)
-        if ok and (best is None or (cand[0], cand[1]) > (best[0], best[1])):
-            best = cand
+        # prefer a converged fit, then the higher likelihood: the surface is multimodal
+        if best is None or (conv, ll) > (best[0], best[1]):
+            best = (conv, ll, name, x, mu, s2)
     if best is None:
         return _failed(w, spec, "; ".join(notes))
-    conv, ll, name, phi, theta, mu, s2 = best
+    conv, ll, name, x, mu, s2 = best
+    phi, theta = _kalman.constrain(x, p, q)
     aic, bic = _criteria(ll, w.size, spec)
     return ArimaFit(
         coefficients=np.concatenate([phi, theta]),
@@ -288,11 +279,59 @@ def _unconstrain_start(start: tuple[np.ndarray, np.ndarray], p: int, q: int) -> 
     return np.concatenate(out) if out else np.zeros(p + q)
 
 
-def adf_pvalue(y: np.ndarray) -> float:
-    """Augmented Dickey-Fuller p-value (constant, lag order by AIC), as the paper tests."""
-    from statsmodels.tsa.stattools import adfuller
+# MacKinnon (1994) response-surface coefficients of the ADF tau statistic, constant
+# only, one series (as tabulated in statsmodels.tsa.adfvalues): below TAU_STAR the
+# small-p polynomial, above it the large-p one; p = Phi(poly(tau)).
+_TAU_MIN, _TAU_MAX, _TAU_STAR = -18.83, 2.74, -1.61
+_TAU_SMALLP = (2.1659, 1.4412, 0.038269)
+_TAU_LARGEP = (1.7339, 0.93202, -0.12745, -0.010368)
 
-    return float(adfuller(np.asarray(y, dtype=float), regression="c", autolag="AIC")[1])
+
+def mackinnon_pvalue(tau: float) -> float:
+    """Approximate p-value of the ADF statistic (regression with a constant)."""
+    if tau > _TAU_MAX:
+        return 1.0
+    if tau < _TAU_MIN:
+        return 0.0
+    coef = _TAU_SMALLP if tau <= _TAU_STAR else _TAU_LARGEP
+    z = sum(c * tau**i for i, c in enumerate(coef))
+    return 0.5 * math.erfc(-z / math.sqrt(2))
+
+
+def _adf_regression(x: np.ndarray, lag: int, rows: int) -> tuple[float, float]:
+    """OLS of the last ``rows`` differences on [const, level, lag differences]: (AIC, tau)."""
+    dx = np.diff(x)
+    n = dx.size
+    cols = [np.ones(rows), x[n - rows : n]]
+    cols += [dx[n - rows - i : n - i] for i in range(1, lag + 1)]
+    a = np.column_stack(cols)
+    target = dx[n - rows :]
+    coef, *_ = np.linalg.lstsq(a, target, rcond=None)
+    resid = target - a @ coef
+    ssr = float(resid @ resid)
+    k = a.shape[1]
+    llf = -rows / 2 * (math.log(2 * math.pi) + math.log(ssr / rows) + 1)
+    aic = -2 * llf + 2 * k
+    cov = ssr / (rows - k) * np.linalg.inv(a.T @ a)
+    return aic, float(coef[1] / math.sqrt(cov[1, 1]))
+
+
+def adf_pvalue(y: np.ndarray) -> float:
+    """Augmented Dickey-Fuller p-value (constant, lag order by AIC), as the paper tests.
+
+    Same procedure as ``statsmodels.tsa.stattools.adfuller(y, regression="c",
+    autolag="AIC")`` (Schwert's maximum lag, lags compared on a common sample,
+    the chosen lag refitted on all rows it allows), without statsmodels' import.
+    """
+    x = np.asarray(y, dtype=float)
+    nobs = x.size
+    maxlag = min(int(math.ceil(12 * (nobs / 100) ** 0.25)), nobs // 2 - 2)
+    if maxlag < 0:
+        raise FeatureError(f"{nobs} samples are too few for the ADF test")
+    common = nobs - 1 - maxlag
+    aics = [_adf_regression(x, lag, common)[0] for lag in range(maxlag + 1)]
+    best = int(np.argmin(aics))
+    return mackinnon_pvalue(_adf_regression(x, best, nobs - 1 - best)[1])
 
 
 def order_table(

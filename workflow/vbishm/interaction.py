@@ -97,9 +97,7 @@ def integrate(
     dphi = modes.shape(pos, derivative=1)
     on = (pos >= 0) & (pos <= modes.span)
     r = np.stack([road.on_grid(x0 + o, speed * dt, n_steps) for o in vehicle.offsets], axis=1)
-    dr = np.stack(
-        [road.on_grid(x0 + o, speed * dt, n_steps, derivative=1) for o in vehicle.offsets], axis=1
-    )
+    dr = np.stack([road.on_grid(x0 + o, speed * dt, n_steps, derivative=1) for o in vehicle.offsets], axis=1)
 
     omega = modes.angular_frequencies
     mass = np.zeros((n, n))
@@ -138,9 +136,7 @@ def integrate(
     a4, a5 = GAMMA / BETA - 1, dt / 2 * (GAMMA / BETA - 2)
     eff = stiff + a0 * mass + a1 * damp
     # H maps the state (u, v, a) at step k to the right-hand side at step k + 1
-    h = np.concatenate(
-        [a0 * mass + a1 * damp, a2 * mass + a4 * damp, a3 * mass + a5 * damp], axis=2
-    )
+    h = np.concatenate([a0 * mass + a1 * damp, a2 * mass + a4 * damp, a3 * mass + a5 * damp], axis=2)
     sol = np.linalg.solve(eff, np.concatenate([h, force[:, :, None]], axis=2))
     gu, fu = sol[:, :, : 3 * n], sol[:, :, 3 * n]
     eye = np.eye(n)

@@ -52,9 +52,7 @@ def flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
         elif isinstance(value, bool | np.bool_):
             out[name] = int(value)
         elif isinstance(value, list | tuple):
-            if all(
-                isinstance(v, int | float | np.number) and not isinstance(v, bool) for v in value
-            ):
+            if all(isinstance(v, int | float | np.number) and not isinstance(v, bool) for v in value):
                 out[name] = np.asarray(value, dtype=float)
             else:
                 out[name] = json.dumps(value)

@@ -119,9 +119,7 @@ class PassageSetup:
             raise ParameterError("sensors", self.sensors, "a non-empty list of positions")
         for s in sensors:
             if not 0 < s < self.bridge.span:
-                raise ParameterError(
-                    "sensors", s, f"strictly inside the span (0, {self.bridge.span}) m"
-                )
+                raise ParameterError("sensors", s, f"strictly inside the span (0, {self.bridge.span}) m")
         if len(set(sensors)) != len(sensors):
             raise ParameterError("sensors", self.sensors, "distinct positions")
         object.__setattr__(self, "sensors", sensors)
@@ -185,9 +183,7 @@ def seed_sequence(study_seed: int, role: str, index: int, purpose: str) -> np.ra
     """The stream of one passage for one purpose (``roughness``, ``operation``, ``noise``)."""
     if role not in ROLES:
         raise ParameterError("role", role, f"one of {sorted(ROLES)}")
-    return np.random.SeedSequence(
-        int(study_seed), spawn_key=(ROLES[role], int(index), _PURPOSE[purpose])
-    )
+    return np.random.SeedSequence(int(study_seed), spawn_key=(ROLES[role], int(index), _PURPOSE[purpose]))
 
 
 def study_road(setup: PassageSetup, study_seed: int) -> RoadProfile:
@@ -216,9 +212,7 @@ def simulate(
         road = study_road(setup, study_seed)
     vehicle = setup.vehicle.with_mass_factor(mass_factor) if mass_factor != 1 else setup.vehicle
     noise_rng = np.random.default_rng(seed_sequence(study_seed, role, index, "noise"))
-    return simulate_on_road(
-        setup, damage, road, speed, noise_rng, vehicle=vehicle, mass_factor=mass_factor
-    )
+    return simulate_on_road(setup, damage, road, speed, noise_rng, vehicle=vehicle, mass_factor=mass_factor)
 
 
 def simulate_on_road(

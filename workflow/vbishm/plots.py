@@ -87,9 +87,7 @@ def existence(ds, path: str | os.PathLike, style: Style = Style()) -> None:
         ax.xaxis.get_major_locator().set_params(integer=True)
     axes[0, 0].set_ylabel("squared Mahalanobis distance D$^2$ (-)")
     axes[0, -1].legend(fontsize="small")
-    fig.suptitle(
-        f"Existence at x = {ds.sensor_x.values[s]:g} m; {_protocol(ds)}", fontsize="medium"
-    )
+    fig.suptitle(f"Existence at x = {ds.sensor_x.values[s]:g} m; {_protocol(ds)}", fontsize="medium")
     _save(fig, path, style)
 
 
@@ -114,9 +112,7 @@ def location(ds, path: str | os.PathLike, style: Style = Style()) -> None:
         ax.set_xlabel("sensor position (m)")
     axes[0, 0].set_ylabel("damage index $\\sum D^2$ (-)")
     axes[0, -1].legend(fontsize="small")
-    fig.suptitle(
-        f"Location (vertical lines: true damage centres); {_protocol(ds)}", fontsize="medium"
-    )
+    fig.suptitle(f"Location (vertical lines: true damage centres); {_protocol(ds)}", fontsize="medium")
     _save(fig, path, style)
 
 
@@ -131,9 +127,7 @@ def severity(ds, path: str | os.PathLike, style: Style = Style()) -> None:
         centres = [float(c) for c in str(ds.damage_centres.values[idx[0]]).split(",") if c]
         s = int(np.argmin(np.abs(x - centres[0]))) if centres else 0
         sev = [0.0] + [float(ds.severity.values[k]) for k in idx]
-        di = [float(ds.damage_index.values[0, s])] + [
-            float(ds.damage_index.values[k, s]) for k in idx
-        ]
+        di = [float(ds.damage_index.values[0, s])] + [float(ds.damage_index.values[k, s]) for k in idx]
         rho = float(ds.severity_spearman.values[idx[0], s])
         ax.semilogy(
             np.array(sev) * 100,
@@ -188,9 +182,7 @@ def passage_overview(
     _save(fig, path, style)
 
 
-def order_selection(
-    table: Sequence[Mapping[str, Any]], chosen: Sequence[int], path, style: Style = Style()
-):
+def order_selection(table: Sequence[Mapping[str, Any]], chosen: Sequence[int], path, style: Style = Style()):
     """Median AIC and BIC over the (p, q) grid for each d, the chosen order marked."""
     ds = sorted({int(r["d"]) for r in table})
     ps = sorted({int(r["p"]) for r in table})
@@ -208,11 +200,7 @@ def order_selection(
             ax.set_yticks(range(len(ps)), ps)
             ax.set_xlabel("q (MA order)")
             ax.set_ylabel("p (AR order)")
-            best = (
-                np.unravel_index(np.nanargmin(grid), grid.shape)
-                if np.isfinite(grid).any()
-                else None
-            )
+            best = np.unravel_index(np.nanargmin(grid), grid.shape) if np.isfinite(grid).any() else None
             if best is not None:
                 ax.plot(best[1], best[0], "r*", ms=12, label="lowest")
             if int(chosen[1]) == d and chosen[0] in ps and chosen[2] in qs:

@@ -112,9 +112,7 @@ class RoadProfile:
     @property
     def step(self) -> float:
         """Frequency step dn, cycles/m."""
-        return (
-            float(self.frequencies[1] - self.frequencies[0]) if self.frequencies.size > 1 else 1.0
-        )
+        return float(self.frequencies[1] - self.frequencies[0]) if self.frequencies.size > 1 else 1.0
 
     def at(self, x: np.ndarray) -> np.ndarray:
         """Elevation at arbitrary points by direct summation, m (slow; for checks)."""

@@ -44,9 +44,7 @@ class ParameterMatrices:
     baseline_seeds: list[int]
 
 
-def load_matrices(
-    baseline_files: Sequence[str], test_files: Sequence[Sequence[str]]
-) -> ParameterMatrices:
+def load_matrices(baseline_files: Sequence[str], test_files: Sequence[Sequence[str]]) -> ParameterMatrices:
     """Read the feature files: ``test_files[state][observation]``, every state the same seeds.
 
     Raises
@@ -95,9 +93,7 @@ def load_matrices(
     )
 
 
-def location_error(
-    sensor_x: np.ndarray, index: np.ndarray, centres: Sequence[float]
-) -> tuple[float, float]:
+def location_error(sensor_x: np.ndarray, index: np.ndarray, centres: Sequence[float]) -> tuple[float, float]:
     """(estimated location, distance to the nearest true centre), m; NaN without a centre."""
     if not centres or not np.any(np.isfinite(index)):
         return float("nan"), float("nan")
@@ -115,9 +111,7 @@ def build_dataset(
     """Run detection and return it as the contract's xarray dataset."""
     import xarray as xr
 
-    res: DetectionResult = detect(
-        mats.test, mats.test_ok, mats.baseline, mats.baseline_ok, settings
-    )
+    res: DetectionResult = detect(mats.test, mats.test_ok, mats.baseline, mats.baseline_ok, settings)
     n_state = len(states)
     est = np.full(n_state, np.nan)
     err = np.full(n_state, np.nan)
@@ -322,6 +316,4 @@ def write_summary(ds, path: str | os.PathLike) -> None:
             writer = csv.DictWriter(fh, fieldnames=SUMMARY_COLUMNS)
             writer.writeheader()
             for row in rows:
-                writer.writerow(
-                    {k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()}
-                )
+                writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})

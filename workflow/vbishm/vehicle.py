@@ -132,9 +132,7 @@ class HalfCar:
 
     def with_mass_factor(self, factor: float) -> HalfCar:
         """Scale the body mass and, with it, the pitch inertia (same mass distribution)."""
-        return replace(
-            self, body_mass=self.body_mass * factor, pitch_inertia=self.pitch_inertia * factor
-        )
+        return replace(self, body_mass=self.body_mass * factor, pitch_inertia=self.pitch_inertia * factor)
 
     def system(self) -> VehicleSystem:
         ms, j = self.body_mass, self.pitch_inertia
