@@ -12,6 +12,16 @@ configfile: "config/config.yaml"
 
 
 include: "workflow/rules/common.smk"
+
+
+wildcard_constraints:
+    cell=r"[A-Za-z0-9_.=,+-]+",
+    case=r"[A-Za-z][A-Za-z0-9_-]*",
+    severity=r"[0-9.]+",
+    role="baseline|test",
+    seed=r"[0-9]+",
+
+
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/features.smk"
 include: "workflow/rules/detection.smk"
@@ -19,8 +29,7 @@ include: "workflow/rules/plots.smk"
 
 
 rule all:
-    input:
-        DETECTION,
-        SUMMARY,
-        FIGURES,
     default_target: True
+    input:
+        rules.detection.input,
+        FIGURES,

@@ -1,30 +1,61 @@
-# Stage 3: every feature file of the study -> detection.nc and summary.csv.
+# Stage 3: the feature files of a cell -> its detection file and summary; grid studies
+# also gather every cell into detectability.nc.
 
 
 rule detect:
     input:
-        baseline=expand_keys(FEATURE, baseline_keys()),
-        test=[expand_keys(FEATURE, test_keys(c, s)) for c, s in STATES],
+        unpack(detect_input),
     output:
         detection=DETECTION,
         summary=SUMMARY,
-    params:
-        states=[damage_state(c, s) for c, s in STATES],
-        n_test=N_TEST,
-        detection=config["detection"],
     log:
-        LOGS + "/detect.log",
+        f"{LOGS}/detect.log",
     benchmark:
-        BENCH + "/detect.tsv"
+        f"{BENCH}/detect.tsv"
+    conda:
+        "../envs/vbishm.yaml"
     threads: 1
     resources:
         mem_mb=2000,
         runtime=30,
+    params:
+        states=[damage_state(c, s) for c, s in STATES],
+        n_test=N_TEST,
+        detection=canonical(config["detection"]),
     script:
         "../scripts/detect.py"
 
 
+use rule detect as detect_cell with:
+    output:
+        detection=CELL_DETECTION,
+        summary=CELL_SUMMARY,
+    log:
+        f"{LOGS}/detect/{{cell}}.log",
+    benchmark:
+        f"{BENCH}/detect/{{cell}}.tsv"
+
+
+rule detectability:
+    input:
+        expand(CELL_DETECTION, cell=list(CELLS)),
+    output:
+        f"{RESULTS}/detectability.nc",
+    log:
+        f"{LOGS}/detectability.log",
+    conda:
+        "../envs/vbishm.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        labels=list(CELLS),
+        overrides=[canonical(v) for v in CELLS.values()],
+    script:
+        "../scripts/detectability.py"
+
+
 rule detection:
     input:
-        DETECTION,
-        SUMMARY,
+        [f"{RESULTS}/detectability.nc"] if GRID else [DETECTION, SUMMARY],

@@ -6,23 +6,25 @@ rule fit_features:
         PASSAGE,
     output:
         FEATURE,
-    params:
-        arima=config["features"]["arima"],
     log:
-        LOGS + "/features/{case}/{severity}/{role}/{seed}.log",
+        f"{LOGS}/features/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.log",
     benchmark:
-        BENCH + "/features/{case}/{severity}/{role}/{seed}.tsv"
+        f"{BENCH}/features/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.tsv"
+    conda:
+        "../envs/vbishm.yaml"
     threads: 1
     resources:
         mem_mb=400,
         runtime=5,
+    params:
+        arima=canonical(config["features"]["arima"]),
     script:
         "../scripts/fit_features.py"
 
 
 rule features:
     input:
-        expand_keys(FEATURE, passage_keys()),
+        all_cells(FEATURE),
 
 
 rule order_selection:
@@ -30,20 +32,23 @@ rule order_selection:
         expand_keys(
             PASSAGE,
             baseline_keys()[: config["features"]["order_selection"]["records"]],
+            next(iter(CELLS)),
         ),
     output:
-        RESULTS + "/order_selection.csv",
-    params:
-        selection=config["features"]["order_selection"],
-        sensor=config["detection"]["existence_sensor"],
-        engine=config["features"]["arima"]["engine"],
+        f"{RESULTS}/order_selection.csv",
     log:
-        LOGS + "/order_selection.log",
+        f"{LOGS}/order_selection.log",
     benchmark:
-        BENCH + "/order_selection.tsv"
+        f"{BENCH}/order_selection.tsv"
+    conda:
+        "../envs/vbishm.yaml"
     threads: 1
     resources:
         mem_mb=500,
         runtime=20,
+    params:
+        selection=canonical(config["features"]["order_selection"]),
+        sensor=config["detection"]["existence_sensor"],
+        engine=config["features"]["arima"]["engine"],
     script:
         "../scripts/order_selection.py"

@@ -1,9 +1,4 @@
-# Stage 4: figures, drawn from the detection file (and one passage pair for the overview).
-
-FIGURES = [
-    RESULTS + f"/figures/{name}.png"
-    for name in ("existence", "location", "severity", "passage_overview", "order_selection")
-]
+# Stage 4: figures, drawn from the detection file(s) (and one passage pair for the overview).
 
 
 rule plot_detection:
@@ -11,69 +6,94 @@ rule plot_detection:
         DETECTION,
     output:
         report(
-            RESULTS + "/figures/{figure}.png",
+            f"{RESULTS}/figures/{{figure}}.png",
             caption="../report/{figure}.rst",
             category="Detection",
         ),
+    log:
+        f"{LOGS}/plots/{{figure}}.log",
     wildcard_constraints:
         figure="existence|location|severity",
-    params:
-        style=config["plots"],
-    log:
-        LOGS + "/plots/{figure}.log",
+    conda:
+        "../envs/vbishm.yaml"
     threads: 1
     resources:
         mem_mb=500,
         runtime=5,
+    params:
+        style=canonical(config["plots"]),
     script:
         "../scripts/plot_detection.py"
 
 
+use rule plot_detection as plot_detectability with:
+    input:
+        f"{RESULTS}/detectability.nc",
+    wildcard_constraints:
+        figure="pod|auc_map",
+
+
 rule plot_passage_overview:
     input:
-        healthy=PASSAGE.format(case=HEALTHY, severity="0", role="test", seed=seed_label(0)),
+        healthy=PASSAGE.format(
+            cell=OVERVIEW_CELL,
+            case=HEALTHY,
+            severity="0",
+            role="test",
+            seed=seed_label(0),
+        ),
         damaged=(
-            PASSAGE.format(case=CASES[0], severity=SEVERITIES[-1], role="test", seed=seed_label(0))
+            PASSAGE.format(
+                cell=OVERVIEW_CELL,
+                case=CASES[0],
+                severity=SEVERITIES[-1],
+                role="test",
+                seed=seed_label(0),
+            )
             if CASES and SEVERITIES
             else []
         ),
     output:
         report(
-            RESULTS + "/figures/passage_overview.png",
+            f"{RESULTS}/figures/passage_overview.png",
             caption="../report/passage_overview.rst",
             category="Simulation",
         ),
-    params:
-        bridge=config["bridge"],
-        sensor=config["detection"]["existence_sensor"],
-        style=config["plots"],
     log:
-        LOGS + "/plots/passage_overview.log",
+        f"{LOGS}/plots/passage_overview.log",
+    conda:
+        "../envs/vbishm.yaml"
     threads: 1
     resources:
         mem_mb=500,
         runtime=5,
+    params:
+        bridge=canonical(config["bridge"]),
+        sensor=config["detection"]["existence_sensor"],
+        style=canonical(config["plots"]),
     script:
         "../scripts/plot_passage_overview.py"
 
 
 rule plot_order_selection:
     input:
-        RESULTS + "/order_selection.csv",
+        f"{RESULTS}/order_selection.csv",
     output:
         report(
-            RESULTS + "/figures/order_selection.png",
+            f"{RESULTS}/figures/order_selection.png",
             caption="../report/order_selection.rst",
             category="Features",
         ),
-    params:
-        order=config["features"]["arima"]["order"],
-        style=config["plots"],
     log:
-        LOGS + "/plots/order_selection.log",
+        f"{LOGS}/plots/order_selection.log",
+    conda:
+        "../envs/vbishm.yaml"
     threads: 1
     resources:
         mem_mb=500,
         runtime=5,
+    params:
+        order=config["features"]["arima"]["order"],
+        style=canonical(config["plots"]),
     script:
         "../scripts/plot_order_selection.py"

@@ -1,25 +1,27 @@
-# Stage 1: one passage file per (case, severity, role, seed); sensors are a dimension inside.
+# Stage 1: one passage file per (cell, case, severity, role, seed); sensors are a dimension inside.
 
 
 rule simulate_passage:
     output:
         PASSAGE,
-    params:
-        physics=physics_params(),
-        damage=damage_params,
-        study_seed=config["observations"]["seed"],
     log:
-        LOGS + "/simulate/{case}/{severity}/{role}/{seed}.log",
+        f"{LOGS}/simulate/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.log",
     benchmark:
-        BENCH + "/simulate/{case}/{severity}/{role}/{seed}.tsv"
+        f"{BENCH}/simulate/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.tsv"
+    conda:
+        "../envs/vbishm.yaml"
     threads: 1
     resources:
         mem_mb=400,
         runtime=5,
+    params:
+        physics=physics_params,
+        damage=damage_params,
+        study_seed=config["observations"]["seed"],
     script:
         "../scripts/simulate_passage.py"
 
 
 rule passages:
     input:
-        expand_keys(PASSAGE, passage_keys()),
+        all_cells(PASSAGE),

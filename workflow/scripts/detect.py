@@ -17,7 +17,10 @@ with job_log(snakemake) as log:
     test_files = list(snakemake.input.test)
     by_state = [test_files[k * n : (k + 1) * n] for k in range(len(snakemake.params.states))]
     mats = study.load_matrices(list(snakemake.input.baseline), by_state)
-    states = [study.State(s["case"], s["severity"], tuple(s["centres"])) for s in snakemake.params.states]
+    states = [
+        study.State(s["case"], s["severity"], tuple(s["centres"]), s["length"])
+        for s in snakemake.params.states
+    ]
     ds = study.build_dataset(mats, states, settings, det["existence_sensor"], job_metadata(snakemake))
     if ds.attrs["failed_test_fits"] or ds.attrs["failed_baseline_fits"]:
         log.warning(

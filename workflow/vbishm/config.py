@@ -74,17 +74,71 @@ def arima_spec(cfg: Mapping[str, Any]) -> ArimaSpec:
     return ArimaSpec(**section)
 
 
-def damage_zones(cfg: Mapping[str, Any], case: str, severity: float) -> list[DamageZone]:
-    """The damage state of (case, severity): one zone per centre listed for the case."""
-    if case == HEALTHY:
-        return []
+def case_geometry(cfg: Mapping[str, Any], case: str) -> tuple[list[float], float]:
+    """(centres, length) of a damage case.
+
+    A case is a centre (m), a list of centres (several zones of ``damage.length``),
+    or ``{centre: c or [c, ...], length: m}`` with its own length.
+    """
     cases = cfg["damage"]["cases"]
     if case not in cases:
         raise ParameterError("damage case", case, f"one of {sorted(cases)} or {HEALTHY!r}")
-    centres = cases[case]
-    centres = centres if isinstance(centres, list | tuple) else [centres]
+    spec = cases[case]
     length = float(cfg["damage"]["length"])
-    return [DamageZone(float(c), length, float(severity)) for c in centres]
+    if isinstance(spec, Mapping):
+        length = float(spec.get("length", length))
+        spec = spec["centre"]
+    centres = list(spec) if isinstance(spec, list | tuple) else [spec]
+    return [float(c) for c in centres], length
+
+
+def damage_zones(cfg: Mapping[str, Any], case: str, severity: float) -> list[DamageZone]:
+    """The damage state of (case, severity): one zone per centre of the case."""
+    if case == HEALTHY:
+        return []
+    centres, length = case_geometry(cfg, case)
+    return [DamageZone(c, length, float(severity)) for c in centres]
+
+
+def apply_overrides(cfg: Mapping[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:
+    """A copy of ``cfg`` with dotted keys replaced (``{"simulation.noise_ratio": 0.05}``)."""
+    import copy
+
+    out = copy.deepcopy(dict(cfg))
+    for dotted, value in overrides.items():
+        *parents, leaf = dotted.split(".")
+        node = out
+        for key in parents:
+            if not isinstance(node.get(key), dict):
+                raise ParameterError("grid", dotted, "a dotted key of an existing config section")
+            node = node[key]
+        node[leaf] = value
+    return out
+
+
+GRID_SECTIONS = ("bridge", "vehicle", "roughness", "simulation")
+
+
+def grid_cells(cfg: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    """Cell label -> overrides for every combination of the ``grid`` values.
+
+    Without a grid the study is one cell, ``nominal``. Labels read like
+    ``noise_ratio=0.05,speed_variation=0.1`` (the last part of each key).
+    """
+    import itertools
+
+    grid = cfg.get("grid") or {}
+    if not grid:
+        return {"nominal": {}}
+    keys = list(grid)
+    for key in keys:
+        if key.split(".")[0] not in GRID_SECTIONS or "." not in key:
+            raise ParameterError("grid", key, f"a dotted key in one of {GRID_SECTIONS}")
+    cells = {}
+    for combo in itertools.product(*(grid[k] for k in keys)):
+        label = ",".join(f"{k.split('.')[-1]}={v:g}" for k, v in zip(keys, combo, strict=True))
+        cells[label] = dict(zip(keys, combo, strict=True))
+    return cells
 
 
 def states(cfg: Mapping[str, Any]) -> list[tuple[str, float]]:
@@ -103,6 +157,9 @@ def validate(cfg: Mapping[str, Any]) -> None:
     ParameterError
         Naming the key and the allowed values.
     """
+    cells = grid_cells(cfg)
+    for overrides in cells.values():
+        passage_setup(apply_overrides(cfg, overrides))
     setup = passage_setup(cfg)
     spec = arima_spec(cfg)
     cases = cfg["damage"]["cases"]

@@ -217,3 +217,79 @@ def order_selection(table: Sequence[Mapping[str, Any]], chosen: Sequence[int], p
             fig.colorbar(im, ax=ax)
     axes[0, 0].legend(fontsize="x-small", loc="upper right")
     _save(fig, path, style)
+
+
+def _cell_labels(ds) -> list[str]:
+    return [str(c) for c in ds.cell.values]
+
+
+def _existence_index(ds) -> int:
+    return int(np.argmin(np.abs(ds.sensor_x.values - ds.attrs["existence_sensor"])))
+
+
+def pod(ds, path: str | os.PathLike, style: Style = Style()) -> None:
+    """Probability of detection vs severity per damage case (length), one panel per grid cell."""
+    s = _existence_index(ds)
+    cells = _cell_labels(ds)
+    ncols = min(3, len(cells))
+    nrows = int(np.ceil(len(cells) / ncols))
+    fig, axes = _figure(style, nrows, ncols, height_factor=max(1.0, 0.8 * nrows), sharey=True)
+    cases = _damaged_cases(ds)
+    colours = _case_colours(cases)
+    rate = ds.detection_rate.values  # (cell, state, sensor)
+    for i, cell in enumerate(cells):
+        ax = axes.flat[i]
+        fa = float(rate[i, 0, s])
+        for case in cases:
+            idx = [k for k in range(ds.sizes["state"]) if str(ds.case.values[k]) == case]
+            sev = [0.0] + [float(ds.severity.values[k]) * 100 for k in idx]
+            length = float(ds.damage_length.values[idx[0]])
+            ax.plot(
+                sev,
+                [fa] + [float(rate[i, k, s]) for k in idx],
+                "o-",
+                color=colours[case],
+                label=f"{case}: {length:g} m",
+            )
+        ax.axhline(
+            1 - float(ds.attrs["threshold_level"]), color="0.5", lw=0.8, ls=":", label="nominal false alarm"
+        )
+        ax.set_ylim(-0.02, 1.02)
+        ax.set_title(cell.replace(",", ", "), fontsize="small")
+        ax.set_xlabel("severity (% of EI lost)")
+    for ax in axes.flat[len(cells) :]:
+        ax.set_visible(False)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("probability of detection (-)")
+    axes.flat[0].legend(fontsize="x-small")
+    fig.suptitle(
+        f"Detection at x = {ds.sensor_x.values[s]:g} m (severity 0: false alarms)", fontsize="medium"
+    )
+    _save(fig, path, style)
+
+
+def auc_map(ds, path: str | os.PathLike, style: Style = Style()) -> None:
+    """ROC AUC at the existence sensor over grid cell x severity, one panel per damage case."""
+    s = _existence_index(ds)
+    cases = _damaged_cases(ds)
+    fig, axes = _figure(style, 1, max(1, len(cases)), sharey=True)
+    auc = ds.auc.values
+    cells = _cell_labels(ds)
+    for ax, case in zip(axes[0], cases, strict=False):
+        idx = [k for k in range(ds.sizes["state"]) if str(ds.case.values[k]) == case]
+        grid = auc[:, idx, s]
+        im = ax.imshow(grid, origin="lower", aspect="auto", vmin=0.5, vmax=1.0, cmap="magma")
+        for (r, c), v in np.ndenumerate(grid):
+            ax.text(
+                c, r, f"{v:.2f}", ha="center", va="center", fontsize="x-small", color="w" if v < 0.8 else "k"
+            )
+        ax.set_xticks(range(len(idx)), [f"{float(ds.severity.values[k]):.0%}" for k in idx])
+        ax.set_yticks(range(len(cells)), [c.replace(",", "\n") for c in cells], fontsize="x-small")
+        length = float(ds.damage_length.values[idx[0]])
+        ax.set_title(f"{case}: {length:g} m", fontsize="medium")
+        ax.set_xlabel("severity")
+    fig.colorbar(im, ax=axes[0, -1], label="ROC AUC (0.5 = chance)")
+    fig.suptitle(
+        f"AUC of damaged vs healthy test passages at x = {ds.sensor_x.values[s]:g} m", fontsize="medium"
+    )
+    _save(fig, path, style)

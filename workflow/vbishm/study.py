@@ -28,6 +28,7 @@ class State:
     case: str
     severity: float
     centres: tuple[float, ...] = ()
+    length: float = 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -224,6 +225,7 @@ def build_dataset(
                 {"units": "1", "long_name": "fraction of EI lost"},
             ),
             "damage_centres": ("state", [",".join(f"{c:g}" for c in st.centres) for st in states]),
+            "damage_length": ("state", [float(st.length) for st in states], {"units": "m"}),
             "seed": ("observation", mats.test_seeds),
             "baseline_seed": ("baseline_observation", mats.baseline_seeds),
             "sensor_x": ("sensor", mats.sensor_x, {"units": "m", "long_name": "sensor position"}),
@@ -317,3 +319,36 @@ def write_summary(ds, path: str | os.PathLike) -> None:
             writer.writeheader()
             for row in rows:
                 writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+
+
+def gather_cells(
+    paths: Sequence[str], labels: Sequence[str], overrides: Sequence[Mapping[str, Any]], attrs=None
+):
+    """Stack per-cell detection files along ``cell`` (grid values as coordinates).
+
+    Keeps what a detectability map needs: AUC and detection rate per state and
+    sensor, the threshold, and the states' case, severity and damage length.
+    """
+    import xarray as xr
+
+    parts = []
+    for path in paths:
+        with xr.open_dataset(path) as ds:
+            parts.append(ds[["auc", "detection_rate", "threshold", "damage_index", "n_valid"]].load())
+            first_attrs = dict(ds.attrs)
+    out = xr.concat(parts, dim="cell", coords="minimal", compat="override")
+    out = out.assign_coords(cell=("cell", list(labels)))
+    for key in overrides[0] if overrides else {}:
+        out = out.assign_coords({key.split(".")[-1]: ("cell", [float(o[key]) for o in overrides])})
+    out.attrs.update(
+        {
+            "title": "vbishm detectability map",
+            "grid_keys": ",".join(overrides[0]) if overrides else "",
+            "existence_sensor": first_attrs["existence_sensor"],
+            "reference": first_attrs["reference"],
+            "threshold_method": first_attrs["threshold_method"],
+            "threshold_level": first_attrs["threshold_level"],
+            **(attrs or {}),
+        }
+    )
+    return out

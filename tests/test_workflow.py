@@ -1,0 +1,275 @@
+"""The Snakemake workflow on a tiny study: reproducible, cached, incremental, resumable, strict."""
+
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+TINY = yaml.safe_load((REPO / "tests/data/tiny.yaml").read_text())
+
+pytestmark = pytest.mark.workflow
+
+
+def make_workdir(path: Path, cfg: dict) -> Path:
+    (path / "config").mkdir(parents=True, exist_ok=True)
+    write_config(path, cfg)
+    return path
+
+
+def write_config(path: Path, cfg: dict) -> None:
+    (path / "config" / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
+
+
+def snakemake(workdir: Path, *args: str, check: bool = True) -> subprocess.CompletedProcess:
+    cmd = [
+        sys.executable,
+        "-m",
+        "snakemake",
+        "--snakefile",
+        str(REPO / "Snakefile"),
+        "--directory",
+        str(workdir),
+        "--scheduler",
+        "greedy",
+        *args,
+    ]
+    out = subprocess.run(cmd, capture_output=True, text=True)
+    if check and out.returncode != 0:
+        raise AssertionError(
+            f"snakemake {' '.join(args)} failed:\n{out.stdout[-3000:]}\n{out.stderr[-5000:]}"
+        )
+    return out
+
+
+def planned_jobs(workdir: Path) -> dict[str, int]:
+    """Rule -> job count of a dry run ({} when nothing is to be done)."""
+    out = snakemake(workdir, "-n")
+    text = out.stdout + out.stderr
+    counts: dict[str, int] = {}
+    if "Job stats:" not in text:
+        return counts
+    table = text.split("Job stats:")[1].split("\n\n")[0]
+    for line in table.splitlines()[3:]:
+        parts = line.split()
+        if len(parts) == 2 and parts[0] != "total":
+            counts[parts[0]] = int(parts[1])
+    return counts
+
+
+def netcdf_arrays(root: Path) -> dict[str, dict[str, np.ndarray]]:
+    import netCDF4
+
+    out = {}
+    for f in sorted(root.rglob("*.nc")):
+        with netCDF4.Dataset(f) as ds:
+            ds.set_auto_mask(False)
+            out[str(f.relative_to(root))] = {k: np.asarray(v[:]) for k, v in ds.variables.items()}
+    return out
+
+
+@pytest.fixture(scope="module")
+def studies(tmp_path_factory):
+    """The tiny study run twice from empty results/, with -j1 and with -j2."""
+    runs = {}
+    for jobs in ("1", "2"):
+        wd = make_workdir(tmp_path_factory.mktemp(f"j{jobs}"), TINY)
+        snakemake(wd, "-j", jobs)
+        runs[jobs] = wd
+    return runs
+
+
+def test_j1_and_j2_give_bit_identical_files(studies):
+    a = netcdf_arrays(studies["1"] / "results")
+    b = netcdf_arrays(studies["2"] / "results")
+    assert a.keys() == b.keys()
+    assert any("detection.nc" in k for k in a)
+    assert sum("passages" in k for k in a) == 4 + 2 * 2
+    for name in a:
+        for var in a[name]:
+            x, y = a[name][var], b[name][var]
+            if x.dtype.kind == "f":
+                assert np.array_equal(x, y, equal_nan=True), (name, var)
+            else:
+                assert np.array_equal(x, y), (name, var)
+
+
+def test_outputs_follow_the_contract(studies):
+    import xarray as xr
+
+    res = studies["2"] / "results" / "tiny"
+    with xr.open_dataset(res / "passages/nominal/D1/0.4/test/000.nc") as ds:
+        assert ds.acceleration.dims == ("sensor", "time")
+        assert ds.acceleration.attrs["units"] == "m s-2"
+        assert list(ds.sensor_x.values) == [12.5, 25.0]
+        assert ds.attrs["case"] == "D1" and ds.attrs["severity"] == 0.4
+        assert ds.attrs["role"] == "test" and ds.attrs["bridge.span"] == 50.0
+        assert "natural_frequency" in ds and "roughness" in ds
+    with xr.open_dataset(res / "features/nominal/D1/0.4/test/000.nc") as ds:
+        assert list(ds.term.values) == ["ar.L1", "ma.L1"]
+        for name in ("const", "sigma2", "loglik", "aic", "bic", "converged", "adf_pvalue"):
+            assert ds[name].dims == ("sensor",)
+    with xr.open_dataset(res / "detection.nc") as ds:
+        assert ds.mahalanobis_sq.dims == ("state", "observation", "sensor")
+        assert list(ds.case.values) == ["healthy", "D1"]
+        for name in ("damage_index", "threshold", "detection_rate", "auc"):
+            assert name in ds
+    summary = (res / "summary.csv").read_text()
+    assert "detection_rate" in summary and "auc" in summary
+    for fig in ("existence", "location", "severity", "passage_overview", "order_selection"):
+        assert (res / "figures" / f"{fig}.png").stat().st_size > 1000
+    # warnings and progress land in the jobs' logs
+    assert (res / "logs/features/nominal/D1/0.4/test/000.log").read_text().strip()
+
+
+def test_second_run_does_nothing(studies):
+    assert planned_jobs(studies["2"]) == {}
+
+
+@pytest.fixture
+def copy_of(studies, tmp_path):
+    def copy():
+        wd = tmp_path / "study"
+        shutil.copytree(studies["2"], wd, symlinks=True)
+        return wd
+
+    return copy
+
+
+def changed(cfg_change):
+    cfg = yaml.safe_load(yaml.safe_dump(TINY))
+    cfg_change(cfg)
+    return cfg
+
+
+def test_reordering_config_keys_reruns_nothing(copy_of):
+    wd = copy_of()
+    (wd / "config/config.yaml").write_text(yaml.safe_dump(TINY, sort_keys=True))
+    assert planned_jobs(wd) == {}
+
+
+def test_adding_a_test_seed_runs_only_its_passages(copy_of):
+    wd = copy_of()
+    write_config(wd, changed(lambda c: c["observations"].update(test=3)))
+    jobs = planned_jobs(wd)
+    assert jobs.get("simulate_passage") == 2 and jobs.get("fit_features") == 2
+    assert jobs.get("detect") == 1
+    assert "order_selection" not in jobs and "plot_passage_overview" not in jobs
+
+
+def test_adding_a_severity_runs_only_its_passages(copy_of):
+    wd = copy_of()
+    write_config(wd, changed(lambda c: c["damage"].update(severities=[0.4, 0.6])))
+    jobs = planned_jobs(wd)
+    assert jobs.get("simulate_passage") == 2 and jobs.get("fit_features") == 2
+
+
+def test_adding_a_baseline_seed_reruns_no_test_passage(copy_of):
+    wd = copy_of()
+    write_config(wd, changed(lambda c: c["observations"].update(baseline=5)))
+    jobs = planned_jobs(wd)
+    assert jobs.get("simulate_passage") == 1 and jobs.get("fit_features") == 1
+
+
+def test_changing_the_arima_order_reruns_fits_only(copy_of):
+    wd = copy_of()
+    write_config(wd, changed(lambda c: c["features"]["arima"].update(order=[2, 0, 1])))
+    jobs = planned_jobs(wd)
+    assert "simulate_passage" not in jobs
+    assert jobs.get("fit_features") == 8 and jobs.get("detect") == 1
+
+
+def test_changing_a_bridge_parameter_reruns_everything(copy_of):
+    wd = copy_of()
+    write_config(wd, changed(lambda c: c["bridge"].update(damping_ratio=0.04)))
+    jobs = planned_jobs(wd)
+    assert jobs.get("simulate_passage") == 8 and jobs.get("fit_features") == 8
+
+
+def test_changing_figure_styling_reruns_only_figures(copy_of):
+    wd = copy_of()
+    write_config(wd, changed(lambda c: c["plots"].update(dpi=72)))
+    jobs = planned_jobs(wd)
+    assert jobs and all(rule.startswith("plot_") or rule == "all" for rule in jobs), jobs
+
+
+def test_interrupted_run_resumes_without_corrupt_files(studies, tmp_path):
+    wd = make_workdir(tmp_path / "interrupted", TINY)
+    cmd = [
+        sys.executable,
+        "-m",
+        "snakemake",
+        "--snakefile",
+        str(REPO / "Snakefile"),
+        "--directory",
+        str(wd),
+        "-j",
+        "2",
+        "--scheduler",
+        "greedy",
+    ]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    passages = wd / "results/tiny/passages"
+    while time.time() < deadline and len(list(passages.rglob("*.nc"))) < 3:
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGTERM)
+    proc.wait(timeout=60)
+    assert not (wd / "results/tiny/detection.nc").exists()
+    # no half-written file under a final name
+    for f in wd.rglob("*.nc"):
+        assert not f.name.startswith(".")
+    out = snakemake(wd, "-j", "2", "--rerun-incomplete", check=False)
+    if out.returncode != 0 and "cannot be locked" in out.stderr + out.stdout:
+        snakemake(wd, "--unlock")
+        out = snakemake(wd, "-j", "2", "--rerun-incomplete")
+    assert out.returncode == 0, out.stderr[-3000:]
+    a = netcdf_arrays(studies["2"] / "results")
+    b = netcdf_arrays(wd / "results")
+    assert a.keys() == b.keys()
+    for name in a:
+        for var in a[name]:
+            assert np.array_equal(a[name][var], b[name][var], equal_nan=a[name][var].dtype.kind == "f")
+
+
+BAD = [
+    (lambda c: c["bridge"].update(spna=50.0), "spna"),
+    (lambda c: c["bridge"].update(span="long"), "span"),
+    (lambda c: c["damage"].update(severities=[1.2]), "1.2"),
+    (lambda c: c.update(sensors=[12.5, 60.0]), "sensors"),
+    (lambda c: c["observations"].update(baseline=2), "observations.baseline"),
+    (lambda c: c["vehicle"].update(model="tricycle"), "tricycle"),
+    (lambda c: c["damage"].update(cases={"healthy": 10.0}), "healthy"),
+    (lambda c: c["damage"].update(cases={"D1": 49.9}), "damage.cases.D1"),
+    (lambda c: c["simulation"].update(sampling_rate=1000.0), "sampling_rate"),
+]
+
+
+@pytest.mark.parametrize("change, key", BAD)
+def test_bad_config_fails_before_any_job_naming_the_key(tmp_path, change, key):
+    wd = make_workdir(tmp_path / "bad", changed(change))
+    out = snakemake(wd, "-j", "1", check=False)
+    assert out.returncode != 0
+    assert key in out.stdout + out.stderr
+    assert not (wd / "results").exists()
+
+
+def test_duplicate_case_names_are_refused(tmp_path):
+    wd = make_workdir(tmp_path / "dup", TINY)
+    text = (wd / "config/config.yaml").read_text()
+    text = text.replace("D1: 25.0", "D1: 25.0\n    D1: 12.5")
+    (wd / "config/config.yaml").write_text(text)
+    out = snakemake(wd, "-n", check=False)
+    assert out.returncode != 0 and "D1" in out.stdout + out.stderr and "once" in out.stdout + out.stderr
+
+
+def test_missing_config_file_is_an_error(tmp_path):
+    wd = make_workdir(tmp_path / "missing", TINY)
+    out = snakemake(wd, "-n", "--configfile", str(tmp_path / "nope.yaml"), check=False)
+    assert out.returncode != 0 and "nope.yaml" in out.stdout + out.stderr
