@@ -33,3 +33,4 @@ rule all:
     input:
         rules.detection.input,
         FIGURES,
+        IN_SAMPLE_OUTPUTS,

@@ -1,4 +1,5 @@
-# The default study: quick, with sound statistics. Every key: config/README.md.
+# The default study: the honest evaluation of the method on one road, as a real deck has,
+# with the passage-to-passage variability a deployment would see. Every key: config/README.md.
 study: default
 bridge:
   span: 50.0
@@ -6,12 +7,12 @@ bridge:
   mass_per_length: 6818.5
   damping_ratio: 0.05
   n_elements: 50
-  n_modes: 2
+  n_modes: 4                   # every mode below the record's 40 Hz pass band (f4 = 32 Hz)
 vehicle:
-  model: half_car
+  model: half_car              # AASHTO H20-44
   speed: 10.0
-  speed_variation: 0.0
-  mass_variation: 0.0
+  speed_variation: 0.05        # a test truck held at 10 m/s by its driver: +-5 %
+  mass_variation: 0.02         # the same truck: fuel and driver, +-2 %
   body_mass: 16337.0
   pitch_inertia: 24791.0
   axle_masses: [700.0, 1100.0]
@@ -20,15 +21,15 @@ vehicle:
   tyre_stiffness: [1.75e+6, 3.5e+6]
   axle_distances: [3.502, 0.765]
 roughness:
-  k: 3
+  k: 3                         # ISO 8608 A/B boundary, as the paper
   spatial_frequency: [0.02, 4.0]
   approach_length: 20.0
-  per_passage: true
+  per_passage: false           # one road for the whole study
 simulation:
   time_step: 0.001
   sampling_rate: 100.0
   free_vibration: 0.0
-  noise_ratio: 0.0
+  noise_ratio: 0.05            # a mid-grade accelerometer on a 0.03 m/s2 RMS response
 sensors: [5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0]
 damage:
   length: 1.0

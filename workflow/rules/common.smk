@@ -157,3 +157,19 @@ FIGURES = [
     f"{RESULTS}/figures/{name}.png"
     for name in [*DETECTION_FIGURES, "passage_overview", "order_selection"]
 ]
+# the paper's in-sample protocol beside the held-out one (plain studies only)
+IN_SAMPLE = bool(config["detection"]["also_in_sample"]) and not GRID
+IN_SAMPLE_OUTPUTS = (
+    [
+        f"{RESULTS}/in_sample/detection.nc",
+        f"{RESULTS}/in_sample/summary.csv",
+        *[f"{RESULTS}/figures/in_sample/{name}.png" for name in DETECTION_FIGURES],
+    ]
+    if IN_SAMPLE
+    else []
+)
+
+
+def in_sample_detection():
+    """The detection section with the in-sample reference (the paper's protocol)."""
+    return canonical({**config["detection"], "reference": "in_sample"})

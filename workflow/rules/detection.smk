@@ -36,6 +36,20 @@ use rule detect as detect_cell with:
         f"{BENCH}/detect/{{cell}}.tsv"
 
 
+use rule detect as detect_in_sample with:
+    output:
+        detection=f"{RESULTS}/in_sample/detection.nc",
+        summary=f"{RESULTS}/in_sample/summary.csv",
+    log:
+        f"{LOGS}/detect_in_sample.log",
+    benchmark:
+        f"{BENCH}/detect_in_sample.tsv"
+    params:
+        states=[damage_state(c, s) for c, s in STATES],
+        n_test=N_TEST,
+        detection=in_sample_detection(),
+
+
 rule detectability:
     input:
         expand(CELL_DETECTION, cell=list(CELLS)),
@@ -59,3 +73,4 @@ rule detectability:
 rule detection:
     input:
         [f"{RESULTS}/detectability.nc"] if GRID else [DETECTION, SUMMARY],
+        IN_SAMPLE_OUTPUTS[:2],

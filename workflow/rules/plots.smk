@@ -33,6 +33,19 @@ use rule plot_detection as plot_detectability with:
         figure="pod|auc_map",
 
 
+use rule plot_detection as plot_detection_in_sample with:
+    input:
+        f"{RESULTS}/in_sample/detection.nc",
+    output:
+        report(
+            f"{RESULTS}/figures/in_sample/{{figure}}.png",
+            caption="../report/{figure}.rst",
+            category="Detection (in-sample, the paper's protocol)",
+        ),
+    log:
+        f"{LOGS}/plots/in_sample/{{figure}}.log",
+
+
 rule plot_passage_overview:
     input:
         healthy=PASSAGE.format(

@@ -149,6 +149,10 @@ properties:
     properties:
       existence_sensor: {type: number, default: 25.0}
       reference: {type: string, enum: [baseline, in_sample], default: baseline}
+      also_in_sample:
+        type: boolean
+        default: false
+        description: also evaluate with the in-sample reference (results/<study>/in_sample/), side by side
       covariance: {type: string, enum: [sample, ledoit_wolf], default: sample}
       threshold:
         type: object

@@ -359,7 +359,10 @@ def fit_lm(y, x0, p, q, max_iter, lam0=1.0):
             # no descent left along the damped Gauss-Newton directions: a stationary point
             converged = gmax < 1e-6
             break
-        if rel < 1e-13:
+        # the loglik is -n/2 log(cost) + const: stop once an iteration gains < 1e-9 of it;
+        # on a boundary optimum (a root on the unit circle) x drifts to infinity while
+        # the likelihood has long stopped changing
+        if 0.5 * n * rel < 1e-9:
             converged = True
             break
     phi, theta = constrain(x, p, q)

@@ -189,11 +189,12 @@ def validate(cfg: Mapping[str, Any]) -> None:
             f"more than the {n_coef} ARIMA coefficients, or the covariance is singular",
         )
     det = cfg["detection"]
-    if det.get("reference", "baseline") == "in_sample" and obs["test"] <= n_coef:
+    in_sample = det.get("reference", "baseline") == "in_sample" or det.get("also_in_sample", False)
+    if in_sample and obs["test"] <= n_coef:
         raise ParameterError(
             "observations.test",
             obs["test"],
-            f"more than the {n_coef} ARIMA coefficients for detection.reference: in_sample",
+            f"more than the {n_coef} ARIMA coefficients for the in-sample reference",
         )
     if float(det["existence_sensor"]) not in setup.sensors:
         raise ParameterError(

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 ENGINES = ("kalman", "statsmodels")
-MAX_ITERATIONS = 300
+MAX_ITERATIONS = 2000
 
 
 class FeatureError(ValueError):

@@ -116,8 +116,15 @@ def build_dataset(
     n_state = len(states)
     est = np.full(n_state, np.nan)
     err = np.full(n_state, np.nan)
+    est_ratio = np.full(n_state, np.nan)
+    err_ratio = np.full(n_state, np.nan)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # beyond the paper: sensors differ in their healthy scatter, so compare each
+        # sensor's index with its own healthy-test index rather than across sensors
+        ratio = res.damage_index / res.damage_index[0]
     for k, st in enumerate(states):
         est[k], err[k] = location_error(mats.sensor_x, res.damage_index[k], st.centres)
+        est_ratio[k], err_ratio[k] = location_error(mats.sensor_x, ratio[k], st.centres)
     rho = np.full((n_state, mats.sensor_x.size), np.nan)
     for case in dict.fromkeys(st.case for st in states):
         idx = [k for k, st in enumerate(states) if st.case == case]
@@ -198,6 +205,22 @@ def build_dataset(
                     "long_name": "distance from the estimated location to the nearest damage centre",
                 },
             ),
+            "estimated_location_ratio": (
+                ("state",),
+                est_ratio,
+                {
+                    "units": "m",
+                    "long_name": "sensor with the largest damage index relative to the healthy test set",
+                },
+            ),
+            "location_ratio_error": (
+                ("state",),
+                err_ratio,
+                {
+                    "units": "m",
+                    "long_name": "distance from the ratio-based location to the nearest damage centre",
+                },
+            ),
             "severity_spearman": (
                 ("state", "sensor"),
                 rho,
@@ -268,6 +291,8 @@ SUMMARY_COLUMNS = (
     "damage_index",
     "estimated_location_m",
     "location_error_m",
+    "estimated_location_ratio_m",
+    "location_ratio_error_m",
     "severity_spearman_rho",
     "best_auc",
     "best_auc_sensor_x",
@@ -296,6 +321,8 @@ def summary_rows(ds) -> list[dict[str, Any]]:
                 "damage_index": float(ds.damage_index.values[k, s]),
                 "estimated_location_m": float(ds.estimated_location.values[k]),
                 "location_error_m": float(ds.location_error.values[k]),
+                "estimated_location_ratio_m": float(ds.estimated_location_ratio.values[k]),
+                "location_ratio_error_m": float(ds.location_ratio_error.values[k]),
                 "severity_spearman_rho": float(ds.severity_spearman.values[k, s]),
                 "best_auc": float(auc[best]),
                 "best_auc_sensor_x": float(ds.sensor_x.values[best]),
