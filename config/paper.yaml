@@ -11,7 +11,7 @@ bridge:
   flexural_rigidity: 6.96e+10
   mass_per_length: 6818.5
   damping_ratio: 0.05
-  n_elements: 50
+  n_elements: 100             # 0.5 m elements: every 1 m zone covers exactly 1 m
   n_modes: 2
 vehicle:
   model: half_car

@@ -107,3 +107,44 @@ def test_auc_against_gaussian_closed_form():
     d = 1.0
     neg, pos = rng.normal(size=4000), rng.normal(d, 1, size=4000)
     assert roc_auc(neg, pos) == pytest.approx(norm.cdf(d / np.sqrt(2)), abs=0.015)
+
+
+def test_sensor_with_too_few_converged_reference_fits_is_reported_not_crashed():
+    test, ok_t, base, ok_b = synthetic_study([1.0, 0.0], n_base=8)
+    ok_b[:4, 1] = False  # 4 left for 5 coefficients at sensor 1
+    res = detect(test, ok_t, base, ok_b)
+    assert np.isnan(res.mahalanobis_sq[:, :, 1]).all()
+    assert np.isfinite(res.mahalanobis_sq[:, :, 0]).all()
+    assert any("sensor 1" in n and "4 converged" in n for n in res.notes)
+
+
+def test_papers_six_passages_have_no_leave_one_out_distances():
+    from vbishm.detection import leave_one_out, threshold
+
+    x = np.random.default_rng(2).normal(size=(6, 5))
+    assert np.isnan(leave_one_out(x)).all()
+    with pytest.raises(ValueError, match="empirical"):
+        threshold(x, DetectionSettings(threshold_method="empirical"))
+    assert np.isfinite(threshold(x, DetectionSettings(threshold_method="f")))
+
+
+def test_auc_of_a_known_shift_matches_the_analytic_auc():
+    """Through detect(): healthy D^2 ~ chi2(p), shifted D^2 ~ noncentral chi2(p, |delta|^2)."""
+    from scipy import integrate
+    from scipy.stats import chi2, ncx2
+
+    p, delta = 5, 1.5
+    rng = np.random.default_rng(11)
+    n_base, n_test = 3000, 3000
+    base = rng.standard_normal((n_base, 1, p))
+    test = rng.standard_normal((2, n_test, 1, p))
+    test[1, :, 0, 0] += delta
+    res = detect(test, np.ones(test.shape[:3], bool), base, np.ones(base.shape[:2], bool))
+    lam = delta**2
+    analytic, _ = integrate.quad(lambda t: ncx2.sf(t, p, lam) * chi2.pdf(t, p), 0, np.inf)
+    # Mann-Whitney standard error (Hanley & McNeil) at these sample sizes
+    a = analytic
+    q1, q2 = a / (2 - a), 2 * a**2 / (1 + a)
+    se = np.sqrt((a * (1 - a) + (n_test - 1) * (q1 - a**2) + (n_test - 1) * (q2 - a**2)) / n_test**2)
+    assert abs(res.auc[1, 0] - analytic) < 4 * se + 0.005  # + estimation of mu, S from 3000
+    assert 0.6 < analytic < 0.85  # informative: neither chance nor certain

@@ -238,6 +238,24 @@ def test_interrupted_run_resumes_without_corrupt_files(studies, tmp_path):
             assert np.array_equal(a[name][var], b[name][var], equal_nan=a[name][var].dtype.kind == "f")
 
 
+def test_grid_study_runs_and_growing_the_grid_runs_only_new_cells(tmp_path):
+    import xarray as xr
+
+    cfg = changed(lambda c: c.update(grid={"simulation.noise_ratio": [0.05]}))
+    wd = make_workdir(tmp_path / "grid", cfg)
+    snakemake(wd, "-j", "2")
+    with xr.open_dataset(wd / "results/tiny/detectability.nc") as ds:
+        assert ds.auc.dims == ("cell", "state", "sensor")
+        assert list(ds.noise_ratio.values) == [0.05]
+    assert (wd / "results/tiny/figures/pod.png").exists()
+    assert (wd / "results/tiny/figures/auc_map.png").exists()
+    cfg["grid"]["simulation.noise_ratio"] = [0.05, 0.1]
+    write_config(wd, cfg)
+    jobs = planned_jobs(wd)
+    assert jobs.get("simulate_passage") == 8 and jobs.get("fit_features") == 8
+    assert jobs.get("detect_cell") == 1 and jobs.get("detectability") == 1
+
+
 BAD = [
     (lambda c: c["bridge"].update(spna=50.0), "spna"),
     (lambda c: c["bridge"].update(span="long"), "span"),

@@ -101,6 +101,13 @@ properties:
           oneOf:
             - {type: number}
             - {type: array, items: {type: number}, minItems: 1}
+            - type: object
+              additionalProperties: false
+              required: [centre]
+              properties:
+                centre:
+                  oneOf: [{type: number}, {type: array, items: {type: number}, minItems: 1}]
+                length: {type: number, exclusiveMinimum: 0}
         default: {D1: 25.0, D2: 12.5, D3: 37.5}
       severities:
         type: array
@@ -161,6 +168,18 @@ properties:
         properties:
           method: {type: string, enum: [f, chi2, empirical], default: f}
           level: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.99}
+  grid:
+    type: object
+    default: {}
+    description: >-
+      A detectability map: dotted keys of bridge/vehicle/roughness/simulation, each with the
+      list of values to cross; every combination is a cell (a wildcard of its own).
+    propertyNames: {pattern: "^(bridge|vehicle|roughness|simulation)\\.[a-z_]+$"}
+    additionalProperties:
+      type: array
+      items: {type: number}
+      minItems: 1
+      uniqueItems: true
   plots:
     type: object
     additionalProperties: false

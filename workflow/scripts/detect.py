@@ -28,6 +28,8 @@ with job_log(snakemake) as log:
             ds.attrs["failed_test_fits"],
             ds.attrs["failed_baseline_fits"],
         )
+    if ds.attrs["notes"] != "none":
+        log.warning(ds.attrs["notes"])
     if settings.reference == "in_sample":
         log.warning(study.IN_SAMPLE_NOTE)
     study.write_dataset(ds, snakemake.output.detection)

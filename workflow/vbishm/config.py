@@ -177,9 +177,21 @@ def validate(cfg: Mapping[str, Any]) -> None:
     for case in cases:
         zones = damage_zones(cfg, case, severities[0] if severities else 0.5)
         try:
-            element_rigidities(setup.bridge, zones)
+            ei = element_rigidities(setup.bridge, zones)
         except ParameterError as exc:
             raise ParameterError(f"damage.cases.{case}", cases[case], exc.allowed) from None
+        damaged = float((ei < setup.bridge.flexural_rigidity).sum() * setup.bridge.element_length)
+        requested = sum(z.length for z in zones)
+        if abs(damaged - requested) > 1e-6 * requested:
+            import warnings
+
+            warnings.warn(
+                f"damage.cases.{case}: {requested:g} m requested but {damaged:g} m of girder is "
+                f"damaged (every element whose centre lies in the zone; elements are "
+                f"{setup.bridge.element_length:g} m). Align the zone edges with element "
+                "boundaries, e.g. with bridge.n_elements.",
+                stacklevel=2,
+            )
     n_coef = len(spec.terms)
     obs = cfg["observations"]
     if obs["baseline"] <= n_coef:

@@ -101,9 +101,15 @@ def f_threshold(n: int, p: int, level: float) -> float:
 
 
 def leave_one_out(x: np.ndarray, method: str = "sample") -> np.ndarray:
-    """D^2 of each row of ``x`` from the distribution of the other rows."""
-    n = x.shape[0]
-    out = np.empty(n)
+    """D^2 of each row of ``x`` from the distribution of the other rows.
+
+    NaN when the other rows are too few for a covariance (n - 1 <= p), as with
+    the paper's six passages for five coefficients.
+    """
+    n, p = x.shape
+    out = np.full(n, np.nan)
+    if n - 1 <= p:
+        return out
     for i in range(n):
         rest = np.delete(x, i, axis=0)
         out[i] = mahalanobis_sq(x[i], rest.mean(axis=0), covariance(rest, method))
@@ -119,6 +125,11 @@ def threshold(reference: np.ndarray, settings: DetectionSettings) -> float:
         from scipy.stats import chi2
 
         return float(chi2.ppf(settings.level, p))
+    if n - 1 <= p:
+        raise ValueError(
+            f"detection.threshold.method: empirical needs more than {p + 1} reference passages "
+            f"(leave-one-out of {n} leaves {n - 1} for {p} coefficients)"
+        )
     loo = leave_one_out(reference, settings.covariance)
     return float(np.quantile(loo, settings.level))
 
@@ -164,6 +175,8 @@ class DetectionResult:
     detection_rate, damage_index, auc, n_valid : ndarray (state, sensor)
     n_reference : ndarray (sensor,)
         Converged reference passages used.
+    notes : tuple of str
+        Sensors left without distances, and why.
     """
 
     mahalanobis_sq: np.ndarray
@@ -174,6 +187,7 @@ class DetectionResult:
     auc: np.ndarray
     n_valid: np.ndarray
     n_reference: np.ndarray
+    notes: tuple[str, ...] = ()
 
 
 def detect(
@@ -201,6 +215,7 @@ def detect(
     d2 = np.full((n_state, n_obs, n_sensor), np.nan)
     thr = np.empty(n_sensor)
     n_ref = np.empty(n_sensor, dtype=int)
+    notes: list[str] = []
     if settings.reference == "baseline":
         ref_sq = np.full((baseline.shape[0], n_sensor), np.nan)
     else:
@@ -212,8 +227,16 @@ def detect(
         else:
             ok = test_ok[healthy_state, :, s]
             ref = test[healthy_state, ok, s]
-        check_reference(ref.shape[0], p, f"sensor {s}: {settings.reference} reference")
         n_ref[s] = ref.shape[0]
+        if ref.shape[0] <= p:
+            # failed fits left too few reference passages at this sensor: no
+            # distances here, said in the notes, rather than a crashed study
+            notes.append(
+                f"sensor {s}: only {ref.shape[0]} converged {settings.reference} reference fits "
+                f"for {p} coefficients; no distances at this sensor"
+            )
+            thr[s] = np.nan
+            continue
         mean, cov = ref.mean(axis=0), covariance(ref, settings.covariance)
         valid = test_ok[:, :, s]
         d2[:, :, s][valid] = mahalanobis_sq(test[:, :, s][valid], mean, cov)
@@ -230,4 +253,5 @@ def detect(
     auc = np.array(
         [[roc_auc(d2[healthy_state, :, s], d2[k, :, s]) for s in range(n_sensor)] for k in range(n_state)]
     )
-    return DetectionResult(d2, ref_sq, thr, rate, di, auc, n_valid, n_ref)
+    di[n_valid == 0] = np.nan
+    return DetectionResult(d2, ref_sq, thr, rate, di, auc, n_valid, n_ref, tuple(notes))

@@ -266,6 +266,7 @@ def build_dataset(
             "existence_sensor": float(existence_sensor),
             "failed_test_fits": int((~mats.test_ok).sum()),
             "failed_baseline_fits": int((~mats.baseline_ok).sum()),
+            "notes": "; ".join(res.notes) if res.notes else "none",
             "Conventions": "CF-1.8",
             **(attrs or {}),
         }
@@ -342,6 +343,8 @@ def write_summary(ds, path: str | os.PathLike) -> None:
                 f"failed fits excluded: {ds.attrs['failed_test_fits']} test, "
                 f"{ds.attrs['failed_baseline_fits']} baseline\n"
             )
+            if ds.attrs.get("notes", "none") != "none":
+                fh.write(f"# notes: {ds.attrs['notes']}\n")
             writer = csv.DictWriter(fh, fieldnames=SUMMARY_COLUMNS)
             writer.writeheader()
             for row in rows:

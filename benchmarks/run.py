@@ -1,0 +1,335 @@
+"""vbishm benchmark suite: medians of repeated runs, comparisons side by side in one run.
+
+    python benchmarks/run.py                  # everything (about 15 minutes on 2 cores)
+    python benchmarks/run.py --only passage arima jobs
+    python benchmarks/run.py --quick          # fewer repeats, no end-to-end study
+
+Prints a table and writes benchmarks/results/latest.json. Sections:
+
+1. passage   simulation of one passage, warm and in a fresh process (default, 10 modes, 200 elements)
+2. arima     ARIMA(3,0,2) fits of the same 1000-sample records, default engine vs statsmodels
+3. jobs      per-job fixed cost of each rule: job wall time minus its compute, on a tiny study
+4. study     the default study end to end with -j2, both engines
+5. scaling   dry-run DAG build for ~1k/5k/20k jobs; detection over 10,000 synthetic feature files
+
+Timings are medians; the machine is shared, so read ratios measured in the same run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+import warnings
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+OUT = REPO / "benchmarks" / "results"
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+
+def median_time(fn, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return statistics.median(times)
+
+
+def fresh_process(code: str, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)
+        times.append(time.perf_counter() - t)
+    return statistics.median(times)
+
+
+def bench_passage(repeat: int) -> list[dict]:
+    from vbishm.bridge import Bridge
+    from vbishm.passage import PassageSetup, simulate
+
+    cases = {
+        "default (half car, 50 el., 2 modes)": PassageSetup(),
+        "10 modes": PassageSetup(bridge=Bridge(n_modes=10)),
+        "200 elements": PassageSetup(bridge=Bridge(n_elements=200)),
+    }
+    rows = []
+    for name, setup in cases.items():
+        simulate(setup)
+        warm = median_time(lambda s=setup: simulate(s), repeat)
+        rows.append({"section": "passage", "case": name, "warm_s": warm})
+    code = "from vbishm.passage import PassageSetup, simulate; simulate(PassageSetup())"
+    empty = fresh_process("pass", max(3, repeat // 2))
+    fresh = fresh_process(code, max(3, repeat // 2))
+    rows.append(
+        {
+            "section": "passage",
+            "case": "default, fresh process (imports included, interpreter start excluded)",
+            "fresh_s": fresh - empty,
+        }
+    )
+    return rows
+
+
+def arima_records() -> list:
+    """1000-sample records: noisy passage records (fixed road) and synthetic ARMA(3,2)."""
+    import numpy as np
+    from statsmodels.tsa.arima_process import arma_generate_sample
+    from vbishm.passage import Operation, PassageSetup, Simulation, simulate
+    from vbishm.roughness import Roughness
+
+    setup = PassageSetup(
+        roughness=Roughness(per_passage=False),
+        operation=Operation(speed=10.0, speed_variation=0.05),
+        simulation=Simulation(noise_ratio=0.05, free_vibration=4.6),
+        sensors=(12.5, 25.0, 37.5),
+    )
+    records = []
+    for i in range(4):
+        p = simulate(setup, index=i)
+        records += [("passage", a[:1000]) for a in p.acceleration]
+    rng = np.random.default_rng(0)
+    for _ in range(4):
+        y = arma_generate_sample([1, -0.5, 0.3, -0.2], [1, 0.4, 0.25], 1000, distrvs=rng.standard_normal)
+        records.append(("synthetic", 0.01 * y))
+    return records
+
+
+def bench_arima(repeat: int) -> list[dict]:
+    import numpy as np
+    from vbishm.features import ArimaSpec, fit
+
+    records = arima_records()
+    fast, ref = ArimaSpec(), ArimaSpec(engine="statsmodels")
+    fit(records[0][1], fast)  # compile / load the cache
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        fit(records[0][1], ref)
+        t_fast, t_ref, dll = [], [], []
+        for _, y in records:
+            t_fast.append(median_time(lambda y=y: fit(y, fast), repeat))
+            t_ref.append(median_time(lambda y=y: fit(y, ref), max(1, repeat // 3)))
+            dll.append(fit(y, fast).loglik - fit(y, ref).loglik)
+    ratio = [r / f for r, f in zip(t_ref, t_fast, strict=True)]
+    return [
+        {
+            "section": "arima",
+            "case": f"{len(records)} records x 1000 samples",
+            "kalman_ms": 1e3 * statistics.median(t_fast),
+            "statsmodels_ms": 1e3 * statistics.median(t_ref),
+            "ratio_median": statistics.median(ratio),
+            "ratio_min": min(ratio),
+            "loglik_diff_min": float(np.min(dll)),
+            "loglik_diff_median": float(np.median(dll)),
+            "records_worse_by_0.01": int(np.sum(np.array(dll) < -0.01)),
+        }
+    ]
+
+
+def snakemake(workdir: Path, *args: str) -> float:
+    cmd = [
+        sys.executable,
+        "-m",
+        "snakemake",
+        "--snakefile",
+        str(REPO / "Snakefile"),
+        "--directory",
+        str(workdir),
+    ]
+    t = time.perf_counter()
+    subprocess.run(cmd + list(args), check=True, capture_output=True)
+    return time.perf_counter() - t
+
+
+def study_dir(tmp: Path, cfg: dict) -> Path:
+    import yaml
+
+    (tmp / "config").mkdir(parents=True, exist_ok=True)
+    (tmp / "config" / "config.yaml").write_text(yaml.safe_dump(cfg))
+    return tmp
+
+
+def benchmark_tables(results: Path) -> dict[str, list[float]]:
+    """Rule -> job wall times (s) from Snakemake's benchmark files."""
+    out: dict[str, list[float]] = {}
+    for f in results.rglob("benchmarks/**/*.tsv"):
+        rel = f.relative_to(next(results.glob("*/benchmarks")))
+        rule = rel.parts[0].split(".")[0]
+        wall = float(f.read_text().splitlines()[1].split("\t")[0])
+        out.setdefault(rule, []).append(wall)
+    return out
+
+
+def bench_jobs(repeat: int) -> list[dict]:
+    """Job wall time (Snakemake benchmark) minus warm in-process compute of the same work."""
+    import numpy as np
+    import yaml
+    from vbishm import config as vcfg
+    from vbishm import features, io
+    from vbishm.passage import simulate
+
+    tiny = yaml.safe_load((REPO / "tests/data/tiny.yaml").read_text())
+    tiny["observations"]["baseline"] = 8
+    with tempfile.TemporaryDirectory() as tmp:
+        wd = study_dir(Path(tmp), tiny)
+        snakemake(wd, "-j", "1", "--scheduler", "greedy")
+        walls = benchmark_tables(wd / "results")
+        passage_file = next((wd / "results").rglob("passages/**/baseline/000.nc"))
+        setup = vcfg.passage_setup(
+            {
+                "bridge": {**tiny["bridge"]},
+                "vehicle": tiny["vehicle"],
+                "roughness": tiny["roughness"],
+                "simulation": tiny["simulation"],
+                "sensors": tiny["sensors"],
+            }
+        )
+        simulate(setup)
+        t_sim = median_time(lambda: simulate(setup, study_seed=tiny["observations"]["seed"]), repeat)
+        sx, acc, _ = io.read_acceleration(passage_file)
+        spec = features.ArimaSpec(order=tuple(tiny["features"]["arima"]["order"]))
+        features.fit(acc[0], spec)
+        t_fit = median_time(lambda: [(features.fit(a, spec), features.adf_pvalue(a)) for a in acc], repeat)
+    rows = []
+    for rule, compute in (("simulate", t_sim), ("features", t_fit)):
+        wall = float(np.median(walls[rule]))
+        rows.append(
+            {
+                "section": "jobs",
+                "case": f"{rule} job (tiny input)",
+                "job_wall_s": wall,
+                "compute_s": compute,
+                "fixed_cost_s": wall - compute,
+            }
+        )
+    for rule in ("detect", "plots", "order_selection"):
+        if rule in walls:
+            rows.append(
+                {"section": "jobs", "case": f"{rule} job", "job_wall_s": float(np.median(walls[rule]))}
+            )
+    return rows
+
+
+def bench_study() -> list[dict]:
+    import yaml
+
+    cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
+    rows = []
+    times = {}
+    for engine in ("kalman", "statsmodels"):
+        cfg["features"]["arima"]["engine"] = engine
+        with tempfile.TemporaryDirectory() as tmp:
+            wd = study_dir(Path(tmp), cfg)
+            shutil.copytree(REPO / "workflow/profiles", wd / "profiles")
+            wall = snakemake(wd, "-j", "2", "--scheduler", "greedy")
+            walls = benchmark_tables(wd / "results")
+            jobs_wall = sum(sum(v) for v in walls.values())
+            noop = snakemake(wd, "-j", "2", "--scheduler", "greedy")
+        times[engine] = wall
+        rows.append(
+            {
+                "section": "study",
+                "case": f"default study, -j2, engine {engine}",
+                "wall_s": wall,
+                "sum_job_wall_s": jobs_wall,
+                "noop_rerun_s": noop,
+            }
+        )
+    rows.append(
+        {
+            "section": "study",
+            "case": "statsmodels / kalman wall",
+            "ratio": times["statsmodels"] / times["kalman"],
+        }
+    )
+    return rows
+
+
+def bench_scaling() -> list[dict]:
+    import yaml
+
+    rows = []
+    cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
+    for test in (4, 24, 99):
+        c = yaml.safe_load(yaml.safe_dump(cfg))
+        c["observations"]["test"] = test
+        n_jobs = 2 * (c["observations"]["baseline"] + test * 10)
+        with tempfile.TemporaryDirectory() as tmp:
+            wd = study_dir(Path(tmp), c)
+            t = snakemake(wd, "-n", "--scheduler", "greedy")
+        rows.append({"section": "scaling", "case": f"dry run, ~{n_jobs} jobs", "wall_s": t})
+    script = str(REPO / "benchmarks" / "synthetic_features.py")
+    with tempfile.TemporaryDirectory() as tmp:
+        subprocess.run([sys.executable, script, "write", tmp, "10000"], check=True, capture_output=True)
+        out = subprocess.run(
+            [sys.executable, script, "detect", tmp, "10000"], check=True, capture_output=True, text=True
+        )
+    elapsed, peak_mb = (float(v) for v in out.stdout.split()[-2:])
+    rows.append(
+        {
+            "section": "scaling",
+            "case": "detection over 10,000 feature files (read + detect + write)",
+            "wall_s": elapsed,
+            "peak_rss_mb": peak_mb,
+        }
+    )
+    return rows
+
+
+def print_table(rows: list[dict]) -> None:
+    for row in rows:
+        items = [
+            f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
+            for k, v in row.items()
+            if k not in ("section", "case")
+        ]
+        print(f"[{row['section']:>8}] {row['case']:<62} " + "  ".join(items))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--only", nargs="*", choices=["passage", "arima", "jobs", "study", "scaling"])
+    parser.add_argument("--quick", action="store_true", help="fewer repeats, skip the end-to-end study")
+    args = parser.parse_args()
+    repeat = 3 if args.quick else 9
+    chosen = args.only or (
+        ["passage", "arima", "jobs", "scaling"]
+        if args.quick
+        else ["passage", "arima", "jobs", "study", "scaling"]
+    )
+    rows: list[dict] = []
+    for name in chosen:
+        t = time.perf_counter()
+        section = {
+            "passage": lambda: bench_passage(repeat),
+            "arima": lambda: bench_arima(repeat),
+            "jobs": lambda: bench_jobs(repeat),
+            "study": bench_study,
+            "scaling": bench_scaling,
+        }[name]()
+        print_table(section)
+        print(f"           ({name}: {time.perf_counter() - t:.0f} s)", flush=True)
+        rows += section
+    OUT.mkdir(parents=True, exist_ok=True)
+    meta = {
+        "python": platform.python_version(),
+        "machine": platform.machine(),
+        "cpus": os.cpu_count(),
+        "date": time.strftime("%Y-%m-%d %H:%M"),
+    }
+    (OUT / "latest.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=1))
+    print(f"written {OUT / 'latest.json'}")
+
+
+if __name__ == "__main__":
+    main()

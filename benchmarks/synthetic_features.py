@@ -1,0 +1,68 @@
+"""Synthetic feature files for the detection scaling benchmark."""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from vbishm import io, study
+from vbishm.detection import DetectionSettings
+from vbishm.features import ArimaFit, ArimaSpec
+
+SENSORS = np.arange(5.0, 50.0, 5.0)
+STATES = [study.State("healthy", 0.0)] + [
+    study.State(c, s, (x,), 1.0)
+    for c, x in (("D1", 25.0), ("D2", 12.5), ("D3", 37.5))
+    for s in (0.2, 0.4, 0.6)
+]
+
+
+def write_files(root: Path, n_files: int) -> tuple[list[str], list[list[str]]]:
+    """n_files feature files: a tenth baseline, the rest split over the 10 states."""
+    rng = np.random.default_rng(0)
+    spec = ArimaSpec()
+    n_base = n_files // 10
+    n_test = (n_files - n_base) // len(STATES)
+
+    def one(path: Path, shift: float) -> str:
+        fits = [
+            ArimaFit(rng.normal(shift, 1, 5), 0.0, 1e-4, 1000.0, -1990.0, -1970.0, True, 500) for _ in SENSORS
+        ]
+        io.write_features(path, SENSORS, fits, np.zeros(SENSORS.size), spec, {"seed": 0})
+        return str(path)
+
+    base = [one(root / f"b{i:05d}.nc", 0.0) for i in range(n_base)]
+    test = [
+        [one(root / f"t{k}_{i:05d}.nc", 0.3 * (k > 0)) for i in range(n_test)] for k in range(len(STATES))
+    ]
+    return base, test
+
+
+def file_lists(root: Path, n_files: int) -> tuple[list[str], list[list[str]]]:
+    n_base = n_files // 10
+    n_test = (n_files - n_base) // len(STATES)
+    base = [str(root / f"b{i:05d}.nc") for i in range(n_base)]
+    test = [[str(root / f"t{k}_{i:05d}.nc") for i in range(n_test)] for k in range(len(STATES))]
+    return base, test
+
+
+def detect(root: Path, n_files: int) -> None:
+    base, test = file_lists(root, n_files)
+    mats = study.load_matrices(base, test)
+    ds = study.build_dataset(mats, STATES, DetectionSettings(), 25.0)
+    study.write_dataset(ds, root / "detection.nc")
+    study.write_summary(ds, root / "summary.csv")
+
+
+if __name__ == "__main__":
+    import resource
+
+    mode, folder, n = sys.argv[1], Path(sys.argv[2]), int(sys.argv[3])
+    t = time.perf_counter()
+    if mode == "write":
+        write_files(folder, n)
+    else:
+        detect(folder, n)
+    print(time.perf_counter() - t, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
