@@ -260,7 +260,7 @@ def bench_scaling() -> list[dict]:
 
     rows = []
     cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
-    for test in (4, 24, 99):
+    for test in (49, 249, 999):
         c = yaml.safe_load(yaml.safe_dump(cfg))
         c["observations"]["test"] = test
         n_jobs = 2 * (c["observations"]["baseline"] + test * 10)

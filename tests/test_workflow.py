@@ -27,19 +27,15 @@ def write_config(path: Path, cfg: dict) -> None:
     (path / "config" / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
 
 
+def snakemake_command(workdir: Path, *args: str) -> list[str]:
+    return [
+        sys.executable, "-m", "snakemake", "--snakefile", str(REPO / "Snakefile"),
+        "--directory", str(workdir), "--scheduler", "greedy", *args,
+    ]  # fmt: skip
+
+
 def snakemake(workdir: Path, *args: str, check: bool = True) -> subprocess.CompletedProcess:
-    cmd = [
-        sys.executable,
-        "-m",
-        "snakemake",
-        "--snakefile",
-        str(REPO / "Snakefile"),
-        "--directory",
-        str(workdir),
-        "--scheduler",
-        "greedy",
-        *args,
-    ]
+    cmd = snakemake_command(workdir, *args)
     out = subprocess.run(cmd, capture_output=True, text=True)
     if check and out.returncode != 0:
         raise AssertionError(
@@ -74,6 +70,15 @@ def netcdf_arrays(root: Path) -> dict[str, dict[str, np.ndarray]]:
     return out
 
 
+def assert_same_arrays(a: dict, b: dict) -> None:
+    """Every variable of every file bit-identical (NaN where NaN)."""
+    assert a.keys() == b.keys()
+    for name in a:
+        assert a[name].keys() == b[name].keys(), name
+        for var, x in a[name].items():
+            assert np.array_equal(x, b[name][var], equal_nan=x.dtype.kind == "f"), (name, var)
+
+
 @pytest.fixture(scope="module")
 def studies(tmp_path_factory):
     """The tiny study run twice from empty results/, with -j1 and with -j2."""
@@ -91,13 +96,7 @@ def test_j1_and_j2_give_bit_identical_files(studies):
     assert a.keys() == b.keys()
     assert any("detection.nc" in k for k in a)
     assert sum("passages" in k for k in a) == 4 + 2 * 2
-    for name in a:
-        for var in a[name]:
-            x, y = a[name][var], b[name][var]
-            if x.dtype.kind == "f":
-                assert np.array_equal(x, y, equal_nan=True), (name, var)
-            else:
-                assert np.array_equal(x, y), (name, var)
+    assert_same_arrays(a, b)
 
 
 def test_outputs_follow_the_contract(studies):
@@ -154,42 +153,47 @@ def test_reordering_config_keys_reruns_nothing(copy_of):
     assert planned_jobs(wd) == {}
 
 
-def test_adding_a_test_seed_runs_only_its_passages(copy_of):
+INCREMENTAL = {
+    # change -> jobs it must plan (rules absent from the mapping must not run)
+    "one more test seed": (
+        lambda c: c["observations"].update(test=3),
+        {"simulate_passage": 2, "fit_features": 2, "detect": 1},
+    ),
+    "one more severity": (
+        lambda c: c["damage"].update(severities=[0.4, 0.6]),
+        {"simulate_passage": 2, "fit_features": 2, "detect": 1},
+    ),
+    "one more baseline seed": (
+        lambda c: c["observations"].update(baseline=5),
+        {"simulate_passage": 1, "fit_features": 1, "detect": 1},
+    ),
+    "another ARIMA order": (
+        lambda c: c["features"]["arima"].update(order=[2, 0, 1]),
+        {"fit_features": 8, "detect": 1},
+    ),
+    "a bridge parameter": (
+        lambda c: c["bridge"].update(damping_ratio=0.04),
+        {"simulate_passage": 8, "fit_features": 8, "detect": 1},
+    ),
+}
+DOWNSTREAM = {"all", "order_selection", "plot_detection", "plot_passage_overview", "plot_order_selection"}
+
+
+@pytest.mark.parametrize("what", list(INCREMENTAL))
+def test_a_change_reruns_only_what_depends_on_it(copy_of, what):
+    change, expected = INCREMENTAL[what]
     wd = copy_of()
-    write_config(wd, changed(lambda c: c["observations"].update(test=3)))
+    write_config(wd, changed(change))
     jobs = planned_jobs(wd)
-    assert jobs.get("simulate_passage") == 2 and jobs.get("fit_features") == 2
-    assert jobs.get("detect") == 1
-    assert "order_selection" not in jobs and "plot_passage_overview" not in jobs
-
-
-def test_adding_a_severity_runs_only_its_passages(copy_of):
-    wd = copy_of()
-    write_config(wd, changed(lambda c: c["damage"].update(severities=[0.4, 0.6])))
-    jobs = planned_jobs(wd)
-    assert jobs.get("simulate_passage") == 2 and jobs.get("fit_features") == 2
-
-
-def test_adding_a_baseline_seed_reruns_no_test_passage(copy_of):
-    wd = copy_of()
-    write_config(wd, changed(lambda c: c["observations"].update(baseline=5)))
-    jobs = planned_jobs(wd)
-    assert jobs.get("simulate_passage") == 1 and jobs.get("fit_features") == 1
-
-
-def test_changing_the_arima_order_reruns_fits_only(copy_of):
-    wd = copy_of()
-    write_config(wd, changed(lambda c: c["features"]["arima"].update(order=[2, 0, 1])))
-    jobs = planned_jobs(wd)
-    assert "simulate_passage" not in jobs
-    assert jobs.get("fit_features") == 8 and jobs.get("detect") == 1
-
-
-def test_changing_a_bridge_parameter_reruns_everything(copy_of):
-    wd = copy_of()
-    write_config(wd, changed(lambda c: c["bridge"].update(damping_ratio=0.04)))
-    jobs = planned_jobs(wd)
-    assert jobs.get("simulate_passage") == 8 and jobs.get("fit_features") == 8
+    for rule, count in expected.items():
+        assert jobs.get(rule) == count, (what, jobs)
+    unexpected = set(jobs) - set(expected) - DOWNSTREAM
+    assert not unexpected, (what, jobs)
+    if "simulate_passage" not in expected:
+        assert "simulate_passage" not in jobs
+    # the passage overview and order selection read fixed passages: new seeds leave them alone
+    if what in ("one more test seed", "one more severity", "one more baseline seed"):
+        assert "plot_passage_overview" not in jobs and "order_selection" not in jobs
 
 
 def test_changing_figure_styling_reruns_only_figures(copy_of):
@@ -201,19 +205,7 @@ def test_changing_figure_styling_reruns_only_figures(copy_of):
 
 def test_interrupted_run_resumes_without_corrupt_files(studies, tmp_path):
     wd = make_workdir(tmp_path / "interrupted", TINY)
-    cmd = [
-        sys.executable,
-        "-m",
-        "snakemake",
-        "--snakefile",
-        str(REPO / "Snakefile"),
-        "--directory",
-        str(wd),
-        "-j",
-        "2",
-        "--scheduler",
-        "greedy",
-    ]
+    cmd = snakemake_command(wd, "-j", "2")
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 120
     passages = wd / "results/tiny/passages"
@@ -230,12 +222,7 @@ def test_interrupted_run_resumes_without_corrupt_files(studies, tmp_path):
         snakemake(wd, "--unlock")
         out = snakemake(wd, "-j", "2", "--rerun-incomplete")
     assert out.returncode == 0, out.stderr[-3000:]
-    a = netcdf_arrays(studies["2"] / "results")
-    b = netcdf_arrays(wd / "results")
-    assert a.keys() == b.keys()
-    for name in a:
-        for var in a[name]:
-            assert np.array_equal(a[name][var], b[name][var], equal_nan=a[name][var].dtype.kind == "f")
+    assert_same_arrays(netcdf_arrays(studies["2"] / "results"), netcdf_arrays(wd / "results"))
 
 
 def test_grid_study_runs_and_growing_the_grid_runs_only_new_cells(tmp_path):

@@ -20,6 +20,8 @@ import numpy as np
 from numba import njit
 
 LOG_2PI = float(np.log(2 * np.pi))
+FTOL = 1e7 * 2.220446049250313e-16
+"""Stop when an iteration reduces the cost by less than this fraction (scipy's L-BFGS-B default)."""
 
 
 @njit(cache=True)
@@ -107,104 +109,6 @@ def _stationary_cov(phi, rv):
 
 
 @njit(cache=True)
-def filter_arma(y, phi, theta):
-    """Kalman filter on y and on ones; returns (S_yy, S_y1, S_11, sum log F, ok).
-
-    S_ab = sum_t v^a_t v^b_t / F_t with the innovations v of y and of a column of
-    ones (sigma2 = 1). ``ok`` is False when the stationary covariance is not
-    positive (numerically on the boundary). The companion structure of T makes
-    each step O(r^2); once P stops changing (to 1e-19 of its scale, as
-    statsmodels' filter) its update is skipped.
-    """
-    p, q = phi.shape[0], theta.shape[0]
-    r = max(p, q + 1)
-    ph = np.zeros(r)
-    ph[:p] = phi
-    rv = np.zeros(r)
-    rv[0] = 1.0
-    for j in range(q):
-        rv[j + 1] = theta[j]
-    pm, ok = _stationary_cov(ph, rv)
-    if not ok or not (pm[0, 0] > 0.0) or not np.isfinite(pm[0, 0]):
-        return 0.0, 0.0, 0.0, 0.0, False
-    pm = 0.5 * (pm + pm.T)
-    ay = np.zeros(r)
-    a1 = np.zeros(r)
-    syy = 0.0
-    sy1 = 0.0
-    s11 = 0.0
-    slog = 0.0
-    kg = np.zeros(r)
-    tp = np.zeros((r, r))
-    steady = False
-    for t in range(y.shape[0]):
-        f = pm[0, 0]
-        if not (f > 0.0):
-            return 0.0, 0.0, 0.0, 0.0, False
-        vy = y[t] - ay[0]
-        v1 = 1.0 - a1[0]
-        syy += vy * vy / f
-        sy1 += vy * v1 / f
-        s11 += v1 * v1 / f
-        slog += np.log(f)
-        # K = T P e_1 / F; (T x)_i = phi_i x_0 + x_{i+1}
-        for i in range(r):
-            nxt = pm[i + 1, 0] if i + 1 < r else 0.0
-            kg[i] = (ph[i] * pm[0, 0] + nxt) / f
-        y0 = ay[0]
-        o0 = a1[0]
-        for i in range(r):
-            ny = ay[i + 1] if i + 1 < r else 0.0
-            n1 = a1[i + 1] if i + 1 < r else 0.0
-            ay[i] = ph[i] * y0 + ny + kg[i] * vy
-            a1[i] = ph[i] * o0 + n1 + kg[i] * v1
-        if steady:
-            continue
-        # P <- T P T' + R R' - K K' F, with (T P)_ij = phi_i P_0j + P_(i+1)j
-        for i in range(r):
-            for j in range(r):
-                nxt = pm[i + 1, j] if i + 1 < r else 0.0
-                tp[i, j] = ph[i] * pm[0, j] + nxt
-        change = 0.0
-        for i in range(r):
-            for j in range(r):
-                nxt = tp[i, j + 1] if j + 1 < r else 0.0
-                val = tp[i, 0] * ph[j] + nxt + rv[i] * rv[j] - kg[i] * kg[j] * f
-                change = max(change, abs(val - pm[i, j]))
-                pm[i, j] = val
-        if change < 1e-19 * pm[0, 0]:
-            steady = True
-    return syy, sy1, s11, slog, True
-
-
-@njit(cache=True)
-def profile_loglik(y, phi, theta):
-    """Exact loglik maximised over mu and sigma2; returns (loglik, mu, sigma2, ok)."""
-    syy, sy1, s11, slog, ok = filter_arma(y, phi, theta)
-    if not ok or not (s11 > 0.0):
-        return -np.inf, 0.0, 0.0, False
-    mu = sy1 / s11
-    n = y.shape[0]
-    ss = syy - sy1 * sy1 / s11
-    sigma2 = ss / n
-    if not (sigma2 > 0.0):
-        return -np.inf, mu, 0.0, False
-    ll = -0.5 * n * (LOG_2PI + np.log(sigma2) + 1.0) - 0.5 * slog
-    return ll, mu, sigma2, True
-
-
-@njit(cache=True)
-def gaussian_loglik(y, mu, phi, theta, sigma2):
-    """Exact loglik at given parameters (no concentration), as statsmodels' ``loglike``."""
-    syy, sy1, s11, slog, ok = filter_arma(y, phi, theta)
-    if not ok:
-        return -np.inf
-    n = y.shape[0]
-    ss = syy - 2 * mu * sy1 + mu * mu * s11
-    return -0.5 * n * (LOG_2PI + np.log(sigma2)) - 0.5 * ss / sigma2 - 0.5 * slog
-
-
-@njit(cache=True)
 def _innovations(y, phi, theta, vy, v1, fs):
     """One filter pass storing the innovations of y and of ones and their variances."""
     p, q = phi.shape[0], theta.shape[0]
@@ -260,6 +164,66 @@ def _innovations(y, phi, theta, vy, v1, fs):
 
 
 @njit(cache=True)
+def _sums(vy, v1, fs):
+    """(S_yy, S_y1, S_11, sum log F) of stored innovations."""
+    syy = 0.0
+    sy1 = 0.0
+    s11 = 0.0
+    slog = 0.0
+    for t in range(vy.shape[0]):
+        syy += vy[t] * vy[t] / fs[t]
+        sy1 += vy[t] * v1[t] / fs[t]
+        s11 += v1[t] * v1[t] / fs[t]
+        slog += np.log(fs[t])
+    return syy, sy1, s11, slog
+
+
+@njit(cache=True)
+def filter_arma(y, phi, theta):
+    """Kalman filter on y and on ones; returns (S_yy, S_y1, S_11, sum log F, ok).
+
+    S_ab = sum_t v^a_t v^b_t / F_t with the innovations v of y and of a column of
+    ones (sigma2 = 1). ``ok`` is False when the stationary covariance is not
+    positive (numerically on the boundary).
+    """
+    n = y.shape[0]
+    vy = np.empty(n)
+    v1 = np.empty(n)
+    fs = np.empty(n)
+    if not _innovations(y, phi, theta, vy, v1, fs):
+        return 0.0, 0.0, 0.0, 0.0, False
+    syy, sy1, s11, slog = _sums(vy, v1, fs)
+    return syy, sy1, s11, slog, True
+
+
+@njit(cache=True)
+def profile_loglik(y, phi, theta):
+    """Exact loglik maximised over mu and sigma2; returns (loglik, mu, sigma2, ok)."""
+    syy, sy1, s11, slog, ok = filter_arma(y, phi, theta)
+    if not ok or not (s11 > 0.0):
+        return -np.inf, 0.0, 0.0, False
+    mu = sy1 / s11
+    n = y.shape[0]
+    ss = syy - sy1 * sy1 / s11
+    sigma2 = ss / n
+    if not (sigma2 > 0.0):
+        return -np.inf, mu, 0.0, False
+    ll = -0.5 * n * (LOG_2PI + np.log(sigma2) + 1.0) - 0.5 * slog
+    return ll, mu, sigma2, True
+
+
+@njit(cache=True)
+def gaussian_loglik(y, mu, phi, theta, sigma2):
+    """Exact loglik at given parameters (no concentration), as statsmodels' ``loglike``."""
+    syy, sy1, s11, slog, ok = filter_arma(y, phi, theta)
+    if not ok:
+        return -np.inf
+    n = y.shape[0]
+    ss = syy - 2 * mu * sy1 + mu * mu * s11
+    return -0.5 * n * (LOG_2PI + np.log(sigma2)) - 0.5 * ss / sigma2 - 0.5 * slog
+
+
+@njit(cache=True)
 def scaled_residuals(x, y, p, q, out, vy, v1, fs):
     """Residuals whose sum of squares is the exact concentrated -2 loglik (up to a constant).
 
@@ -270,13 +234,7 @@ def scaled_residuals(x, y, p, q, out, vy, v1, fs):
     if not _innovations(y, phi, theta, vy, v1, fs):
         return False
     n = y.shape[0]
-    sy1 = 0.0
-    s11 = 0.0
-    slog = 0.0
-    for t in range(n):
-        sy1 += vy[t] * v1[t] / fs[t]
-        s11 += v1[t] * v1[t] / fs[t]
-        slog += np.log(fs[t])
+    _, sy1, s11, slog = _sums(vy, v1, fs)
     if not (s11 > 0.0):
         return False
     mu = sy1 / s11
@@ -359,10 +317,10 @@ def fit_lm(y, x0, p, q, max_iter, lam0=1.0):
             # no descent left along the damped Gauss-Newton directions: a stationary point
             converged = gmax < 1e-6
             break
-        # the loglik is -n/2 log(cost) + const: stop once an iteration gains < 1e-9 of it;
-        # on a boundary optimum (a root on the unit circle) x drifts to infinity while
-        # the likelihood has long stopped changing
-        if 0.5 * n * rel < 1e-9:
+        # relative reduction of the cost as L-BFGS-B's default (factr 1e7): on a boundary
+        # optimum (a root on the unit circle) x drifts to infinity while the likelihood
+        # has long stopped changing
+        if rel < FTOL:
             converged = True
             break
     phi, theta = constrain(x, p, q)

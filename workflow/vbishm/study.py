@@ -337,14 +337,15 @@ def write_summary(ds, path: str | os.PathLike) -> None:
     rows = summary_rows(ds)
     with atomic_path(path) as tmp:
         with open(tmp, "w", newline="") as fh:
-            fh.write(f"# reference: {ds.attrs['reference_protocol']}\n")
+            # comment lines stay free of the separator, so any CSV reader that skips '#' works
+            fh.write(f"# reference: {ds.attrs['reference_protocol']}\n".replace(",", ";"))
             fh.write(
                 f"# threshold: {ds.attrs['threshold_method']} at level {ds.attrs['threshold_level']}; "
-                f"failed fits excluded: {ds.attrs['failed_test_fits']} test, "
+                f"failed fits excluded: {ds.attrs['failed_test_fits']} test and "
                 f"{ds.attrs['failed_baseline_fits']} baseline\n"
             )
             if ds.attrs.get("notes", "none") != "none":
-                fh.write(f"# notes: {ds.attrs['notes']}\n")
+                fh.write(f"# notes: {ds.attrs['notes']}\n".replace(",", ";"))
             writer = csv.DictWriter(fh, fieldnames=SUMMARY_COLUMNS)
             writer.writeheader()
             for row in rows:
