@@ -127,6 +127,12 @@ def test_outputs_follow_the_contract(studies):
     assert (res / "logs/features/nominal/D1/0.4/test/000.log").read_text().strip()
 
 
+def test_report_gathers_the_figures(studies, tmp_path):
+    report = tmp_path / "report.html"
+    snakemake(studies["2"], "--report", str(report))
+    assert report.stat().st_size > 10_000
+
+
 def test_second_run_does_nothing(studies):
     assert planned_jobs(studies["2"]) == {}
 

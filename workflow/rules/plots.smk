@@ -7,7 +7,8 @@ rule plot_detection:
     output:
         report(
             f"{RESULTS}/figures/{{figure}}.png",
-            caption="../report/{figure}.rst",
+            caption="../report/detection.rst",
+            labels={"figure": "{figure}"},
             category="Detection",
         ),
     log:
@@ -39,7 +40,8 @@ use rule plot_detection as plot_detection_in_sample with:
     output:
         report(
             f"{RESULTS}/figures/in_sample/{{figure}}.png",
-            caption="../report/{figure}.rst",
+            caption="../report/detection.rst",
+            labels={"figure": "{figure}"},
             category="Detection (in-sample, the paper's protocol)",
         ),
     log:
