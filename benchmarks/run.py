@@ -85,6 +85,7 @@ def arima_records() -> list:
     """1000-sample records: noisy passage records (fixed road) and synthetic ARMA(3,2)."""
     import numpy as np
     from statsmodels.tsa.arima_process import arma_generate_sample
+
     from vbishm.passage import Operation, PassageSetup, Simulation, simulate
     from vbishm.roughness import Roughness
 
@@ -107,6 +108,7 @@ def arima_records() -> list:
 
 def bench_arima(repeat: int) -> list[dict]:
     import numpy as np
+
     from vbishm.features import ArimaSpec, fit
 
     records = arima_records()
@@ -174,6 +176,7 @@ def bench_jobs(repeat: int) -> list[dict]:
     """Job wall time (Snakemake benchmark) minus warm in-process compute of the same work."""
     import numpy as np
     import yaml
+
     from vbishm import config as vcfg
     from vbishm import features, io
     from vbishm.passage import simulate

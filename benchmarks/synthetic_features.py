@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+
 from vbishm import io, study
 from vbishm.detection import DetectionSettings
 from vbishm.features import ArimaFit, ArimaSpec

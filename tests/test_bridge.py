@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from vbishm.bridge import Bridge, DamageZone, element_rigidities, modal_analysis, static_deflection
 from vbishm.errors import ParameterError
 

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial.distance import mahalanobis
 from scipy.stats import norm
+
 from vbishm.detection import (
     DetectionSettings,
     check_reference,

@@ -4,6 +4,7 @@ import warnings
 
 import numpy as np
 import pytest
+
 from vbishm.features import ArimaSpec, FeatureError, fit
 
 PHI = np.array([0.5, -0.3, 0.2])
@@ -106,6 +107,7 @@ def test_unfittable_record_is_reported_not_raised():
 
 def test_adf_pvalue_matches_statsmodels():
     from statsmodels.tsa.stattools import adfuller
+
     from vbishm.features import adf_pvalue
 
     rng = np.random.default_rng(0)

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from vbishm.bridge import Bridge, modal_analysis, static_deflection
 from vbishm.interaction import integrate
 from vbishm.passage import Operation, PassageSetup, Simulation, simulate

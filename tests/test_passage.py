@@ -6,6 +6,7 @@ import sys
 
 import numpy as np
 import pytest
+
 from vbishm.bridge import Bridge, DamageZone
 from vbishm.errors import ParameterError
 from vbishm.passage import Operation, PassageSetup, Simulation, simulate, study_road

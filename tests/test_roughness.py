@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from vbishm.errors import ParameterError
 from vbishm.roughness import ISO_CLASSES, Roughness, road_profile
 

@@ -6,6 +6,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+
 from vbishm import io, study
 from vbishm.detection import DetectionSettings
 from vbishm.features import ArimaFit, ArimaSpec

@@ -6,6 +6,7 @@ with job_log(snakemake) as log:
     import csv
 
     import numpy as np
+
     from vbishm import features, io
 
     sel = snakemake.params.selection

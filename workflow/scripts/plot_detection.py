@@ -4,6 +4,7 @@ from vbishm.jobs import job_log
 
 with job_log(snakemake):
     import xarray as xr
+
     from vbishm import plots
 
     with xr.open_dataset(snakemake.input[0]) as ds:

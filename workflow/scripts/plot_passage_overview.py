@@ -5,6 +5,7 @@ from vbishm.jobs import job_log
 with job_log(snakemake):
     import numpy as np
     import xarray as xr
+
     from vbishm import plots
     from vbishm.bridge import Bridge, modal_analysis
 
