@@ -197,9 +197,12 @@ def test_a_change_reruns_only_what_depends_on_it(copy_of, what):
     assert not unexpected, (what, jobs)
     if "simulate_passage" not in expected:
         assert "simulate_passage" not in jobs
-    # the passage overview and order selection read fixed passages: new seeds leave them alone
+    # order selection reads the first baseline passages: new seeds and states leave it alone
+    # (the passage overview shows the highest severity, so a new top severity redraws it)
     if what in ("one more test seed", "one more severity", "one more baseline seed"):
-        assert "plot_passage_overview" not in jobs and "order_selection" not in jobs
+        assert "order_selection" not in jobs
+    if what in ("one more test seed", "one more baseline seed"):
+        assert "plot_passage_overview" not in jobs
 
 
 def test_changing_figure_styling_reruns_only_figures(copy_of):
