@@ -84,6 +84,14 @@ def test_statsmodels_engine_gives_the_same_quantities():
     assert np.isfinite(res.loglik)
 
 
+@pytest.mark.parametrize("order", [(11, 0, 2), (0, 0, 0), (3, 3, 2), (-1, 0, 2)])
+def test_bad_orders_name_the_key(order):
+    from vbishm.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="features.arima.order"):
+        ArimaSpec(order=order)
+
+
 def test_bad_records_raise_clear_errors():
     spec = ArimaSpec()
     with pytest.raises(FeatureError, match="sensor 3.*NaN"):

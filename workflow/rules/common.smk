@@ -4,13 +4,12 @@ import os
 
 from snakemake.utils import validate
 
-# one BLAS/numba thread per job unless a step declares more threads: results must not
+# one BLAS thread per job unless a step declares more threads: results must not
 # depend on the thread count, and two jobs share two cores
 for _var in (
     "OMP_NUM_THREADS",
     "OPENBLAS_NUM_THREADS",
     "MKL_NUM_THREADS",
-    "NUMBA_NUM_THREADS",
 ):
     os.environ.setdefault(_var, "1")
 

@@ -59,11 +59,15 @@ class ArimaSpec:
         from .errors import ParameterError
 
         order = tuple(int(v) for v in self.order)
-        if len(order) != 3 or min(order) < 0 or order[1] > 2 or order[0] + order[2] == 0:
+        if (
+            len(order) != 3
+            or min(order) < 0
+            or order[1] > 2
+            or order[0] + order[2] == 0
+            or max(order[0], order[2]) > 10
+        ):
             raise ParameterError(
-                "features.arima.order",
-                self.order,
-                "[p, d, q] with p, q >= 0, p + q >= 1, d in 0..2",
+                "features.arima.order", self.order, "[p, d, q] with 0 <= p, q <= 10, p + q >= 1, d in 0..2"
             )
         object.__setattr__(self, "order", order)
         if self.trend != "c":
