@@ -182,12 +182,17 @@ static int innovations(const double *y, int n, const double *phi, int p, const d
 
 static void sums(const double *vy, const double *v1, const double *fs, int n, double *out)
 {
-    double syy = 0.0, sy1 = 0.0, s11 = 0.0, slog = 0.0;
+    double syy = 0.0, sy1 = 0.0, s11 = 0.0, slog = 0.0, last = -1.0, lf = 0.0;
     for (int t = 0; t < n; t++) {
         syy += vy[t] * vy[t] / fs[t];
         sy1 += vy[t] * v1[t] / fs[t];
         s11 += v1[t] * v1[t] / fs[t];
-        slog += log(fs[t]);
+        /* F is constant once the filter is steady: one log, not n */
+        if (fs[t] != last) {
+            last = fs[t];
+            lf = log(last);
+        }
+        slog += lf;
     }
     out[0] = syy;
     out[1] = sy1;
@@ -252,8 +257,14 @@ static int scaled_residuals(const double *x, const double *y, int n, int p, int 
         return 0;
     double mu = s[1] / s[2];
     double scale = exp(s[3] / (2.0 * n));
-    for (int t = 0; t < n; t++)
-        out[t] = (vy[t] - mu * v1[t]) / sqrt(fs[t]) * scale;
+    double last = -1.0, inv = 0.0;
+    for (int t = 0; t < n; t++) {
+        if (fs[t] != last) {
+            last = fs[t];
+            inv = scale / sqrt(last);
+        }
+        out[t] = (vy[t] - mu * v1[t]) * inv;
+    }
     return 1;
 }
 
