@@ -19,6 +19,7 @@
 #include <string.h>
 
 #define LOG_2PI 1.8378770664093453
+#define REFRESH 4 /* iterations between finite-difference Jacobians */
 
 /* stationary AR coefficients from partial autocorrelations (Durbin-Levinson) */
 static void levinson(const double *pacf, int n, double *phi)
@@ -303,22 +304,30 @@ int vb_fit_lm(const double *y, int n, double *x, int p, int q, int max_iter, dou
         return 1;
     }
     cost = dot(r, r, n);
+    /* the Jacobian is refreshed by forward differences every REFRESH iterations, after a
+       failed step and before convergence is declared; in between, Broyden's rank-one
+       update from the accepted step keeps it current for the price of no filter pass */
+    int fresh = 0, since = 0;
     for (it = 1; it <= max_iter; it++) {
-        for (int i = 0; i < m; i++) {
-            double h = 1e-7 * (fabs(x[i]) > 1.0 ? fabs(x[i]) : 1.0);
-            memcpy(xt, x, sizeof(double) * m);
-            xt[i] = x[i] + h;
-            if (!scaled_residuals(xt, y, n, p, q, rt, vy, v1, fs)) {
-                xt[i] = x[i] - h;
-                h = -h;
+        if (!fresh || since >= REFRESH) {
+            for (int i = 0; i < m; i++) {
+                double h = 1e-7 * (fabs(x[i]) > 1.0 ? fabs(x[i]) : 1.0);
+                memcpy(xt, x, sizeof(double) * m);
+                xt[i] = x[i] + h;
                 if (!scaled_residuals(xt, y, n, p, q, rt, vy, v1, fs)) {
-                    out[4] = it;
-                    free(mem);
-                    return 1;
+                    xt[i] = x[i] - h;
+                    h = -h;
+                    if (!scaled_residuals(xt, y, n, p, q, rt, vy, v1, fs)) {
+                        out[4] = it;
+                        free(mem);
+                        return 1;
+                    }
                 }
+                for (int t = 0; t < n; t++)
+                    jac[(size_t)i * n + t] = (rt[t] - r[t]) / h;
             }
-            for (int t = 0; t < n; t++)
-                jac[(size_t)i * n + t] = (rt[t] - r[t]) / h;
+            fresh = 1;
+            since = 0;
         }
         double gmax = 0.0;
         for (int i = 0; i < m; i++) {
@@ -330,8 +339,12 @@ int vb_fit_lm(const double *y, int n, double *x, int p, int q, int max_iter, dou
                 gmax = gi;
         }
         if (gmax < 1e-9) {
-            converged = 1;
-            break;
+            if (fresh && since == 0) {
+                converged = 1;
+                break;
+            }
+            fresh = 0; /* confirm with a finite-difference Jacobian */
+            continue;
         }
         int improved = 0;
         for (int tries = 0; tries < 30; tries++) {
@@ -350,24 +363,47 @@ int vb_fit_lm(const double *y, int n, double *x, int p, int q, int max_iter, dou
                 double new_cost = dot(rt, rt, n);
                 if (new_cost < cost) {
                     rel = (cost - new_cost) / cost;
+                    /* Broyden: J += (dr - J s) s' / (s' s) */
+                    double ss = dot(step, step, m);
+                    if (ss > 0.0) {
+                        for (int t = 0; t < n; t++) {
+                            double js = 0.0;
+                            for (int i = 0; i < m; i++)
+                                js += jac[(size_t)i * n + t] * step[i];
+                            double u = (rt[t] - r[t] - js) / ss;
+                            for (int i = 0; i < m; i++)
+                                jac[(size_t)i * n + t] += u * step[i];
+                        }
+                    }
                     memcpy(x, xt, sizeof(double) * m);
                     memcpy(r, rt, sizeof(double) * n);
                     cost = new_cost;
                     lam = lam / 10.0 > 1e-12 ? lam / 10.0 : 1e-12;
                     improved = 1;
+                    since++;
                     break;
                 }
             }
             lam *= 10.0;
+            if (!(fresh && since == 0)) {
+                break; /* a stale Jacobian: refresh it before damping further */
+            }
         }
         if (!improved) {
+            if (!(fresh && since == 0)) {
+                fresh = 0;
+                continue;
+            }
             /* no descent left along the damped Gauss-Newton directions: a stationary point */
             converged = gmax < 1e-6;
             break;
         }
         if (rel < ftol) {
-            converged = 1;
-            break;
+            if (fresh && since <= 1) {
+                converged = 1;
+                break;
+            }
+            fresh = 0; /* confirm with a finite-difference Jacobian */
         }
     }
     if (it > max_iter)

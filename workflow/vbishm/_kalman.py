@@ -88,7 +88,13 @@ def fit_lm(
 ) -> tuple[np.ndarray, float, float, float, bool, int]:
     """Levenberg-Marquardt from ``x0``: (x, loglik, mu, sigma2, converged, iterations).
 
-    A large initial damping (1: gradient-like first steps) keeps the path in the
+    The Jacobian of the residuals comes from forward differences every 4
+    iterations (and after a failed step, and to confirm convergence), with
+    Broyden rank-one updates in between: 2.6x faster than differences at every
+    iteration, and on 60 passage records the optimum found differed on 6 (4 lower,
+    by up to 11 loglik units, 2 higher, by up to 42): these surfaces are
+    multimodal, and which local optimum a path reaches is not a property of the
+    record alone. A large initial damping (1: gradient-like first steps) keeps the path in the
     start's basin, which on these multimodal surfaces found better optima than
     bold Gauss-Newton jumps (measured on 48 passage records: never below
     statsmodels' optimum, against 2 of 48 with 1e-3).
