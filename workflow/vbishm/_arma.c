@@ -384,10 +384,9 @@ int vb_fit_lm(const double *y, int n, double *x, int p, int q, int max_iter, dou
                     break;
                 }
             }
-            lam *= 10.0;
-            if (!(fresh && since == 0)) {
+            if (!(fresh && since == 0))
                 break; /* a stale Jacobian: refresh it before damping further */
-            }
+            lam *= 10.0;
         }
         if (!improved) {
             if (!(fresh && since == 0)) {

@@ -177,20 +177,25 @@ def _fit_kalman(w: np.ndarray, spec: ArimaSpec) -> ArimaFit:
         notes.append(f"{name}: loglik {ll:.6g} after {nit} it{' (converged)' if conv else ''}")
         if np.isfinite(ll):
             runs.append((ll, conv, name, x, mu, s2))
+    # take the most likely start on to convergence; should it fail there, the others
+    # follow in order of likelihood, so a fit is reported unconverged only when every
+    # start failed
     best = None
-    if runs:
-        ll, conv, name, x, mu, s2 = max(runs, key=lambda r: r[0])
+    for ll, conv, name, x, mu, s2 in sorted(runs, key=lambda r: r[0], reverse=True):
         if not conv:
             x, ll, mu, s2, conv, nit = _kalman.fit_lm(w, x, p, q, MAX_ITERATIONS)
             notes.append(
                 f"{name} continued: loglik {ll:.6g}, "
                 f"{'converged' if conv else 'not converged'} in {nit} more it"
             )
-        best = (conv, ll, name, x, mu, s2)
-        # a start that converged during screening may still beat the continued one
-        for r in runs:
-            if r[1] and r[0] > best[1]:
-                best = (True, r[0], r[2], r[3], r[4], r[5])
+        if np.isfinite(ll) and (best is None or (conv, ll) > (best[0], best[1])):
+            best = (conv, ll, name, x, mu, s2)
+        if best is not None and best[0]:
+            break
+    # a start that converged during screening may still beat the continued one
+    for ll, conv, name, x, mu, s2 in runs:
+        if conv and best is not None and ll > best[1]:
+            best = (True, ll, name, x, mu, s2)
     if best is None:
         return _failed(w, spec, "; ".join(notes))
     conv, ll, name, x, mu, s2 = best
