@@ -227,24 +227,6 @@ int vb_profile_loglik(const double *y, int n, const double *phi, int p, const do
     return 1;
 }
 
-/* exact loglik at given parameters, as statsmodels' loglike; NaN if not computable */
-double vb_gaussian_loglik(const double *y, int n, double mu, const double *phi, int p,
-                          const double *theta, int q, double sigma2)
-{
-    double *work = malloc(sizeof(double) * 3 * (size_t)n);
-    if (!work)
-        return NAN;
-    double s[4];
-    int ok = innovations(y, n, phi, p, theta, q, work, work + n, work + 2 * n);
-    if (ok)
-        sums(work, work + n, work + 2 * n, n, s);
-    free(work);
-    if (!ok)
-        return NAN;
-    double ss = s[0] - 2 * mu * s[1] + mu * mu * s[2];
-    return -0.5 * n * (LOG_2PI + log(sigma2)) - 0.5 * ss / sigma2 - 0.5 * s[3];
-}
-
 /* residuals whose sum of squares is the concentrated -2 loglik up to a constant */
 static int scaled_residuals(const double *x, const double *y, int n, int p, int q, double *out,
                             double *vy, double *v1, double *fs)

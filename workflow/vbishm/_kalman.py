@@ -42,8 +42,6 @@ def _lib() -> ctypes.CDLL:
     lib.vb_constrain.restype = None
     lib.vb_profile_loglik.argtypes = [_D, _I, _D, _I, _D, _I, _D]
     lib.vb_profile_loglik.restype = _I
-    lib.vb_gaussian_loglik.argtypes = [_D, _I, ctypes.c_double, _D, _I, _D, _I, ctypes.c_double]
-    lib.vb_gaussian_loglik.restype = ctypes.c_double
     lib.vb_fit_lm.argtypes = [_D, _I, _D, _I, _I, _I, ctypes.c_double, ctypes.c_double, _D]
     lib.vb_fit_lm.restype = _I
     return lib
@@ -73,14 +71,6 @@ def profile_loglik(y: np.ndarray, phi: np.ndarray, theta: np.ndarray) -> tuple[f
     if not ok:
         return -np.inf, 0.0, 0.0, False
     return float(out[0]), float(out[1]), float(out[2]), True
-
-
-def gaussian_loglik(y: np.ndarray, mu: float, phi: np.ndarray, theta: np.ndarray, sigma2: float) -> float:
-    """Exact loglik at given parameters (no concentration), as statsmodels' ``loglike``."""
-    y, phi, theta = _vector(y), _vector(phi), _vector(theta)
-    return float(
-        _lib().vb_gaussian_loglik(_ptr(y), y.size, mu, _ptr(phi), phi.size, _ptr(theta), theta.size, sigma2)
-    )
 
 
 def fit_lm(

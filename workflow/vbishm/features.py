@@ -9,9 +9,9 @@ Two engines give the same quantities:
   of the AR and MA coefficients (stationary and invertible by construction).
   The surface is multimodal on these records, so three starts (Hannan-Rissanen,
   zeros, and a Nyquist-null MA start) are screened for ``SCREEN_ITERATIONS``
-  iterations and the most likely one is taken on to convergence (measured on 60
-  passage records: never below statsmodels' optimum, 1.8x faster than running
-  every start to convergence).
+  iterations and the most likely one is taken on to convergence, the others
+  following only if it fails (measured on 60 passage records: never below
+  statsmodels' optimum, 1.8x faster than running every start to convergence).
 - ``statsmodels``: ``statsmodels.tsa.arima.model.ARIMA(y, order, trend='c').fit()``,
   the reference.
 
