@@ -25,7 +25,7 @@ from .errors import ParameterError, require_nonnegative, require_positive
 from .interaction import integrate
 from .roughness import RoadProfile, Roughness, road_profile
 from .sampling import add_noise, decimate, decimation_factor, filter_half_length
-from .vehicle import VehicleModel
+from .vehicle import HalfCar, VehicleModel
 
 ROLES = {"baseline": 0, "test": 1}
 _ROAD_KEY = 2
@@ -107,7 +107,7 @@ class PassageSetup:
     """Everything that defines the passages of a study, bar the damage state and seed."""
 
     bridge: Bridge = field(default_factory=Bridge)
-    vehicle: VehicleModel = field(default_factory=lambda: _default_vehicle())
+    vehicle: VehicleModel = field(default_factory=HalfCar)
     operation: Operation = field(default_factory=Operation)
     roughness: Roughness = field(default_factory=Roughness)
     simulation: Simulation = field(default_factory=Simulation)
@@ -140,12 +140,6 @@ class PassageSetup:
             + self.operation.max_speed * (self.simulation.free_vibration + pad)
             + 2 * self.operation.max_speed * self.simulation.time_step
         )
-
-
-def _default_vehicle():
-    from .vehicle import HalfCar
-
-    return HalfCar()
 
 
 @dataclass(frozen=True, eq=False)
