@@ -188,15 +188,7 @@ def bench_jobs(repeat: int) -> list[dict]:
         snakemake(wd, "-j", "1", "--scheduler", "greedy")
         walls = benchmark_tables(wd / "results")
         passage_file = next((wd / "results").rglob("passages/**/baseline/000.nc"))
-        setup = vcfg.passage_setup(
-            {
-                "bridge": {**tiny["bridge"]},
-                "vehicle": tiny["vehicle"],
-                "roughness": tiny["roughness"],
-                "simulation": tiny["simulation"],
-                "sensors": tiny["sensors"],
-            }
-        )
+        setup = vcfg.passage_setup(tiny)
         simulate(setup)
         t_sim = median_time(lambda: simulate(setup, study_seed=tiny["observations"]["seed"]), repeat)
         sx, acc, _ = io.read_acceleration(passage_file)

@@ -4,15 +4,14 @@ from vbishm.jobs import job_log, job_metadata
 
 with job_log(snakemake) as log:
     from vbishm import config, io
-    from vbishm.bridge import DamageZone, element_rigidities
+    from vbishm.bridge import DamageZone, damaged_length
     from vbishm.passage import simulate
 
     physics = snakemake.params.physics
     damage = snakemake.params.damage
     setup = config.passage_setup(physics)
     zones = [DamageZone(float(c), float(damage["length"]), damage["severity"]) for c in damage["centres"]]
-    ei = element_rigidities(setup.bridge, zones)
-    damaged_length = float((ei < setup.bridge.flexural_rigidity).sum() * setup.bridge.element_length)
+    damaged = damaged_length(setup.bridge, zones)
     wc = snakemake.wildcards
     passage = simulate(
         setup,
@@ -30,7 +29,7 @@ with job_log(snakemake) as log:
         "damage": {
             "centres": [float(c) for c in damage["centres"]],
             "length": float(damage["length"]),
-            "damaged_length": damaged_length,
+            "damaged_length": damaged,
         },
         **physics,
         **job_metadata(snakemake),
@@ -45,5 +44,5 @@ with job_log(snakemake) as log:
         passage.time.size,
         passage.speed,
         passage.natural_frequency[0],
-        damaged_length,
+        damaged,
     )

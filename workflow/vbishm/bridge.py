@@ -125,6 +125,12 @@ def element_rigidities(bridge: Bridge, damage: Sequence[DamageZone] = ()) -> np.
     return ei
 
 
+def damaged_length(bridge: Bridge, damage: Sequence[DamageZone]) -> float:
+    """Girder length that actually loses stiffness (whole elements), m."""
+    ei = element_rigidities(bridge, damage)
+    return float((ei < bridge.flexural_rigidity).sum() * bridge.element_length)
+
+
 def assemble(bridge: Bridge, damage: Sequence[DamageZone] = ()) -> tuple[np.ndarray, np.ndarray]:
     """Global stiffness and consistent mass matrices with the supports removed.
 

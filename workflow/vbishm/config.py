@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from .bridge import Bridge, DamageZone, element_rigidities
+from .bridge import Bridge, DamageZone, damaged_length
 from .errors import ParameterError
 from .features import ArimaSpec
 from .passage import Operation, PassageSetup, Simulation
@@ -177,10 +177,9 @@ def validate(cfg: Mapping[str, Any]) -> None:
     for case in cases:
         zones = damage_zones(cfg, case, severities[0] if severities else 0.5)
         try:
-            ei = element_rigidities(setup.bridge, zones)
+            damaged = damaged_length(setup.bridge, zones)
         except ParameterError as exc:
             raise ParameterError(f"damage.cases.{case}", cases[case], exc.allowed) from None
-        damaged = float((ei < setup.bridge.flexural_rigidity).sum() * setup.bridge.element_length)
         requested = sum(z.length for z in zones)
         if abs(damaged - requested) > 1e-6 * requested:
             import warnings

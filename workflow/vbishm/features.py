@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -241,7 +241,7 @@ def _fit_statsmodels(w: np.ndarray, spec: ArimaSpec) -> ArimaFit:
         except (np.linalg.LinAlgError, ValueError) as exc:
             caught.extend(str(r.message) for r in record)
             out = _failed(w, spec, f"statsmodels raised {type(exc).__name__}: {exc}")
-            return ArimaFit(**{**out.__dict__, "warnings": tuple(caught)})
+            return replace(out, warnings=tuple(caught))
     caught.extend(f"{r.category.__name__}: {r.message}" for r in record)
     params = np.asarray(res.params)
     conv = bool(res.mle_retvals.get("converged", False)) if res.mle_retvals else False

@@ -286,7 +286,7 @@ def read_features(path: str | os.PathLike) -> dict[str, Any]:
 
     with netCDF4.Dataset(path) as ds:
         ds.set_auto_mask(False)
-        out = {name: ds[name][:] for name in ("sensor_x", "coefficient", "converged", "loglik")}
+        out = {name: ds[name][:] for name in ("sensor_x", "coefficient", "converged")}
         out["term"] = list(ds["term"][:])
         out["attrs"] = {k: ds.getncattr(k) for k in ds.ncattrs()}
     return out
