@@ -7,7 +7,6 @@ from scipy.stats import norm
 
 from vbishm.detection import (
     DetectionSettings,
-    check_reference,
     covariance,
     detect,
     f_threshold,
@@ -54,11 +53,6 @@ def test_ledoit_wolf_shrinks_towards_scaled_identity():
     assert 0 <= a <= 1
     np.testing.assert_allclose(lw, a * target + (1 - a) * s, atol=1e-12)
     assert np.all(np.linalg.eigvalsh(lw) > 0)
-
-
-def test_reference_smaller_than_coefficients_is_refused():
-    with pytest.raises(ValueError, match="more than 5"):
-        check_reference(5, 5, "sensor 0")
 
 
 def synthetic_study(shift_by_sensor, n_base=40, n_test=30, p=5, seed=0):

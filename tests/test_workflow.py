@@ -1,5 +1,6 @@
 """The Snakemake workflow on a tiny study: reproducible, cached, incremental, resumable, strict."""
 
+import os
 import shutil
 import signal
 import subprocess
@@ -18,7 +19,14 @@ pytestmark = pytest.mark.workflow
 
 
 def make_workdir(path: Path, cfg: dict) -> Path:
-    (path / "config").mkdir(parents=True, exist_ok=True)
+    """A copy of this checkout (Snakefile, profiles, workflow) with ``cfg`` as its config,
+    so that Snakemake runs there exactly as a user runs it: ``snakemake -j2`` in the folder."""
+    path.mkdir(parents=True, exist_ok=True)
+    shutil.copy2(REPO / "Snakefile", path / "Snakefile")
+    ignore = shutil.ignore_patterns("__pycache__", "*.corrupt")
+    for folder in ("profiles", "workflow"):
+        shutil.copytree(REPO / folder, path / folder, ignore=ignore, dirs_exist_ok=True)
+    (path / "config").mkdir(exist_ok=True)
     write_config(path, cfg)
     return path
 
@@ -27,16 +35,16 @@ def write_config(path: Path, cfg: dict) -> None:
     (path / "config" / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
 
 
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+
+
 def snakemake_command(workdir: Path, *args: str) -> list[str]:
-    return [
-        sys.executable, "-m", "snakemake", "--snakefile", str(REPO / "Snakefile"),
-        "--directory", str(workdir), "--scheduler", "greedy", *args,
-    ]  # fmt: skip
+    """What a user types in the study's folder: ``snakemake <args>`` (the profile does the rest)."""
+    return [SNAKEMAKE, *args]
 
 
 def snakemake(workdir: Path, *args: str, check: bool = True) -> subprocess.CompletedProcess:
-    cmd = snakemake_command(workdir, *args)
-    out = subprocess.run(cmd, capture_output=True, text=True)
+    out = subprocess.run(snakemake_command(workdir, *args), cwd=workdir, capture_output=True, text=True)
     if check and out.returncode != 0:
         raise AssertionError(
             f"snakemake {' '.join(args)} failed:\n{out.stdout[-3000:]}\n{out.stderr[-5000:]}"
@@ -137,6 +145,11 @@ def test_second_run_does_nothing(studies):
     assert planned_jobs(studies["2"]) == {}
 
 
+def test_the_default_profile_is_loaded(studies):
+    out = snakemake(studies["2"], "-n")
+    assert "Using workflow specific profile profiles/default" in out.stdout + out.stderr
+
+
 @pytest.fixture
 def copy_of(studies, tmp_path):
     def copy():
@@ -212,26 +225,31 @@ def test_changing_figure_styling_reruns_only_figures(copy_of):
     assert jobs and all(rule.startswith("plot_") or rule == "all" for rule in jobs), jobs
 
 
-def test_interrupted_run_resumes_without_corrupt_files(studies, tmp_path):
-    wd = make_workdir(tmp_path / "interrupted", TINY)
-    cmd = snakemake_command(wd, "-j", "2")
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+@pytest.mark.parametrize("when", [2, 6])
+def test_killed_run_resumes_with_a_plain_rerun(studies, tmp_path, when):
+    """kill -9 of the whole run (power loss, OOM killer) after `when` passages, then plain `snakemake -j2`."""
+    wd = make_workdir(tmp_path / "killed", TINY)
+    proc = subprocess.Popen(
+        snakemake_command(wd, "-j", "2"),
+        cwd=wd,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     deadline = time.time() + 120
     passages = wd / "results/tiny/passages"
-    while time.time() < deadline and len(list(passages.rglob("*.nc"))) < 3:
-        time.sleep(0.2)
-    proc.send_signal(signal.SIGTERM)
+    while time.time() < deadline and len(list(passages.rglob("*.nc"))) < when and proc.poll() is None:
+        time.sleep(0.05)
+    assert proc.poll() is None, "the run ended before it could be killed"
+    os.killpg(proc.pid, signal.SIGKILL)
     proc.wait(timeout=60)
-    assert not (wd / "results/tiny/detection.nc").exists()
     # no half-written file under a final name
     for f in wd.rglob("*.nc"):
         assert not f.name.startswith(".")
-    out = snakemake(wd, "-j", "2", "--rerun-incomplete", check=False)
-    if out.returncode != 0 and "cannot be locked" in out.stderr + out.stdout:
-        snakemake(wd, "--unlock")
-        out = snakemake(wd, "-j", "2", "--rerun-incomplete")
-    assert out.returncode == 0, out.stderr[-3000:]
+    out = snakemake(wd, "-j", "2", check=False)
+    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-3000:]
     assert_same_arrays(netcdf_arrays(studies["2"] / "results"), netcdf_arrays(wd / "results"))
+    assert not list(wd.rglob(".*.tmp")), "a killed job's temporary file was left behind"
 
 
 def test_grid_study_runs_and_growing_the_grid_runs_only_new_cells(tmp_path):

@@ -1,9 +1,18 @@
-# Config validation, paths and input functions shared by every stage.
+# Config validation, the study's guards, paths and input functions shared by every stage.
 
+import json
 import os
+import sys
 
 from snakemake.utils import validate
 
+# the jobs and this Snakefile use the library of this checkout, not whichever vbishm
+# happens to be installed: two checkouts never run each other's code
+LIBRARY = os.path.join(workflow.basedir, "workflow")
+sys.path.insert(0, LIBRARY)
+from vbishm import guards
+
+guards.use_library(LIBRARY)
 # one BLAS thread per job unless a step declares more threads: results must not
 # depend on the thread count, and two jobs share two cores
 for _var in (
@@ -13,48 +22,34 @@ for _var in (
 ):
     os.environ.setdefault(_var, "1")
 
+from vbishm import config as study_config
+from vbishm import plots, provenance
+from vbishm.states import HEALTHY, severity_label
+
+for _path in getattr(workflow, "configfiles", []) or []:
+    guards.check_config_file(_path)
 
 validate(config, "../schemas/config.schema.yaml", set_default=True)
 
-
-def _check_config():
-    # cross-key checks (sensors inside the span, zones on elements, enough
-    # baseline passages, ...) before any job starts; the library names the key
-    from vbishm.config import check_duplicate_keys, validate as validate_study
-    from vbishm.errors import ParameterError
-
-    for path in getattr(workflow, "configfiles", []) or []:
-        check_duplicate_keys(path)
-    try:
-        validate_study(config)
-    except ParameterError as exc:
-        raise ValueError(f"Invalid config: {exc}") from None
-
-
-_check_config()
-
 STUDY = config["study"]
 RESULTS = f"results/{STUDY}"
-HEALTHY = "healthy"
+SIZE = guards.check_study(config, RESULTS, workflow)
+
 N_BASELINE = config["observations"]["baseline"]
 N_TEST = config["observations"]["test"]
-
-
-def fmt_severity(s):
-    """Severity as it appears in paths: 0.4 -> '0.4', 0 -> '0'."""
-    return f"{float(s):g}"
-
-
-SEVERITIES = [fmt_severity(s) for s in config["damage"]["severities"]]
+# every tested state by name, the healthy one first; paths carry (case, severity label)
+STATES = study_config.states(config)
 CASES = list(config["damage"]["cases"])
-# (case, severity) of every tested state, the healthy test set first
-STATES = [(HEALTHY, "0")] + [(c, s) for c in CASES for s in SEVERITIES]
-# grid studies (issue: detectability map) fan out over cells; a plain study is one cell
-from vbishm.config import apply_overrides, case_geometry, grid_cells
-
-CELLS = grid_cells(config)
+SEVERITIES = [severity_label(s) for s in config["damage"]["severities"]]
+CELLS = study_config.grid_cells(config)
 GRID = bool(config.get("grid"))
+NOMINAL = "nominal"
+OVERVIEW_CELL = next(iter(CELLS))
 
+# the code each stage's results depend on: editing it reruns that stage and what follows
+CODE = {stage: provenance.stage_digest(stage) for stage in provenance.STAGES}
+# the code's identity (version, git commit, path), asked of git once per run, not per job
+os.environ[provenance.ENV] = json.dumps(provenance.code_identity())
 
 PASSAGE = f"{RESULTS}/passages/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.nc"
 FEATURE = f"{RESULTS}/features/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.nc"
@@ -64,24 +59,30 @@ DETECTION = f"{RESULTS}/detection.nc"
 SUMMARY = f"{RESULTS}/summary.csv"
 LOGS = f"{RESULTS}/logs"
 BENCH = f"{RESULTS}/benchmarks"
-NOMINAL = "nominal"
 
 
-def seed_label(i):
+onstart:
+    guards.record_run(config, RESULTS, workflow)
+
+
+def passage_label(i):
+    """The path label of passage index ``i`` (the ``seed`` wildcard): 0 -> '000'."""
     return f"{i:03d}"
 
 
 def baseline_keys():
-    return [(HEALTHY, "0", "baseline", seed_label(i)) for i in range(N_BASELINE)]
+    return [(HEALTHY, "0", "baseline", passage_label(i)) for i in range(N_BASELINE)]
 
 
 def test_keys(case, severity):
-    return [(case, severity, "test", seed_label(i)) for i in range(N_TEST)]
+    return [(case, severity, "test", passage_label(i)) for i in range(N_TEST)]
 
 
 def passage_keys():
-    """(case, severity, role, seed) of every passage of a cell."""
-    return baseline_keys() + [k for c, s in STATES for k in test_keys(c, s)]
+    """(case, severity label, role, passage label) of every passage of a cell."""
+    return baseline_keys() + [
+        k for st in STATES for k in test_keys(st.case, severity_label(st.severity))
+    ]
 
 
 def expand_keys(pattern, keys, cell):
@@ -111,47 +112,48 @@ def canonical(value):
 
 
 def physics_params(wildcards):
-    """Everything a passage depends on except its damage state and seed: the cell's config."""
-    cfg = apply_overrides(config, CELLS[cell_of(wildcards)])
-    return canonical(
-        {k: cfg[k] for k in ("bridge", "vehicle", "roughness", "simulation", "sensors")}
-    )
-
-
-def damage_state(case, severity):
-    """The damage state of a passage as plain data (case, severity, centres, length)."""
-    if case == HEALTHY:
-        if float(severity) != 0:
-            raise ValueError(f"the healthy state has severity 0, not {severity}")
-        return {"case": HEALTHY, "severity": 0.0, "centres": [], "length": 0.0}
-    centres, length = case_geometry(config, case)
-    return {
-        "case": case,
-        "severity": float(severity),
-        "centres": centres,
-        "length": length,
-    }
+    """Everything a passage depends on except its damage state and index: the cell's config."""
+    return canonical(study_config.physics(config, CELLS[cell_of(wildcards)]))
 
 
 def damage_params(wildcards):
-    """Only the passage's own case, so adding a case or severity reruns nothing else."""
-    return damage_state(wildcards.case, wildcards.severity)
+    """Only the passage's own state, so adding a case or severity reruns nothing else."""
+    return canonical(
+        study_config.state(config, wildcards.case, float(wildcards.severity)).as_dict()
+    )
 
 
 def detect_input(wildcards):
+    """Baseline and test feature files of a cell; detection groups the test files by the
+    state their attributes name, so no order is implied here."""
     cell = cell_of(wildcards)
     return {
         "baseline": expand_keys(FEATURE, baseline_keys(), cell),
         "test": [
-            f for c, s in STATES for f in expand_keys(FEATURE, test_keys(c, s), cell)
+            f
+            for st in STATES
+            for f in expand_keys(
+                FEATURE, test_keys(st.case, severity_label(st.severity)), cell
+            )
         ],
     }
 
 
-OVERVIEW_CELL = next(iter(CELLS))
-DETECTION_FIGURES = (
-    ["pod", "auc_map"] if GRID else ["existence", "location", "severity"]
-)
+def cell_provenance(wildcards):
+    """The settings upstream of a cell's detection, stored in its attributes."""
+    return canonical(
+        {
+            "physics": study_config.physics(config, CELLS[cell_of(wildcards)]),
+            "features": config["features"],
+            "observations": config["observations"],
+        }
+    )
+
+
+# figures come from the library's registries; the wildcard constraints are their keys
+DETECTION_FIGURE_NAMES = list(plots.DETECTION_FIGURES)
+DETECTABILITY_FIGURE_NAMES = list(plots.DETECTABILITY_FIGURES)
+DETECTION_FIGURES = DETECTABILITY_FIGURE_NAMES if GRID else DETECTION_FIGURE_NAMES
 FIGURES = [
     f"{RESULTS}/figures/{name}.png"
     for name in [*DETECTION_FIGURES, "passage_overview", "order_selection"]
@@ -167,8 +169,3 @@ IN_SAMPLE_OUTPUTS = (
     if IN_SAMPLE
     else []
 )
-
-
-def in_sample_detection():
-    """The detection section with the in-sample reference (the paper's protocol)."""
-    return canonical({**config["detection"], "reference": "in_sample"})

@@ -19,9 +19,10 @@ rule detect:
         mem_mb=2000,
         runtime=30,
     params:
-        states=[damage_state(c, s) for c, s in STATES],
-        n_test=N_TEST,
+        states=[st.as_dict() for st in STATES],
         detection=canonical(config["detection"]),
+        upstream=cell_provenance,
+        code=CODE["detect"],
     script:
         "../scripts/detect.py"
 
@@ -45,9 +46,10 @@ use rule detect as detect_in_sample with:
     benchmark:
         f"{BENCH}/detect_in_sample.tsv"
     params:
-        states=[damage_state(c, s) for c, s in STATES],
-        n_test=N_TEST,
-        detection=in_sample_detection(),
+        states=[st.as_dict() for st in STATES],
+        detection=canonical(study_config.in_sample(config["detection"])),
+        upstream=cell_provenance,
+        code=CODE["detect"],
 
 
 rule detectability:
@@ -66,6 +68,7 @@ rule detectability:
     params:
         labels=list(CELLS),
         overrides=[canonical(v) for v in CELLS.values()],
+        code=CODE["detect"],
     script:
         "../scripts/detectability.py"
 

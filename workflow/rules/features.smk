@@ -18,6 +18,7 @@ rule fit_features:
         runtime=5,
     params:
         arima=canonical(config["features"]["arima"]),
+        code=CODE["features"],
     script:
         "../scripts/fit_features.py"
 
@@ -50,5 +51,6 @@ rule order_selection:
         selection=canonical(config["features"]["order_selection"]),
         sensor=config["detection"]["existence_sensor"],
         engine=config["features"]["arima"]["engine"],
+        code=CODE["features"],
     script:
         "../scripts/order_selection.py"

@@ -14,7 +14,7 @@ rule plot_detection:
     log:
         f"{LOGS}/plots/{{figure}}.log",
     wildcard_constraints:
-        figure="existence|location|severity",
+        figure="|".join(DETECTION_FIGURE_NAMES),
     conda:
         "../envs/vbishm.yaml"
     threads: 1
@@ -23,6 +23,7 @@ rule plot_detection:
         runtime=5,
     params:
         style=canonical(config["plots"]),
+        code=CODE["plots"],
     script:
         "../scripts/plot_detection.py"
 
@@ -31,7 +32,7 @@ use rule plot_detection as plot_detectability with:
     input:
         f"{RESULTS}/detectability.nc",
     wildcard_constraints:
-        figure="pod|auc_map",
+        figure="|".join(DETECTABILITY_FIGURE_NAMES),
 
 
 use rule plot_detection as plot_detection_in_sample with:
@@ -55,7 +56,7 @@ rule plot_passage_overview:
             case=HEALTHY,
             severity="0",
             role="test",
-            seed=seed_label(0),
+            seed=passage_label(0),
         ),
         damaged=(
             PASSAGE.format(
@@ -63,7 +64,7 @@ rule plot_passage_overview:
                 case=CASES[0],
                 severity=SEVERITIES[-1],
                 role="test",
-                seed=seed_label(0),
+                seed=passage_label(0),
             )
             if CASES and SEVERITIES
             else []
@@ -86,6 +87,7 @@ rule plot_passage_overview:
         bridge=canonical(config["bridge"]),
         sensor=config["detection"]["existence_sensor"],
         style=canonical(config["plots"]),
+        code=CODE["plots"],
     script:
         "../scripts/plot_passage_overview.py"
 
@@ -110,5 +112,6 @@ rule plot_order_selection:
     params:
         order=config["features"]["arima"]["order"],
         style=canonical(config["plots"]),
+        code=CODE["plots"],
     script:
         "../scripts/plot_order_selection.py"

@@ -12,12 +12,13 @@ rule simulate_passage:
         "../envs/vbishm.yaml"
     threads: 1
     resources:
-        mem_mb=400,
+        mem_mb=max(400, int(SIZE.job_memory_mb)),
         runtime=5,
     params:
         physics=physics_params,
         damage=damage_params,
         study_seed=config["observations"]["seed"],
+        code=CODE["simulate"],
     script:
         "../scripts/simulate_passage.py"
 

@@ -5,12 +5,15 @@ description: >-
   See config/README.md for the meaning of each key.
 type: object
 additionalProperties: false
+required: [study]
 properties:
   study:
     type: string
-    pattern: "^[A-Za-z0-9_.-]+$"
-    default: default
-    description: name of the results folder, results/<study>/
+    pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]*$"
+    maxLength: 100
+    description: >-
+      name of the results folder, results/<study>/; required, so that a study never writes into
+      another's folder by default (letters, digits and _.-, starting with a letter or digit)
   bridge:
     type: object
     additionalProperties: false
@@ -61,7 +64,7 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      k: {type: [number, "null"], exclusiveMinimum: 0}
+      k: {type: [number, "null"], exclusiveMinimum: 0, maximum: 10}
       iso_class: {type: [string, "null"], enum: [A, B, C, D, E, F, G, H, null]}
       smooth: {type: boolean, default: false}
       spatial_frequency:
@@ -80,7 +83,7 @@ properties:
       time_step: {type: number, exclusiveMinimum: 0, default: 0.001}
       sampling_rate: {type: number, exclusiveMinimum: 0, default: 100.0}
       free_vibration: {type: number, minimum: 0, default: 0.0}
-      noise_ratio: {type: number, minimum: 0, default: 0.0}
+      noise_ratio: {type: number, minimum: 0, maximum: 1, default: 0.0}
   sensors:
     type: array
     items: {type: number}
@@ -108,10 +111,12 @@ properties:
                 centre:
                   oneOf: [{type: number}, {type: array, items: {type: number}, minItems: 1}]
                 length: {type: number, exclusiveMinimum: 0}
+        minProperties: 1
         default: {D1: 25.0, D2: 12.5, D3: 37.5}
       severities:
         type: array
         items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+        minItems: 1
         uniqueItems: true
         default: [0.2, 0.4, 0.6]
   observations:
@@ -121,7 +126,7 @@ properties:
     properties:
       baseline: {type: integer, minimum: 1, default: 20}
       test: {type: integer, minimum: 1, default: 10}
-      seed: {type: integer, minimum: 0, default: 2024}
+      seed: {type: integer, minimum: 0, maximum: 9223372036854775807, default: 2024}
   features:
     type: object
     additionalProperties: false

@@ -1,27 +1,22 @@
-"""Aggregate every feature file into detection.nc and summary.csv (thin: see vbishm.study)."""
+"""Aggregate a cell's feature files into detection.nc and summary.csv (thin: see vbishm.detection.study)."""
 
-from vbishm.jobs import job_log, job_metadata
+from vbishm.jobs import job_log, job_metadata, regenerate_if_corrupt
 
 with job_log(snakemake) as log:
-    from vbishm import study
-    from vbishm.detection import DetectionSettings
+    from vbishm import config, io
+    from vbishm.detection import study
+    from vbishm.io import flatten
+    from vbishm.states import State
 
     det = snakemake.params.detection
-    settings = DetectionSettings(
-        reference=det["reference"],
-        covariance=det["covariance"],
-        threshold_method=det["threshold"]["method"],
-        level=det["threshold"]["level"],
+    settings = config.detection_settings(det)
+    states = [State.from_dict(s) for s in snakemake.params.states]
+    with regenerate_if_corrupt(log):
+        mats = study.load_matrices(list(snakemake.input.baseline), list(snakemake.input.test), states)
+    provenance = flatten({**snakemake.params.upstream, "detection": det})
+    ds = study.build_dataset(
+        mats, settings, det["existence_sensor"], {**provenance, **job_metadata(snakemake)}
     )
-    n = snakemake.params.n_test
-    test_files = list(snakemake.input.test)
-    by_state = [test_files[k * n : (k + 1) * n] for k in range(len(snakemake.params.states))]
-    mats = study.load_matrices(list(snakemake.input.baseline), by_state)
-    states = [
-        study.State(s["case"], s["severity"], tuple(s["centres"]), s["length"])
-        for s in snakemake.params.states
-    ]
-    ds = study.build_dataset(mats, states, settings, det["existence_sensor"], job_metadata(snakemake))
     if ds.attrs["failed_test_fits"] or ds.attrs["failed_baseline_fits"]:
         log.warning(
             "excluded fits that did not converge: %d test, %d baseline",
@@ -32,6 +27,6 @@ with job_log(snakemake) as log:
         log.warning(ds.attrs["notes"])
     if settings.reference == "in_sample":
         log.warning(study.IN_SAMPLE_NOTE)
-    study.write_dataset(ds, snakemake.output.detection)
+    io.write_dataset(ds, snakemake.output.detection)
     study.write_summary(ds, snakemake.output.summary)
     log.info("detection over %d states x %d observations x %d sensors", *ds.mahalanobis_sq.shape)

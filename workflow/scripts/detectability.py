@@ -1,12 +1,13 @@
-"""Gather the detection files of every grid cell into detectability.nc (thin: see vbishm.study)."""
+"""Gather the detection files of every grid cell into detectability.nc (thin: see vbishm.detection.study)."""
 
 from vbishm.jobs import job_log, job_metadata
 
 with job_log(snakemake) as log:
-    from vbishm import study
+    from vbishm import io
+    from vbishm.detection import study
 
     ds = study.gather_cells(
         list(snakemake.input), snakemake.params.labels, snakemake.params.overrides, job_metadata(snakemake)
     )
-    study.write_dataset(ds, snakemake.output[0])
+    io.write_dataset(ds, snakemake.output[0])
     log.info("detectability over %d cells x %d states", ds.sizes["cell"], ds.sizes["state"])

@@ -1,13 +1,14 @@
 """Fit ARIMA to every sensor's record of one passage file (thin: see vbishm.features)."""
 
-from vbishm.jobs import job_log, job_metadata
+from vbishm.jobs import job_log, job_metadata, regenerate_if_corrupt
 
 with job_log(snakemake) as log:
-    from vbishm import features, io
+    from vbishm import config, features, io
 
     source = snakemake.input[0]
-    sensor_x, acceleration, passage_attrs = io.read_acceleration(source)
-    spec = features.ArimaSpec(**{**snakemake.params.arima, "order": tuple(snakemake.params.arima["order"])})
+    with regenerate_if_corrupt(log):
+        sensor_x, acceleration, passage_attrs = io.read_acceleration(source)
+    spec = config.arima_spec(snakemake.params.arima)
     fits, adf = [], []
     for i, x in enumerate(sensor_x):
         label = f"{source}: sensor {i} (x = {x:g} m)"
@@ -23,8 +24,10 @@ with job_log(snakemake) as log:
             )
         fits.append(result)
         adf.append(features.adf_pvalue(acceleration[i]))
-    keep = ("case", "severity", "role", "seed", "observations.seed")
-    attrs = {k: passage_attrs[k] for k in keep if k in passage_attrs}
-    attrs["source"] = source
-    io.write_features(snakemake.output[0], sensor_x, fits, adf, spec, {**attrs, **job_metadata(snakemake)})
+    # the passage's settings travel on: a feature file says what made its record
+    upstream = {
+        k: v for k, v in passage_attrs.items() if k not in io.OWN_ATTRS and not k.startswith("wildcards.")
+    }
+    attrs = {**upstream, "source": source, **job_metadata(snakemake)}
+    io.write_features(snakemake.output[0], sensor_x, fits, adf, spec, attrs)
     log.info("fitted %d records, %d converged", len(fits), sum(f.converged for f in fits))

@@ -7,16 +7,15 @@ with job_log(snakemake) as log:
 
     import numpy as np
 
-    from vbishm import features, io
+    from vbishm import io
+    from vbishm.features import order_table
 
     sel = snakemake.params.selection
     records = []
     for path in snakemake.input:
         sensor_x, acc, _ = io.read_acceleration(path)
         records.append(acc[int(np.argmin(np.abs(sensor_x - float(snakemake.params.sensor))))])
-    table = features.order_table(
-        records, sel["max_p"], sel["max_q"], tuple(sel["d"]), engine=snakemake.params.engine
-    )
+    table = order_table(records, sel["max_p"], sel["max_q"], tuple(sel["d"]), engine=snakemake.params.engine)
     with io.atomic_path(snakemake.output[0]) as tmp, open(tmp, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(table[0]))
         writer.writeheader()

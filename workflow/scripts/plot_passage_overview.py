@@ -6,14 +6,20 @@ with job_log(snakemake):
     import numpy as np
     import xarray as xr
 
-    from vbishm import plots
-    from vbishm.bridge import Bridge, modal_analysis
+    from vbishm import config, io, plots
+    from vbishm.bridge import modal_analysis
 
-    bridge = Bridge(**snakemake.params.bridge)
+    bridge = config.bridge({"bridge": snakemake.params.bridge})
     modes = modal_analysis(bridge)
     x = np.linspace(0, bridge.span, 401)
-    healthy = xr.open_dataset(snakemake.input.healthy).load()
-    damaged = xr.open_dataset(snakemake.input.damaged).load() if snakemake.input.damaged else None
+
+    def passage(path):
+        io.read_passage(path, ("acceleration", "displacement"))  # checksums and ranges
+        with xr.open_dataset(path) as ds:
+            return ds.load()
+
+    healthy = passage(snakemake.input.healthy)
+    damaged = passage(snakemake.input.damaged) if snakemake.input.damaged else None
     plots.passage_overview(
         healthy,
         damaged,

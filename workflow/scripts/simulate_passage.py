@@ -4,45 +4,48 @@ from vbishm.jobs import job_log, job_metadata
 
 with job_log(snakemake) as log:
     from vbishm import config, io
-    from vbishm.bridge import DamageZone, damaged_length
     from vbishm.passage import simulate
+    from vbishm.states import State
 
     physics = snakemake.params.physics
-    damage = snakemake.params.damage
+    state = State.from_dict(snakemake.params.damage)
     setup = config.passage_setup(physics)
-    zones = [DamageZone(float(c), float(damage["length"]), damage["severity"]) for c in damage["centres"]]
-    damaged = damaged_length(setup.bridge, zones)
-    wc = snakemake.wildcards
+    passage_index = int(snakemake.wildcards.seed)  # the path's "seed" is the passage index
+    role = snakemake.wildcards.role
     passage = simulate(
-        setup,
-        zones,
-        study_seed=snakemake.params.study_seed,
-        role=wc.role,
-        index=int(wc.seed),
+        setup, config.zones(state), study_seed=snakemake.params.study_seed, role=role, index=passage_index
     )
+    requested = state.length * len(state.centres)
+    if abs(state.damaged_length - requested) > 1e-6 * max(requested, 1.0):
+        log.warning(
+            "%s: %g m of damage requested, %g m of girder damaged (whole %g m elements)",
+            state.label,
+            requested,
+            state.damaged_length,
+            setup.bridge.element_length,
+        )
     attrs = {
-        "case": damage["case"],
-        "severity": float(damage["severity"]),
-        "role": wc.role,
-        "seed": int(wc.seed),
+        "case": state.case,
+        "severity": state.severity,
+        "role": role,
+        "seed": passage_index,
         "observations.seed": int(snakemake.params.study_seed),
         "damage": {
-            "centres": [float(c) for c in damage["centres"]],
-            "length": float(damage["length"]),
-            "damaged_length": damaged,
+            "centres": list(state.centres),
+            "length": state.length,
+            "damaged_length": state.damaged_length,
         },
         **physics,
         **job_metadata(snakemake),
     }
     io.write_passage(snakemake.output[0], passage, attrs)
     log.info(
-        "passage %s/%s/%s/%s: %d samples, speed %.3f m/s, f1 %.4f Hz, damaged %.2f m",
-        damage["case"],
-        damage["severity"],
-        wc.role,
-        wc.seed,
+        "passage %s/%s/%s: %d samples, speed %.3f m/s, f1 %.4f Hz, damaged %.2f m",
+        state.label,
+        role,
+        passage_index,
         passage.time.size,
         passage.speed,
         passage.natural_frequency[0],
-        damaged,
+        state.damaged_length,
     )

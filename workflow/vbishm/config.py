@@ -1,25 +1,45 @@
-"""From a study config (the contract's YAML, as a dict) to the library's parameter objects.
+"""The one place where a study config (the contract's YAML, as a dict) becomes parameter objects.
 
-The JSON schema (``workflow/schemas/config.schema.yaml``) checks names, types
-and simple ranges; the checks here are those that need more than one key
-(sensors inside the span, a damage zone that covers an element, sampling rate
-vs time step, enough baseline passages...). Both run before any job starts.
+Every script and the Snakefile call the functions here; none builds a library
+object from raw config by hand. The JSON schema (``workflow/schemas/
+config.schema.yaml``) holds every default and checks names, types and simple
+ranges; :func:`validate` checks what needs more than one key (sensors inside
+the span, zones on elements, enough baseline passages, records long enough for
+the ARIMA order, a study of a sane size...). Both run before any job starts and
+name the key.
 """
 
 from __future__ import annotations
 
+import copy
+import itertools
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
-from .bridge import Bridge, DamageZone, damaged_length
+from .bridge import Bridge, DamageZone, damaged_length, element_rigidities
+from .detection.mahalanobis import DetectionSettings
 from .errors import ParameterError
-from .features import ArimaSpec
+from .features.arima import ArimaSpec, minimum_samples
 from .passage import Operation, PassageSetup, Simulation
 from .roughness import Roughness
+from .sampling import filter_half_length
+from .states import HEALTHY, HEALTHY_STATE, State, severity_label
 from .vehicle import MODELS, model_keys
 
-HEALTHY = "healthy"
 OPERATION_KEYS = ("speed", "speed_variation", "mass_variation")
+GRID_SECTIONS = ("bridge", "vehicle", "roughness", "simulation")
+PHYSICS_SECTIONS = ("bridge", "vehicle", "roughness", "simulation", "sensors")
+
+MAX_JOBS = 200_000
+"""Jobs a study may plan: Snakemake's DAG of 20,000 jobs takes about 30 s to build."""
+MAX_JOB_MEMORY_MB = 16_000
+"""Predicted peak memory of one simulation job."""
+MAX_SEED = 2**63 - 1
+"""netCDF stores the study seed as a 64-bit integer attribute."""
+
+
+# -- sections -> objects -------------------------------------------------------------------------
 
 
 def bridge(cfg: Mapping[str, Any]) -> Bridge:
@@ -57,7 +77,10 @@ def roughness(cfg: Mapping[str, Any]) -> Roughness:
 
 
 def passage_setup(cfg: Mapping[str, Any]) -> PassageSetup:
-    """Everything that defines a passage except the damage state and the seed."""
+    """Everything that defines a passage except the damage state and the seed.
+
+    ``cfg`` is a study config or just its physics sections (:data:`PHYSICS_SECTIONS`).
+    """
     return PassageSetup(
         bridge=bridge(cfg),
         vehicle=vehicle(cfg),
@@ -68,10 +91,29 @@ def passage_setup(cfg: Mapping[str, Any]) -> PassageSetup:
     )
 
 
-def arima_spec(cfg: Mapping[str, Any]) -> ArimaSpec:
-    section = dict(cfg["features"]["arima"])
-    section["order"] = tuple(section.get("order", (3, 0, 2)))
+def arima_spec(section: Mapping[str, Any]) -> ArimaSpec:
+    """The ``features.arima`` section as an :class:`ArimaSpec`."""
+    section = dict(section)
+    section["order"] = tuple(section["order"])
     return ArimaSpec(**section)
+
+
+def detection_settings(section: Mapping[str, Any]) -> DetectionSettings:
+    """The ``detection`` section (bar ``existence_sensor`` and ``also_in_sample``)."""
+    return DetectionSettings(
+        reference=section["reference"],
+        covariance=section["covariance"],
+        threshold_method=section["threshold"]["method"],
+        level=float(section["threshold"]["level"]),
+    )
+
+
+def in_sample(section: Mapping[str, Any]) -> dict[str, Any]:
+    """The ``detection`` section with the in-sample reference (the paper's protocol)."""
+    return {**section, "reference": "in_sample"}
+
+
+# -- damage states -------------------------------------------------------------------------------
 
 
 def case_geometry(cfg: Mapping[str, Any], case: str) -> tuple[list[float], float]:
@@ -92,31 +134,55 @@ def case_geometry(cfg: Mapping[str, Any], case: str) -> tuple[list[float], float
     return [float(c) for c in centres], length
 
 
-def damage_zones(cfg: Mapping[str, Any], case: str, severity: float) -> list[DamageZone]:
-    """The damage state of (case, severity): one zone per centre of the case."""
+def zones(state: State) -> list[DamageZone]:
+    """The damage zones of a state: one per centre (none for ``healthy``)."""
+    return [DamageZone(c, state.length, state.severity) for c in state.centres]
+
+
+def state(cfg: Mapping[str, Any], case: str, severity: float) -> State:
+    """The state (case, severity) of a study, with its geometry and its damaged length."""
     if case == HEALTHY:
-        return []
+        if float(severity) != 0:
+            raise ParameterError("severity", severity, f"0 for the {HEALTHY} state")
+        return HEALTHY_STATE
     centres, length = case_geometry(cfg, case)
-    return [DamageZone(c, length, float(severity)) for c in centres]
+    damaged = damaged_length(bridge(cfg), [DamageZone(c, length, float(severity)) for c in centres])
+    return State(case, float(severity), tuple(centres), length, damaged)
+
+
+def states(cfg: Mapping[str, Any]) -> list[State]:
+    """Every tested state of a study, by name: ``healthy`` and each case x severity."""
+    return [HEALTHY_STATE] + [
+        state(cfg, case, float(s)) for case in cfg["damage"]["cases"] for s in cfg["damage"]["severities"]
+    ]
+
+
+# -- grids ---------------------------------------------------------------------------------------
 
 
 def apply_overrides(cfg: Mapping[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:
     """A copy of ``cfg`` with dotted keys replaced (``{"simulation.noise_ratio": 0.05}``)."""
-    import copy
-
     out = copy.deepcopy(dict(cfg))
     for dotted, value in overrides.items():
         *parents, leaf = dotted.split(".")
         node = out
         for key in parents:
             if not isinstance(node.get(key), dict):
-                raise ParameterError("grid", dotted, "a dotted key of an existing config section")
+                raise ParameterError(f"grid.{dotted}", value, "a dotted key of an existing config section")
             node = node[key]
         node[leaf] = value
     return out
 
 
-GRID_SECTIONS = ("bridge", "vehicle", "roughness", "simulation")
+def _check_grid_key(cfg: Mapping[str, Any], key: str) -> None:
+    section, _, leaf = key.partition(".")
+    if section not in GRID_SECTIONS or not leaf:
+        raise ParameterError(f"grid.{key}", key, f"a dotted key in one of {GRID_SECTIONS}")
+    known = set(cfg[section])
+    if section == "vehicle":
+        known |= set(OPERATION_KEYS) | set(model_keys(cfg["vehicle"].get("model", "half_car")))
+    if leaf not in known:
+        raise ParameterError(f"grid.{key}", leaf, f"a key of {section}: one of {sorted(known)}")
 
 
 def grid_cells(cfg: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
@@ -125,74 +191,198 @@ def grid_cells(cfg: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
     Without a grid the study is one cell, ``nominal``. Labels read like
     ``noise_ratio=0.05,speed_variation=0.1`` (the last part of each key).
     """
-    import itertools
-
     grid = cfg.get("grid") or {}
     if not grid:
         return {"nominal": {}}
     keys = list(grid)
     for key in keys:
-        if key.split(".")[0] not in GRID_SECTIONS or "." not in key:
-            raise ParameterError("grid", key, f"a dotted key in one of {GRID_SECTIONS}")
-    cells = {}
+        _check_grid_key(cfg, key)
+    cells: dict[str, dict[str, Any]] = {}
     for combo in itertools.product(*(grid[k] for k in keys)):
         label = ",".join(f"{k.split('.')[-1]}={v:g}" for k, v in zip(keys, combo, strict=True))
+        if label in cells:
+            raise ParameterError("grid", list(combo), f"values that differ in their path label ({label})")
         cells[label] = dict(zip(keys, combo, strict=True))
     return cells
 
 
-def states(cfg: Mapping[str, Any]) -> list[tuple[str, float]]:
-    """(case, severity) of every tested state: the healthy one first."""
-    out = [(HEALTHY, 0.0)]
-    for case in cfg["damage"]["cases"]:
-        out.extend((case, float(s)) for s in cfg["damage"]["severities"])
-    return out
+def physics(cfg: Mapping[str, Any], overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The physics sections of one cell: everything a passage depends on but its state and index."""
+    cell = apply_overrides(cfg, overrides or {})
+    return {k: cell[k] for k in PHYSICS_SECTIONS}
 
 
-def validate(cfg: Mapping[str, Any]) -> None:
-    """Build every object a study needs, so a bad config fails before any job runs.
+# -- validation ----------------------------------------------------------------------------------
 
-    Raises
-    ------
-    ParameterError
-        Naming the key and the allowed values.
+
+@dataclass(frozen=True)
+class StudySize:
+    """What a study will cost, predicted from its config before any job runs."""
+
+    cells: int
+    states: int
+    passages: int
+    jobs: int
+    samples: int
+    """Samples of the shortest record (the fastest passage)."""
+    job_memory_mb: float
+    """Peak memory of the largest simulation job."""
+    disk_mb: float
+
+    def describe(self, name: str) -> str:
+        return (
+            f"study {name}: {self.cells} cell(s) x {self.states} states, {self.passages} passages, "
+            f"{self.jobs} jobs; records of >= {self.samples} samples; "
+            f"simulation jobs need <= {self.job_memory_mb:.0f} MB; about {self.disk_mb:.0f} MB on disk"
+        )
+
+
+def simulation_memory_mb(setup: PassageSetup) -> float:
+    """Predicted peak memory of one simulation job, MB.
+
+    Calibrated on this project's simulator (measured peak RSS, 4-10 modes, 100-800
+    elements, 1-10 m/s): the batched step operators cost about 20 (3n)^2/9
+    doubles per step for n coupled DOFs, the dense eigen-solution about 3.5
+    (2N + 2)^2 doubles, on top of 60 MB of interpreter and libraries; 25 % margin.
     """
-    cells = grid_cells(cfg)
-    for overrides in cells.values():
-        passage_setup(apply_overrides(cfg, overrides))
-    setup = passage_setup(cfg)
-    spec = arima_spec(cfg)
+    n = setup.bridge.n_modes + setup.vehicle.system().n_dof
+    steps = _record_seconds(setup, slowest=True) / setup.simulation.time_step
+    dofs = 2 * setup.bridge.n_elements + 2
+    return 1.25 * (60.0 + 8e-6 * (20 * n * n * steps + 3.5 * dofs * dofs))
+
+
+def _record_seconds(setup: PassageSetup, slowest: bool) -> float:
+    op = setup.operation
+    v = op.speed * (1 - op.speed_variation) if slowest else op.max_speed
+    wheelbase = setup.vehicle.system().length
+    pad = (filter_half_length(setup.simulation.decimation) + 2) * setup.simulation.time_step
+    approach = setup.roughness.approach_length / v if slowest else 0.0
+    return approach + (setup.bridge.span + wheelbase) / v + setup.simulation.free_vibration + pad
+
+
+def record_samples(setup: PassageSetup) -> int:
+    """Samples of the shortest record of a study (its fastest passage)."""
+    op, sim = setup.operation, setup.simulation
+    seconds = (setup.bridge.span + setup.vehicle.system().length) / op.max_speed + sim.free_vibration
+    return int(seconds * sim.sampling_rate) + 1
+
+
+def _check_names(cfg: Mapping[str, Any]) -> None:
     cases = cfg["damage"]["cases"]
-    if HEALTHY in cases:
-        raise ParameterError("damage.cases", HEALTHY, f"a case name other than {HEALTHY!r} (reserved)")
+    if not cases:
+        raise ParameterError(
+            "damage.cases", cases, "at least one damage case (a healthy-only study has no test)"
+        )
+    lowered: dict[str, str] = {}
     for name in cases:
-        if not str(name).replace("_", "").replace("-", "").isalnum():
-            raise ParameterError("damage.cases", name, "a name of letters, digits, '_' or '-'")
+        if not isinstance(name, str):
+            raise ParameterError(
+                "damage.cases", name, "a name that starts with a letter (quote it, e.g. 'D1'), not a number"
+            )
+        if name == HEALTHY:
+            raise ParameterError("damage.cases", name, f"a case name other than {HEALTHY!r} (reserved)")
+        if name.lower() in lowered:  # one folder on case-insensitive file systems
+            raise ParameterError(
+                "damage.cases", name, f"a name that differs from {lowered[name.lower()]!r} in more than case"
+            )
+        lowered[name.lower()] = name
     severities = [float(s) for s in cfg["damage"]["severities"]]
-    if len(set(severities)) != len(severities):
-        raise ParameterError("damage.severities", severities, "distinct values")
+    if not severities:
+        raise ParameterError("damage.severities", severities, "at least one severity in (0, 1)")
+    labels: dict[str, float] = {}
     for s in severities:
         if not 0 < s < 1:
             raise ParameterError("damage.severities", s, "in (0, 1)")
+        label = severity_label(s)
+        if label in labels:
+            raise ParameterError(
+                "damage.severities",
+                [labels[label], s],
+                f"distinct values: both would be stored under '{label}'",
+            )
+        labels[label] = s
+
+
+def _check_damage(cfg: Mapping[str, Any], setup: PassageSetup, warnings: list[str]) -> None:
+    cases = cfg["damage"]["cases"]
     for case in cases:
-        zones = damage_zones(cfg, case, severities[0] if severities else 0.5)
+        centres, length = case_geometry(cfg, case)
+        zs = [DamageZone(c, length, 0.5) for c in centres]
         try:
-            damaged = damaged_length(setup.bridge, zones)
+            hits = [element_rigidities(setup.bridge, [z]) < setup.bridge.flexural_rigidity for z in zs]
         except ParameterError as exc:
             raise ParameterError(f"damage.cases.{case}", cases[case], exc.allowed) from None
-        requested = sum(z.length for z in zones)
+        for i, j in itertools.combinations(range(len(zs)), 2):
+            if (hits[i] & hits[j]).any():
+                raise ParameterError(
+                    f"damage.cases.{case}",
+                    cases[case],
+                    f"zones that do not overlap (the zones at {centres[i]:g} and {centres[j]:g} m "
+                    "share elements)",
+                )
+        damaged, requested = damaged_length(setup.bridge, zs), length * len(zs)
         if abs(damaged - requested) > 1e-6 * requested:
-            import warnings
-
-            warnings.warn(
-                f"damage.cases.{case}: {requested:g} m requested but {damaged:g} m of girder is "
-                f"damaged (every element whose centre lies in the zone; elements are "
-                f"{setup.bridge.element_length:g} m). Align the zone edges with element "
-                "boundaries, e.g. with bridge.n_elements.",
-                stacklevel=2,
+            warnings.append(
+                f"damage.cases.{case}: {requested:g} m requested but {damaged:g} m of girder is damaged "
+                f"(every element whose centre lies in the zone; elements are "
+                f"{setup.bridge.element_length:g} m). Align the zone edges with element boundaries, "
+                "e.g. with bridge.n_elements."
             )
+
+
+def _check_variability(cfg: Mapping[str, Any], setup: PassageSetup, cell: str) -> None:
+    """Refuse a study whose passages would all be identical (the covariance would be singular)."""
+    op, rough = setup.operation, setup.roughness
+    road_varies = rough.per_passage and not rough.smooth and cfg["vehicle"].get("model") != "moving_force"
+    if (
+        setup.simulation.noise_ratio == 0
+        and op.speed_variation == 0
+        and op.mass_variation == 0
+        and not road_varies
+    ):
+        raise ParameterError(
+            "simulation.noise_ratio",
+            0,
+            f"> 0, or vehicle.speed_variation / vehicle.mass_variation > 0, or a new road per passage "
+            f"(roughness.per_passage with a vehicle that feels it): otherwise every passage of {cell} is "
+            "identical and the healthy scatter is zero",
+        )
+
+
+def _check_cell(cfg: Mapping[str, Any], cell: str, spec: ArimaSpec) -> tuple[PassageSetup, int, float]:
+    try:
+        setup = passage_setup(cfg)
+    except ParameterError as exc:
+        if cell != "nominal":
+            raise ParameterError(f"{exc.name} (grid cell {cell})", exc.value, exc.allowed) from None
+        raise
+    samples = record_samples(setup)
+    need = minimum_samples(spec.order)
+    if samples < need:
+        raise ParameterError(
+            "vehicle.speed",
+            setup.operation.speed,
+            f"slow enough for records of >= {need} samples for ARIMA{spec.order}: at "
+            f"{setup.operation.max_speed:g} m/s and {setup.simulation.sampling_rate:g} Hz a passage "
+            f"gives {samples}",
+        )
+    memory = simulation_memory_mb(setup)
+    if memory > MAX_JOB_MEMORY_MB:
+        raise ParameterError(
+            "bridge.n_elements / vehicle.speed / simulation.time_step",
+            f"{setup.bridge.n_elements} elements, {setup.operation.speed:g} m/s, "
+            f"{setup.simulation.time_step:g} s",
+            f"a passage that fits in {MAX_JOB_MEMORY_MB} MB (this one needs about {memory:.0f} MB)",
+        )
+    _check_variability(cfg, setup, cell)
+    return setup, samples, memory
+
+
+def _check_observations(cfg: Mapping[str, Any], spec: ArimaSpec, settings: DetectionSettings) -> None:
     n_coef = len(spec.terms)
     obs = cfg["observations"]
+    if not 0 <= int(obs["seed"]) <= MAX_SEED:
+        raise ParameterError("observations.seed", obs["seed"], f"an integer in [0, {MAX_SEED}]")
     if obs["baseline"] <= n_coef:
         raise ParameterError(
             "observations.baseline",
@@ -200,26 +390,107 @@ def validate(cfg: Mapping[str, Any]) -> None:
             f"more than the {n_coef} ARIMA coefficients, or the covariance is singular",
         )
     det = cfg["detection"]
-    in_sample = det.get("reference", "baseline") == "in_sample" or det.get("also_in_sample", False)
-    if in_sample and obs["test"] <= n_coef:
-        raise ParameterError(
-            "observations.test",
-            obs["test"],
-            f"more than the {n_coef} ARIMA coefficients for the in-sample reference",
+    refs = {settings.reference} | ({"in_sample"} if det.get("also_in_sample") else set())
+    for ref in refs:
+        key, n = (
+            ("observations.baseline", obs["baseline"])
+            if ref == "baseline"
+            else ("observations.test", obs["test"])
         )
-    if float(det["existence_sensor"]) not in setup.sensors:
+        if n <= n_coef:
+            raise ParameterError(key, n, f"more than the {n_coef} ARIMA coefficients for the {ref} reference")
+        if settings.threshold_method == "empirical" and n - 1 <= n_coef:
+            raise ParameterError(
+                key,
+                n,
+                f"at least {n_coef + 2} for detection.threshold.method: empirical (leave-one-out of {n} "
+                f"leaves {n - 1} passages for {n_coef} coefficients)",
+            )
+    records = cfg["features"]["order_selection"]["records"]
+    if records > obs["baseline"]:
+        raise ParameterError(
+            "features.order_selection.records", records, f"at most observations.baseline = {obs['baseline']}"
+        )
+
+
+def _check_plots(cfg: Mapping[str, Any]) -> None:
+    style = cfg.get("plots", {}).get("style", "default")
+    if style != "default":
+        import matplotlib.style
+
+        if style not in matplotlib.style.available:
+            raise ParameterError(
+                "plots.style", style, f"'default' or one of {sorted(matplotlib.style.available)}"
+            )
+
+
+def _check_engine(spec: ArimaSpec) -> None:
+    if spec.engine == "kalman":
+        from .features.kernel import status
+
+        problem = status()
+        if problem:
+            raise ParameterError(
+                "features.arima.engine", spec.engine, f"an engine that can run here: {problem}"
+            )
+
+
+def validate(cfg: Mapping[str, Any]) -> tuple[StudySize, list[str]]:
+    """Build every object a study needs, so a bad config fails before any job runs.
+
+    Returns
+    -------
+    size : StudySize
+        What the study will cost.
+    warnings : list of str
+        What the user should know but need not fix (damage zones rounded to elements).
+
+    Raises
+    ------
+    ParameterError
+        Naming the key and the allowed values.
+    """
+    spec = arima_spec(cfg["features"]["arima"])
+    settings = detection_settings(cfg["detection"])
+    _check_names(cfg)
+    cells = grid_cells(cfg)
+    checked = [_check_cell(apply_overrides(cfg, o), label, spec) for label, o in cells.items()]
+    setup = passage_setup(cfg)
+    warnings: list[str] = []
+    _check_damage(cfg, setup, warnings)
+    _check_observations(cfg, spec, settings)
+    if float(cfg["detection"]["existence_sensor"]) not in setup.sensors:
         raise ParameterError(
             "detection.existence_sensor",
-            det["existence_sensor"],
+            cfg["detection"]["existence_sensor"],
             f"one of sensors {list(setup.sensors)}",
         )
+    _check_plots(cfg)
+    _check_engine(spec)
+    obs = cfg["observations"]
+    n_states = 1 + len(cfg["damage"]["cases"]) * len(cfg["damage"]["severities"])
+    passages = len(cells) * (obs["baseline"] + n_states * obs["test"])
+    jobs = 2 * passages + 2 * len(cells) + 10
+    if jobs > MAX_JOBS:
+        raise ParameterError(
+            "observations.baseline / observations.test / grid",
+            f"{passages} passages, {jobs} jobs",
+            f"a study of at most {MAX_JOBS} jobs (split it into several studies)",
+        )
+    samples = min(c[1] for c in checked)
+    # a passage file holds acceleration and displacement per sensor and sample, compressed about 2x
+    n_sensor = len(setup.sensors)
+    disk = passages * (8 * 2 * n_sensor * samples / 2 + 40_000) / 1e6
+    size = StudySize(len(cells), n_states, passages, jobs, samples, max(c[2] for c in checked), disk)
+    return size, warnings
 
 
 def check_duplicate_keys(path: str) -> None:
     """Refuse a YAML file that repeats a key (e.g. two damage cases of one name).
 
     PyYAML keeps the last of repeated keys silently; a study would then lose a
-    case without a word.
+    case without a word. Tags that would build Python objects are refused by
+    the safe loader; the message says so.
     """
     import yaml
 
@@ -239,4 +510,13 @@ def check_duplicate_keys(path: str) -> None:
 
     Strict.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, construct)
     with open(path) as fh:
-        yaml.load(fh, Loader=Strict)
+        try:
+            yaml.load(fh, Loader=Strict)
+        except yaml.constructor.ConstructorError as exc:
+            mark = exc.problem_mark
+            where = f"{path} line {mark.line + 1}" if mark else path
+            raise ParameterError(
+                where,
+                exc.problem,
+                "plain YAML (numbers, strings, lists, mappings): tags such as !!python/object are refused",
+            ) from None

@@ -1,11 +1,23 @@
-"""netCDF files of a study: passages, features, detection.
+"""Every file schema of a study (passage, features, detection), written safely and read checked.
 
 Passage and feature files are written with netCDF4 directly (its import is a
 fraction of xarray's, and these are written once per job); they are CF-style
 and open as ``xarray.open_dataset`` datasets with the contract's dims, coords
-and attributes. Every file is written under a temporary name in the same
-directory and renamed into place, so an interrupted job never leaves a file
-that looks complete.
+and attributes.
+
+Nothing lost, nothing silently wrong:
+
+- every file is written under a temporary name in the same directory, flushed
+  to disk (``fsync``) and renamed into place, so an interrupted job never leaves
+  a file that looks complete; a temporary file that a killed job left behind is
+  swept when its output is written again;
+- every variable carries HDF5's Fletcher-32 checksum, and the attributes, the
+  dimensions and the string variables a SHA-256 (``content_sha256``), so a
+  flipped byte in data or metadata is detected when the file is read;
+- values with a physical range (sensor positions, accelerations, coefficients
+  of a stationary and invertible ARMA) are checked on reading.
+
+A file that fails a check raises :class:`CorruptFileError`, which names it.
 """
 
 from __future__ import annotations
@@ -23,21 +35,136 @@ from .features import ArimaFit, ArimaSpec
 from .passage import Passage
 
 FORMAT = "NETCDF4"
-COMPRESSION = {"zlib": True, "complevel": 4, "shuffle": True}
+COMPRESSION = {"zlib": True, "complevel": 4, "shuffle": True, "fletcher32": True}
+CHECKSUM_ATTR = "content_sha256"
+OWN_ATTRS = ("title", "Conventions", CHECKSUM_ATTR, "rule", "source", "vbishm.stage_digest")
+"""Global attributes that describe a file itself, not the settings upstream of it."""
+
+
+class CorruptFileError(OSError):
+    """A stored file cannot be read, or fails its checksum or a range check."""
+
+    def __init__(self, path: str | os.PathLike, reason: str):
+        self.path = str(path)
+        self.reason = reason
+        super().__init__(f"{path}: {reason}")
+
+
+def _fsync(path: Path, directory: bool = False) -> None:
+    if directory and os.name == "nt":  # directories cannot be opened on Windows
+        return
+    fd = os.open(path, os.O_RDONLY | (getattr(os, "O_DIRECTORY", 0) if directory else 0))
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
 
 
 @contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
-    """Yield a temporary sibling of ``path``; rename it to ``path`` on success only."""
+    """Yield a temporary sibling of ``path``; on success, flush it to disk and rename it to ``path``.
+
+    Temporary siblings of the same output left by a killed job are removed
+    first: Snakemake never runs two jobs for one output at once.
+    """
     final = Path(path)
     final.parent.mkdir(parents=True, exist_ok=True)
+    for stale in final.parent.glob(f".{final.name}.*.tmp"):
+        stale.unlink(missing_ok=True)
     tmp = final.with_name(f".{final.name}.{os.getpid()}.tmp")
     try:
         yield tmp
+        _fsync(tmp)
         os.replace(tmp, final)
+        _fsync(final.parent, directory=True)
     finally:
         if tmp.exists():
             tmp.unlink()
+
+
+def quarantine(path: str | os.PathLike) -> Path:
+    """Move a corrupt file aside (``<name>.corrupt``), so that a rerun regenerates it."""
+    bad = Path(path)
+    target = bad.with_name(bad.name + ".corrupt")
+    os.replace(bad, target)
+    return target
+
+
+def _canonical(value: Any) -> Any:
+    if isinstance(value, str):
+        return value
+    # netCDF returns a length-1 array attribute as a scalar: compare both as lists
+    return np.atleast_1d(np.asarray(value)).tolist()
+
+
+def content_digest(ds) -> str:
+    """SHA-256 of what Fletcher-32 does not cover: attributes, dimensions, string variables."""
+    import hashlib
+
+    parts: dict[str, Any] = {
+        "attrs": {k: _canonical(ds.getncattr(k)) for k in sorted(ds.ncattrs()) if k != CHECKSUM_ATTR},
+        "dims": {k: len(v) for k, v in sorted(ds.dimensions.items())},
+    }
+    for name, var in sorted(ds.variables.items()):
+        entry = {
+            "dims": list(var.dimensions),
+            "dtype": str(var.dtype),
+            "attrs": {k: _canonical(var.getncattr(k)) for k in sorted(var.ncattrs())},
+        }
+        if var.dtype is str:
+            entry["data"] = [str(v) for v in np.atleast_1d(var[:])]
+        parts[name] = entry
+    return hashlib.sha256(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def _seal(path: Path) -> None:
+    """Store the content digest, computed from the file as written (read back)."""
+    import netCDF4
+
+    with netCDF4.Dataset(path, "a") as ds:
+        ds.setncattr(CHECKSUM_ATTR, content_digest(ds))
+
+
+@contextmanager
+def checked(path: str | os.PathLike):
+    """Open a vbishm netCDF file for reading; any failure to read it, or a bad digest, is a
+    :class:`CorruptFileError` naming the file. Fletcher-32 is verified as data are read."""
+    import netCDF4
+
+    try:
+        ds = netCDF4.Dataset(path)
+    except OSError as exc:
+        if not Path(path).exists():
+            raise
+        raise CorruptFileError(path, f"not a readable netCDF file ({exc})") from None
+    try:
+        ds.set_auto_mask(False)
+        stored = ds.getncattr(CHECKSUM_ATTR) if CHECKSUM_ATTR in ds.ncattrs() else None
+        if stored is None:
+            raise CorruptFileError(path, f"no {CHECKSUM_ATTR} attribute (not written by this vbishm)")
+        if stored != content_digest(ds):
+            raise CorruptFileError(path, "attributes or metadata differ from their checksum")
+        yield ds
+    except (RuntimeError, KeyError, IndexError, ValueError) as exc:
+        raise CorruptFileError(path, f"read failed ({type(exc).__name__}: {exc})") from None
+    finally:
+        ds.close()
+
+
+@contextmanager
+def _writing(path: str | os.PathLike):
+    """A new netCDF file at ``path``: written aside, sealed with its digest, then renamed in."""
+    import netCDF4
+
+    with atomic_path(path) as tmp:
+        with netCDF4.Dataset(tmp, "w", format=FORMAT) as ds:
+            yield ds
+        _seal(tmp)
+
+
+def _require(path, ok: bool, what: str) -> None:
+    if not ok:
+        raise CorruptFileError(path, f"out of range: {what}")
 
 
 def flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -88,9 +215,8 @@ def write_passage(path: str | os.PathLike, passage: Passage, attrs: Mapping[str,
         Global attributes: ``case``, ``severity``, ``role``, ``seed`` and every
         parameter used (nested mappings are flattened to dotted names).
     """
-    import netCDF4
 
-    with atomic_path(path) as tmp, netCDF4.Dataset(tmp, "w", format=FORMAT) as ds:
+    with _writing(path) as ds:
         ds.createDimension("time", passage.time.size)
         ds.createDimension("sensor", passage.sensor_x.size)
         ds.createDimension("x_road", passage.x_road.size)
@@ -178,14 +304,44 @@ def write_passage(path: str | os.PathLike, passage: Passage, attrs: Mapping[str,
         ds.title = f"vbishm passage: {label}"
 
 
-def read_acceleration(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
-    """(sensor_x, acceleration (sensor, time), global attributes) of a passage file."""
-    import netCDF4
+MAX_ACCELERATION = 1e3
+"""m s-2: no bridge deck under traffic comes near it; a larger stored value is corruption."""
 
-    with netCDF4.Dataset(path) as ds:
-        ds.set_auto_mask(False)
+
+def read_passage(path: str | os.PathLike, variables=("acceleration",)) -> dict[str, Any]:
+    """Arrays and global attributes of a passage file, checked.
+
+    Returns ``{"sensor_x", "time", <each of variables>, "attrs"}``.
+
+    Raises
+    ------
+    CorruptFileError
+        Unreadable, a checksum that does not match, or a value out of its range.
+    """
+    with checked(path) as ds:
         attrs = {k: ds.getncattr(k) for k in ds.ncattrs()}
-        return ds["sensor_x"][:].copy(), ds["acceleration"][:].copy(), attrs
+        out = {name: ds[name][:].copy() for name in ("sensor_x", "time", *variables)}
+    span = float(attrs.get("bridge.span", np.inf))
+    x, t = out["sensor_x"], out["time"]
+    _require(path, bool(np.all((x > 0) & (x < span))), f"sensor_x {x} outside the span (0, {span}) m")
+    _require(path, t.size > 1 and bool(np.all(np.diff(t) > 0)), "time is not increasing")
+    for name in variables:
+        v = out[name]
+        _require(path, bool(np.all(np.isfinite(v))), f"{name} has non-finite values")
+    if "acceleration" in out:
+        peak = float(np.abs(out["acceleration"]).max())
+        _require(path, peak < MAX_ACCELERATION, f"|acceleration| {peak:.3g} m s-2 >= {MAX_ACCELERATION:g}")
+    if "displacement" in out:
+        peak = float(np.abs(out["displacement"]).max())
+        _require(path, peak < span, f"|displacement| {peak:.3g} m exceeds the span")
+    out["attrs"] = attrs
+    return out
+
+
+def read_acceleration(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
+    """(sensor_x, acceleration (sensor, time), global attributes) of a passage file, checked."""
+    out = read_passage(path)
+    return out["sensor_x"], out["acceleration"], out["attrs"]
 
 
 def write_features(
@@ -197,10 +353,9 @@ def write_features(
     attrs: Mapping[str, Any],
 ) -> None:
     """Store the ARIMA fits of one passage (one per sensor) as the contract's feature file."""
-    import netCDF4
 
     terms = spec.terms
-    with atomic_path(path) as tmp, netCDF4.Dataset(tmp, "w", format=FORMAT) as ds:
+    with _writing(path) as ds:
         ds.createDimension("sensor", len(fits))
         ds.createDimension("term", len(terms))
         _variable(
@@ -281,12 +436,168 @@ def write_features(
 
 
 def read_features(path: str | os.PathLike) -> dict[str, Any]:
-    """Arrays and attributes of one feature file (netCDF4, no xarray)."""
-    import netCDF4
+    """Arrays and attributes of one feature file (netCDF4, no xarray), checked.
 
-    with netCDF4.Dataset(path) as ds:
-        ds.set_auto_mask(False)
-        out = {name: ds[name][:] for name in ("sensor_x", "coefficient", "converged")}
-        out["term"] = list(ds["term"][:])
+    The coefficients of a stationary AR polynomial of order p (and of an
+    invertible MA one) are bounded by the binomial coefficients, so by 2^max(p, q):
+    a larger stored value is corruption, not a fit.
+
+    Raises
+    ------
+    CorruptFileError
+    """
+    with checked(path) as ds:
+        out = {name: ds[name][:].copy() for name in ("sensor_x", "coefficient", "converged")}
+        out["term"] = [str(t) for t in ds["term"][:]]
         out["attrs"] = {k: ds.getncattr(k) for k in ds.ncattrs()}
+    coef, conv = out["coefficient"], out["converged"]
+    order = max(
+        len([t for t in out["term"] if t.startswith("ar.")]),
+        len([t for t in out["term"] if t.startswith("ma.")]),
+    )
+    bound = 2.0**order * (1 + 1e-9)
+    ok = ~np.isfinite(coef) | (np.abs(coef) <= bound)
+    _require(path, bool(np.all(ok)), f"coefficient beyond the stationary/invertible bound {bound:g}")
+    _require(path, bool(np.all(np.isin(conv, (0, 1)))), f"converged flags {conv} are not 0/1")
+    span = float(out["attrs"].get("bridge.span", np.inf))
+    x = out["sensor_x"]
+    _require(path, bool(np.all((x > 0) & (x < span))), f"sensor_x {x} outside the span (0, {span}) m")
     return out
+
+
+def detection_dataset(
+    mats, res, location: Mapping[str, np.ndarray], rho: np.ndarray, attrs: Mapping[str, Any]
+):
+    """The contract's detection file as an xarray dataset.
+
+    Parameters
+    ----------
+    mats : vbishm.detection.study.ParameterMatrices
+    res : vbishm.detection.DetectionResult
+    location : mapping
+        ``estimated_location``, ``location_error``, ``estimated_location_ratio``,
+        ``location_ratio_error``, each (state,), m.
+    rho : ndarray (state, sensor)
+        Spearman's rho of the damage index against severity.
+    attrs : mapping
+        Global attributes: settings, provenance, notes.
+    """
+    import xarray as xr
+
+    states = mats.states
+    protocol = "in-sample" if attrs.get("reference") == "in_sample" else "held-out baseline"
+    ref_name = (
+        "leave-one-out D^2 of the baseline passages"
+        if attrs.get("reference") == "baseline"
+        else "in-sample D^2 of the reference passages"
+    )
+    one = {"units": "1"}
+    m = {"units": "m"}
+    variables = {
+        "mahalanobis_sq": (
+            ("state", "observation", "sensor"),
+            res.mahalanobis_sq,
+            {**one, "long_name": f"squared Mahalanobis distance from the reference ({protocol})"},
+        ),
+        "damage_index": (
+            ("state", "sensor"),
+            res.damage_index,
+            {**one, "long_name": "damage index: sum of squared distances over observations"},
+        ),
+        "threshold": (("sensor",), res.threshold, {**one, "long_name": "decision threshold on D^2"}),
+        "detection_rate": (
+            ("state", "sensor"),
+            res.detection_rate,
+            {**one, "long_name": "fraction of test passages above the threshold"},
+        ),
+        "auc": (
+            ("state", "sensor"),
+            res.auc,
+            {**one, "long_name": "ROC AUC of the state's D^2 against the healthy test set"},
+        ),
+        "n_valid": (("state", "sensor"), res.n_valid, {"long_name": "converged test fits used"}),
+        "n_reference": (("sensor",), res.n_reference, {"long_name": "converged reference fits used"}),
+        "reference_mahalanobis_sq": (
+            ("reference_observation", "sensor"),
+            res.reference_sq,
+            {**one, "long_name": ref_name},
+        ),
+        "estimated_location": (
+            ("state",),
+            location["estimated_location"],
+            {**m, "long_name": "sensor with the largest damage index"},
+        ),
+        "location_error": (
+            ("state",),
+            location["location_error"],
+            {**m, "long_name": "distance from the estimated location to the nearest damage centre"},
+        ),
+        "estimated_location_ratio": (
+            ("state",),
+            location["estimated_location_ratio"],
+            {**m, "long_name": "sensor with the largest damage index relative to the healthy test set"},
+        ),
+        "location_ratio_error": (
+            ("state",),
+            location["location_ratio_error"],
+            {**m, "long_name": "distance from the ratio-based location to the nearest damage centre"},
+        ),
+        "severity_spearman": (
+            ("state", "sensor"),
+            rho,
+            {**one, "long_name": "Spearman rho of damage index vs severity for the state's case"},
+        ),
+        "coefficient_test": (("state", "observation", "sensor", "term"), mats.test, one),
+        "coefficient_baseline": (("baseline_observation", "sensor", "term"), mats.baseline, one),
+    }
+    coords = {
+        "case": ("state", [st.case for st in states]),
+        "severity": (
+            "state",
+            [st.severity for st in states],
+            {"units": "1", "long_name": "fraction of EI lost"},
+        ),
+        "state_label": ("state", [st.label for st in states]),
+        "damage_centres": ("state", [",".join(f"{c:g}" for c in st.centres) for st in states]),
+        "damage_length": ("state", [float(st.length) for st in states], m),
+        "damaged_length": (
+            "state",
+            [float(st.damaged_length) for st in states],
+            {**m, "long_name": "girder length that loses stiffness (whole elements)"},
+        ),
+        "seed": ("observation", mats.test_passages, {"long_name": "test passage index"}),
+        "baseline_seed": (
+            "baseline_observation",
+            mats.baseline_passages,
+            {"long_name": "baseline passage index"},
+        ),
+        "sensor_x": ("sensor", mats.sensor_x, {**m, "long_name": "sensor position"}),
+        "term": ("term", mats.terms),
+    }
+    ds = xr.Dataset(variables, coords=coords)
+    ds.attrs.update({"title": "vbishm damage detection", "Conventions": "CF-1.8", **attrs})
+    return ds
+
+
+def write_dataset(ds, path: str | os.PathLike) -> None:
+    """Write an xarray dataset (detection, detectability) with checksums, safely."""
+    encoding = {
+        name: {"zlib": True, "complevel": 4, "fletcher32": True}
+        for name in [*ds.data_vars, *ds.coords]
+        if ds[name].dtype.kind in "fiub" and ds[name].ndim
+    }
+    attrs = {k: (json.dumps(v) if isinstance(v, list | tuple | dict) else v) for k, v in ds.attrs.items()}
+    with atomic_path(path) as tmp:
+        ds.assign_attrs(attrs).to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+        _seal(tmp)
+
+
+def open_dataset(path: str | os.PathLike):
+    """A detection or detectability file, checked (digest and Fletcher-32), loaded into memory."""
+    import xarray as xr
+
+    with checked(path) as ds:
+        for var in ds.variables.values():
+            var[:]  # reading verifies every chunk's Fletcher-32
+    with xr.open_dataset(path) as ds:
+        return ds.load()

@@ -45,14 +45,32 @@ def job_log(smk: Any) -> Iterator[logging.Logger]:
 
 
 def job_metadata(smk: Any) -> dict[str, Any]:
-    """Wildcards, rule name and library version, for a file's global attributes."""
-    from importlib.metadata import PackageNotFoundError, version
+    """Wildcards, rule name, the code's identity and the stage's code digest, for a file's attributes."""
+    from .provenance import code_identity
 
-    try:
-        lib = version("vbishm")
-    except PackageNotFoundError:
-        lib = "unknown"
     meta = {f"wildcards.{k}": str(v) for k, v in dict(smk.wildcards.items()).items()}
     meta["rule"] = str(getattr(smk, "rule", ""))
-    meta["vbishm_version"] = lib
+    meta.update(code_identity())
+    code = getattr(smk.params, "code", None) if hasattr(smk, "params") else None
+    if code:
+        meta["vbishm.stage_digest"] = str(code)
     return meta
+
+
+@contextmanager
+def regenerate_if_corrupt(log: logging.Logger) -> Iterator[None]:
+    """A corrupt input is moved aside (``<name>.corrupt``) and the job fails naming it, so that
+    the next run regenerates the input instead of failing on it forever."""
+    from .io import CorruptFileError, quarantine
+
+    try:
+        yield
+    except CorruptFileError as exc:
+        moved = quarantine(exc.path)
+        log.error(
+            "input %s is corrupt (%s); moved to %s. Run the study again to regenerate it.",
+            exc.path,
+            exc.reason,
+            moved,
+        )
+        raise CorruptFileError(exc.path, f"{exc.reason}; moved to {moved}: rerun to regenerate it") from None

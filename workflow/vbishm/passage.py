@@ -60,6 +60,10 @@ class Simulation:
         require_positive("simulation.sampling_rate", self.sampling_rate)
         require_nonnegative("simulation.free_vibration", self.free_vibration)
         require_nonnegative("simulation.noise_ratio", self.noise_ratio)
+        if not self.noise_ratio <= 1:
+            raise ParameterError(
+                "simulation.noise_ratio", self.noise_ratio, "at most 1 (noise std equal to the record's RMS)"
+            )
         ratio = 1.0 / (self.time_step * self.sampling_rate)
         if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
             raise ParameterError(

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from .io import atomic_path
+from .states import HEALTHY
 
 
 @dataclass(frozen=True)
@@ -63,21 +64,35 @@ def _case_colours(cases: Sequence[str]) -> dict[str, Any]:
     return {c: cmap(i % 10) for i, c in enumerate(cases)}
 
 
+def _healthy(ds) -> int:
+    """Row of the healthy test set, by its case name."""
+    return [str(c) for c in ds.case.values].index(HEALTHY)
+
+
+def _damaged_states(ds) -> list[int]:
+    return [k for k in range(ds.sizes["state"]) if str(ds.case.values[k]) != HEALTHY]
+
+
+def _severities(ds) -> list[float]:
+    return sorted({float(ds.severity.values[k]) for k in _damaged_states(ds)})
+
+
 def _damaged_cases(ds) -> list[str]:
-    return [c for c in dict.fromkeys(str(v) for v in ds.case.values) if c != str(ds.case.values[0])]
+    return [c for c in dict.fromkeys(str(v) for v in ds.case.values) if c != HEALTHY]
 
 
 def existence(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     """D^2 vs observation at the existence sensor, one panel per severity (paper Fig. 7)."""
     s = int(np.argmin(np.abs(ds.sensor_x.values - ds.attrs["existence_sensor"])))
-    severities = sorted({float(v) for v in ds.severity.values[1:]})
+    h = _healthy(ds)
+    severities = _severities(ds)
     fig, axes = _figure(style, 1, max(1, len(severities)), sharey=True)
     colours = _case_colours(_damaged_cases(ds))
     obs = np.arange(1, ds.sizes["observation"] + 1)
     d2 = ds.mahalanobis_sq.values
     for ax, sev in zip(axes[0], severities or [0.0], strict=False):
-        ax.semilogy(obs, d2[0, :, s], "o-", color="k", label="healthy (test)", ms=4)
-        for k in range(1, ds.sizes["state"]):
+        ax.semilogy(obs, d2[h, :, s], "o-", color="k", label="healthy (test)", ms=4)
+        for k in _damaged_states(ds):
             if float(ds.severity.values[k]) == sev:
                 case = str(ds.case.values[k])
                 ax.semilogy(obs, d2[k, :, s], "s--", color=colours[case], label=case, ms=4)
@@ -93,14 +108,15 @@ def existence(ds, path: str | os.PathLike, style: Style = Style()) -> None:
 
 def location(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     """Damage index vs sensor position per case, one panel per severity (paper Fig. 8)."""
-    severities = sorted({float(v) for v in ds.severity.values[1:]})
+    h = _healthy(ds)
+    severities = _severities(ds)
     fig, axes = _figure(style, 1, max(1, len(severities)), sharey=True)
     colours = _case_colours(_damaged_cases(ds))
     x = ds.sensor_x.values
     di = ds.damage_index.values
     for ax, sev in zip(axes[0], severities or [0.0], strict=False):
-        ax.semilogy(x, di[0], "o-", color="k", label="healthy (test)", ms=4)
-        for k in range(1, ds.sizes["state"]):
+        ax.semilogy(x, di[h], "o-", color="k", label="healthy (test)", ms=4)
+        for k in _damaged_states(ds):
             if float(ds.severity.values[k]) != sev:
                 continue
             case = str(ds.case.values[k])
@@ -127,7 +143,9 @@ def severity(ds, path: str | os.PathLike, style: Style = Style()) -> None:
         centres = [float(c) for c in str(ds.damage_centres.values[idx[0]]).split(",") if c]
         s = int(np.argmin(np.abs(x - centres[0]))) if centres else 0
         sev = [0.0] + [float(ds.severity.values[k]) for k in idx]
-        di = [float(ds.damage_index.values[0, s])] + [float(ds.damage_index.values[k, s]) for k in idx]
+        di = [float(ds.damage_index.values[_healthy(ds), s])] + [
+            float(ds.damage_index.values[k, s]) for k in idx
+        ]
         rho = float(ds.severity_spearman.values[idx[0], s])
         ax.semilogy(
             np.array(sev) * 100,
@@ -239,7 +257,7 @@ def pod(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     rate = ds.detection_rate.values  # (cell, state, sensor)
     for i, cell in enumerate(cells):
         ax = axes.flat[i]
-        fa = float(rate[i, 0, s])
+        fa = float(rate[i, _healthy(ds), s])
         for case in cases:
             idx = [k for k in range(ds.sizes["state"]) if str(ds.case.values[k]) == case]
             sev = [0.0] + [float(ds.severity.values[k]) * 100 for k in idx]
@@ -293,3 +311,10 @@ def auc_map(ds, path: str | os.PathLike, style: Style = Style()) -> None:
         f"AUC of damaged vs healthy test passages at x = {ds.sensor_x.values[s]:g} m", fontsize="medium"
     )
     _save(fig, path, style)
+
+
+DETECTION_FIGURES = {"existence": existence, "location": location, "severity": severity}
+"""Figures of a plain study's detection file, by name (the ``figure`` wildcard)."""
+DETECTABILITY_FIGURES = {"pod": pod, "auc_map": auc_map}
+"""Figures of a grid study's detectability file, by name."""
+FIGURES = {**DETECTION_FIGURES, **DETECTABILITY_FIGURES}

@@ -23,6 +23,9 @@ from .errors import ParameterError, require_nonnegative, require_positive
 REFERENCE_FREQUENCY = 0.1
 """n0 of ISO 8608, cycles/m."""
 
+MAX_K = 10.0
+"""Eq. 29's k at the upper bound of ISO 8608's roughest class H (Gd(n0) = 2^19 1e-6 m^3)."""
+
 ISO_CLASSES = {c: 16e-6 * 4.0**i for i, c in enumerate("ABCDEFGH")}
 """Geometric mean Gd(n0) of each ISO 8608 class, m^3 (A = 16e-6 ... H = 262144e-6)."""
 
@@ -66,6 +69,12 @@ class Roughness:
             )
         if self.k is not None:
             require_positive("roughness.k", self.k)
+            if not self.k <= MAX_K:
+                raise ParameterError(
+                    "roughness.k",
+                    self.k,
+                    f"in (0, {MAX_K:g}] (k = {MAX_K:g}: the upper bound of ISO class H)",
+                )
         if self.iso_class is not None and self.iso_class not in ISO_CLASSES:
             raise ParameterError("roughness.iso_class", self.iso_class, "one of A..H")
         band = tuple(float(v) for v in self.spatial_frequency)

@@ -1,6 +1,6 @@
 """Exact Gaussian likelihood of ARMA(p, q) with unknown mean, from the compiled kernel.
 
-The arithmetic lives in ``_arma.c`` (built by ``pip install``) and is called
+The arithmetic lives in ``_arma.c`` (built by ``pip install`` where a C compiler is found) and is called
 through ctypes: a C library loads in milliseconds, where a JIT would cost every
 Snakemake fit job a few tenths of a second of start-up. The model (statsmodels
 / R signs) is
@@ -20,7 +20,10 @@ iteration.
 from __future__ import annotations
 
 import ctypes
+import hashlib
+from dataclasses import dataclass
 from functools import cache
+from pathlib import Path
 
 import numpy as np
 
@@ -33,11 +36,38 @@ _D = ctypes.POINTER(ctypes.c_double)
 _I = ctypes.c_int
 
 
+class KernelUnavailable(RuntimeError):
+    """The compiled kernel is missing or older than its source; says what to do."""
+
+
+ADVICE = (
+    "install a C compiler (gcc or clang with the Python headers; on Windows the MSVC build tools) "
+    "and run `pip install -e .` again in this checkout, or set features.arima.engine: statsmodels"
+)
+
+
+def _library_path() -> Path:
+    from importlib.util import find_spec
+
+    spec = find_spec("vbishm.features._arma")
+    if spec is None or not spec.origin:
+        raise KernelUnavailable(f"the compiled ARIMA kernel (vbishm.features._arma) is not built: {ADVICE}")
+    return Path(spec.origin)
+
+
 @cache
 def _lib() -> ctypes.CDLL:
-    from . import _arma
-
-    lib = ctypes.CDLL(_arma.__file__)
+    lib = ctypes.CDLL(str(_library_path()))
+    lib.vb_source_hash.argtypes = []
+    lib.vb_source_hash.restype = ctypes.c_char_p
+    source = Path(__file__).with_name("_arma.c")
+    if source.exists():  # a checkout or an editable install: the build must match the source
+        built = lib.vb_source_hash().decode()
+        current = hashlib.sha256(source.read_bytes()).hexdigest()
+        if built != current:
+            raise KernelUnavailable(
+                f"the compiled ARIMA kernel is stale: {source} changed since it was built; {ADVICE}"
+            )
     lib.vb_constrain.argtypes = [_D, _I, _I, _D, _D]
     lib.vb_constrain.restype = None
     lib.vb_profile_loglik.argtypes = [_D, _I, _D, _I, _D, _I, _D]
@@ -45,6 +75,15 @@ def _lib() -> ctypes.CDLL:
     lib.vb_fit_lm.argtypes = [_D, _I, _D, _I, _I, _I, ctypes.c_double, ctypes.c_double, _D]
     lib.vb_fit_lm.restype = _I
     return lib
+
+
+def status() -> str | None:
+    """None when the kernel loads and matches its source, else why not and what to do."""
+    try:
+        _lib()
+    except (KernelUnavailable, OSError, AttributeError) as exc:
+        return str(exc)
+    return None
 
 
 def _ptr(a: np.ndarray):
@@ -73,10 +112,32 @@ def profile_loglik(y: np.ndarray, phi: np.ndarray, theta: np.ndarray) -> tuple[f
     return float(out[0]), float(out[1]), float(out[2]), True
 
 
-def fit_lm(
-    y: np.ndarray, x0: np.ndarray, p: int, q: int, max_iter: int, lam0: float = 1.0
-) -> tuple[np.ndarray, float, float, float, bool, int]:
-    """Levenberg-Marquardt from ``x0``: (x, loglik, mu, sigma2, converged, iterations).
+@dataclass(frozen=True, eq=False)
+class LMResult:
+    """Where Levenberg-Marquardt stopped.
+
+    Attributes
+    ----------
+    x : ndarray (p + q,)
+        Unconstrained parameters (see :func:`constrain`).
+    loglik : float
+        Exact log-likelihood, concentrated in ``mu`` and ``sigma2``.
+    mu, sigma2 : float
+        Process mean and innovation variance at ``x``.
+    converged : bool
+    iterations : int
+    """
+
+    x: np.ndarray
+    loglik: float
+    mu: float
+    sigma2: float
+    converged: bool
+    iterations: int
+
+
+def fit_lm(y: np.ndarray, x0: np.ndarray, p: int, q: int, max_iter: int, lam0: float = 1.0) -> LMResult:
+    """Levenberg-Marquardt from ``x0``.
 
     The Jacobian of the residuals comes from forward differences every 4
     iterations (and after a failed step, and to confirm convergence), with
@@ -96,4 +157,4 @@ def fit_lm(
     out = np.zeros(5)
     if not _lib().vb_fit_lm(_ptr(y), y.size, _ptr(x), p, q, int(max_iter), lam0, FTOL, _ptr(out)):
         raise MemoryError("ARMA kernel could not allocate its work arrays")
-    return x, float(out[0]), float(out[1]), float(out[2]), bool(out[3]), int(out[4])
+    return LMResult(x, float(out[0]), float(out[1]), float(out[2]), bool(out[3]), int(out[4]))

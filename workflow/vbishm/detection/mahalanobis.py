@@ -1,4 +1,4 @@
-"""Mahalanobis-distance damage detection on ARIMA parameter matrices.
+"""Mahalanobis distances, thresholds and rates of a study's feature vectors, per sensor.
 
 Per sensor, the reference distribution of the coefficient vector x (p terms) is
 estimated from n reference passages: mean mu and covariance S (``sample``:
@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ParameterError
+from ..errors import ParameterError
 
 COVARIANCES = ("sample", "ledoit_wolf")
 THRESHOLDS = ("f", "chi2", "empirical")
@@ -84,15 +84,6 @@ def mahalanobis_sq(x: np.ndarray, mean: np.ndarray, cov: np.ndarray) -> np.ndarr
     return np.sum(z**2, axis=0).reshape(d.shape[:-1])
 
 
-def check_reference(n: int, p: int, label: str) -> None:
-    """Refuse a reference set with no more passages than coefficients."""
-    if n <= p:
-        raise ValueError(
-            f"{label}: {n} reference passage(s) for {p} coefficients; the covariance is singular. "
-            f"Use more than {p} passages (observations.baseline)."
-        )
-
-
 def f_threshold(n: int, p: int, level: float) -> float:
     """Hotelling T^2 phase-II upper control limit for one new observation."""
     from scipy.stats import f
@@ -112,7 +103,10 @@ def leave_one_out(x: np.ndarray, method: str = "sample") -> np.ndarray:
         return out
     for i in range(n):
         rest = np.delete(x, i, axis=0)
-        out[i] = mahalanobis_sq(x[i], rest.mean(axis=0), covariance(rest, method))
+        try:
+            out[i] = mahalanobis_sq(x[i], rest.mean(axis=0), covariance(rest, method))
+        except np.linalg.LinAlgError:  # the others alone are collinear: no distance for this one
+            continue
     return out
 
 
@@ -131,7 +125,7 @@ def threshold(reference: np.ndarray, settings: DetectionSettings) -> float:
             f"(leave-one-out of {n} leaves {n - 1} for {p} coefficients)"
         )
     loo = leave_one_out(reference, settings.covariance)
-    return float(np.quantile(loo, settings.level))
+    return float(np.nanquantile(loo, settings.level))
 
 
 def roc_auc(negatives: np.ndarray, positives: np.ndarray) -> float:
@@ -213,38 +207,31 @@ def detect(
     """
     n_state, n_obs, n_sensor, p = test.shape
     d2 = np.full((n_state, n_obs, n_sensor), np.nan)
-    thr = np.empty(n_sensor)
-    n_ref = np.empty(n_sensor, dtype=int)
+    thr = np.full(n_sensor, np.nan)
+    n_ref = np.zeros(n_sensor, dtype=int)
     notes: list[str] = []
-    if settings.reference == "baseline":
-        ref_sq = np.full((baseline.shape[0], n_sensor), np.nan)
-    else:
-        ref_sq = np.full((n_obs, n_sensor), np.nan)
+    # a "converged" fit whose coefficients are not finite is no fit: excluded and said
+    finite_test, finite_base = np.all(np.isfinite(test), axis=-1), np.all(np.isfinite(baseline), axis=-1)
+    n_bad = int((test_ok & ~finite_test).sum() + (baseline_ok & ~finite_base).sum())
+    if n_bad:
+        notes.append(f"{n_bad} fit(s) marked converged had non-finite coefficients and were excluded")
+    test_ok, baseline_ok = test_ok & finite_test, baseline_ok & finite_base
+    reference, reference_ok = (
+        (baseline, baseline_ok)
+        if settings.reference == "baseline"
+        else (test[healthy_state], test_ok[healthy_state])
+    )
+    ref_sq = np.full((reference.shape[0], n_sensor), np.nan)
     for s in range(n_sensor):
-        if settings.reference == "baseline":
-            ok = baseline_ok[:, s]
-            ref = baseline[ok, s]
-        else:
-            ok = test_ok[healthy_state, :, s]
-            ref = test[healthy_state, ok, s]
-        n_ref[s] = ref.shape[0]
-        if ref.shape[0] <= p:
-            # failed fits left too few reference passages at this sensor: no
-            # distances here, said in the notes, rather than a crashed study
-            notes.append(
-                f"sensor {s}: only {ref.shape[0]} converged {settings.reference} reference fits "
-                f"for {p} coefficients; no distances at this sensor"
-            )
-            thr[s] = np.nan
+        ok = reference_ok[:, s]
+        n_ref[s] = int(ok.sum())
+        sensor = _sensor_distances(test[:, :, s], test_ok[:, :, s], reference[ok, s], settings, s)
+        if isinstance(sensor, str):
+            # too few or degenerate reference fits at this sensor: no distances here,
+            # said in the notes, rather than a crashed study
+            notes.append(sensor)
             continue
-        mean, cov = ref.mean(axis=0), covariance(ref, settings.covariance)
-        valid = test_ok[:, :, s]
-        d2[:, :, s][valid] = mahalanobis_sq(test[:, :, s][valid], mean, cov)
-        thr[s] = threshold(ref, settings)
-        if settings.reference == "baseline":
-            ref_sq[ok, s] = leave_one_out(ref, settings.covariance)
-        else:
-            ref_sq[ok, s] = mahalanobis_sq(ref, mean, cov)
+        d2[:, :, s], thr[s], ref_sq[ok, s] = sensor
     valid = np.isfinite(d2)
     n_valid = valid.sum(axis=1)
     with np.errstate(invalid="ignore"):
@@ -255,3 +242,40 @@ def detect(
     )
     di[n_valid == 0] = np.nan
     return DetectionResult(d2, ref_sq, thr, rate, di, auc, n_valid, n_ref, tuple(notes))
+
+
+def _sensor_distances(test, test_ok, ref, settings: DetectionSettings, s: int):
+    """(D^2 of every test row, threshold, reference D^2) at one sensor, or a note saying why not.
+
+    The coefficients are standardised by the reference's own mean and scatter
+    first: D^2 is affine invariant, so the distances are the same, and the
+    covariance is then a correlation matrix whose conditioning does not depend
+    on the coefficients' magnitudes (values near 1e160 would overflow otherwise).
+    """
+    n, p = ref.shape
+    if n <= p:
+        return (
+            f"sensor {s}: only {n} converged {settings.reference} reference fits "
+            f"for {p} coefficients; no distances at this sensor"
+        )
+    mean, scale = ref.mean(axis=0), ref.std(axis=0, ddof=1)
+    if not np.all(np.isfinite(scale) & (scale > 0)):
+        return (
+            f"sensor {s}: the reference coefficients do not vary (identical passages: add sensor noise "
+            "or operational variability); no distances at this sensor"
+        )
+    z_ref = (ref - mean) / scale
+    cov = covariance(z_ref, settings.covariance)
+    eig = np.linalg.eigvalsh(cov)
+    if not eig[0] > 1e-12 * eig[-1]:
+        return (
+            f"sensor {s}: the reference covariance is singular (condition number "
+            f"{eig[-1] / max(eig[0], 1e-300):.2g}: collinear coefficients); no distances at this sensor"
+        )
+    d2 = np.full(test_ok.shape, np.nan)
+    d2[test_ok] = mahalanobis_sq((test[test_ok] - mean) / scale, np.zeros(p), cov)
+    if settings.reference == "baseline":
+        ref_d2 = leave_one_out(z_ref, settings.covariance)
+    else:
+        ref_d2 = mahalanobis_sq(z_ref, np.zeros(p), cov)
+    return d2, threshold(z_ref, settings), ref_d2

@@ -18,6 +18,15 @@
 #include <stdlib.h>
 #include <string.h>
 
+#ifdef _WIN32
+#define VB_EXPORT __declspec(dllexport) /* MSVC exports only PyInit__arma otherwise */
+#else
+#define VB_EXPORT
+#endif
+#ifndef VB_SOURCE_HASH
+#define VB_SOURCE_HASH "unknown"
+#endif
+
 #define LOG_2PI 1.8378770664093453
 #define REFRESH 4 /* iterations between finite-difference Jacobians */
 
@@ -34,7 +43,7 @@ static void levinson(const double *pacf, int n, double *phi)
     }
 }
 
-void vb_constrain(const double *x, int p, int q, double *phi, double *theta)
+VB_EXPORT void vb_constrain(const double *x, int p, int q, double *phi, double *theta)
 {
     double r[64];
     for (int i = 0; i < p; i++)
@@ -202,7 +211,7 @@ static void sums(const double *vy, const double *v1, const double *fs, int n, do
 }
 
 /* exact loglik maximised over mu and s2: out = (loglik, mu, sigma2); returns ok */
-int vb_profile_loglik(const double *y, int n, const double *phi, int p, const double *theta, int q,
+VB_EXPORT int vb_profile_loglik(const double *y, int n, const double *phi, int p, const double *theta, int q,
                       double *out)
 {
     double *work = malloc(sizeof(double) * 3 * (size_t)n);
@@ -265,7 +274,7 @@ static double dot(const double *a, const double *b, int n)
  * start keeps the path in the start's basin); stops when an iteration reduces the
  * cost by less than ftol (relative) or the scaled gradient vanishes.
  */
-int vb_fit_lm(const double *y, int n, double *x, int p, int q, int max_iter, double lam0,
+VB_EXPORT int vb_fit_lm(const double *y, int n, double *x, int p, int q, int max_iter, double lam0,
               double ftol, double *out)
 {
     int m = p + q;
@@ -404,5 +413,8 @@ int vb_fit_lm(const double *y, int n, double *x, int p, int q, int max_iter, dou
 
 /* an importable module, so that setuptools builds and links this as an extension */
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_arma", "ARMA likelihood kernel (loaded with ctypes)", -1, NULL};
+
+/* SHA-256 of this file when it was compiled (setup.py): a stale build is detected on load */
+VB_EXPORT const char *vb_source_hash(void) { return VB_SOURCE_HASH; }
 
 PyMODINIT_FUNC PyInit__arma(void) { return PyModule_Create(&module); }

@@ -1,0 +1,316 @@
+"""A study's feature files grouped by state name -> the detection dataset and its summary."""
+
+from __future__ import annotations
+
+import csv
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..io import atomic_path, detection_dataset, open_dataset, read_features
+from ..states import HEALTHY, State, severity_label
+from .location import locate_states, relative_index
+from .mahalanobis import DetectionResult, DetectionSettings, detect, spearman_rho
+
+IN_SAMPLE_NOTE = (
+    "IN-SAMPLE reference (the seed paper's apparent protocol): the reference distribution "
+    "is estimated from the healthy test passages themselves, whose roads the damaged sets "
+    "share. Healthy distances are in-sample, their sum is fixed at (n-1)p, and any other "
+    "data looks far; this is not an honest false-alarm estimate."
+)
+
+
+@dataclass(frozen=True, eq=False)
+class ParameterMatrices:
+    """Coefficients of a study by state, ready for :func:`vbishm.detection.detect`.
+
+    ``states[k]`` names row ``k`` of ``test``; every state has the same passage indices.
+    """
+
+    states: tuple[State, ...]
+    test: np.ndarray  # (state, observation, sensor, term)
+    test_ok: np.ndarray
+    baseline: np.ndarray  # (baseline observation, sensor, term)
+    baseline_ok: np.ndarray
+    sensor_x: np.ndarray
+    terms: list[str]
+    test_passages: list[int]
+    baseline_passages: list[int]
+
+    @property
+    def healthy(self) -> int:
+        """Row of the healthy test set, found by name."""
+        for k, st in enumerate(self.states):
+            if st.is_healthy:
+                return k
+        raise ValueError(f"no {HEALTHY!r} state among {[st.label for st in self.states]}")
+
+
+class _Reader:
+    """Reads feature files and checks that each has the first one's sensors and terms."""
+
+    def __init__(self) -> None:
+        self.first: str | None = None
+        self.sensor_x = self.terms = None
+
+    def __call__(self, path: str) -> dict[str, Any]:
+        f = read_features(path)
+        if self.first is None:
+            self.first, self.sensor_x, self.terms = path, f["sensor_x"], f["term"]
+        elif f["sensor_x"].shape != self.sensor_x.shape or not np.allclose(f["sensor_x"], self.sensor_x):
+            raise ValueError(
+                f"{path}: sensors {list(f['sensor_x'])} differ from {list(self.sensor_x)} in {self.first}; "
+                "every passage of a study must be recorded at the same sensors"
+            )
+        elif f["term"] != self.terms:
+            raise ValueError(f"{path}: terms {f['term']} differ from {self.terms} in {self.first}")
+        return f
+
+
+def _passage(f: Mapping[str, Any]) -> int:
+    return int(f["attrs"]["seed"])
+
+
+def group_by_state(features: Sequence[Mapping[str, Any]], states: Sequence[State]) -> dict[str, list]:
+    """State label -> its test feature files' contents in passage order, from each file's attributes.
+
+    Raises
+    ------
+    ValueError
+        A file whose (case, severity) is no state of the study, or states that
+        do not share the same passages (naming the state).
+    """
+    groups: dict[str, list] = {st.label: [] for st in states}
+    for f in features:
+        a = f["attrs"]
+        label = f"{a['case']}/{severity_label(a['severity'])}"
+        if label not in groups:
+            raise ValueError(f"{f['path']}: state {label} is not one of the study's {list(groups)}")
+        groups[label].append(f)
+    for label in groups:
+        groups[label].sort(key=_passage)
+    first = next(iter(groups))
+    passages = [_passage(f) for f in groups[first]]
+    for label, files in groups.items():
+        if [_passage(f) for f in files] != passages:
+            raise ValueError(
+                f"state {label} has test passages {[_passage(f) for f in files]}, "
+                f"state {first} has {passages}: every state needs the same passages"
+            )
+    return groups
+
+
+def load_matrices(
+    baseline_files: Sequence[str], test_files: Sequence[str], states: Sequence[State]
+) -> ParameterMatrices:
+    """Read a study's feature files and group the test files by the state their attributes name.
+
+    Raises
+    ------
+    ValueError
+        If a file's sensors or terms differ from the first file's (naming both),
+        or a file belongs to no state of the study.
+    """
+    read = _Reader()
+    base = sorted((read(p) | {"path": p} for p in baseline_files), key=_passage)
+    groups = group_by_state([read(p) | {"path": p} for p in test_files], states)
+    test = [groups[st.label] for st in states]
+
+    def stack(feats, key):
+        return np.array([f[key] for f in feats])
+
+    return ParameterMatrices(
+        states=tuple(states),
+        test=np.array([stack(s, "coefficient") for s in test]),
+        test_ok=np.array([stack(s, "converged") for s in test]).astype(bool),
+        baseline=stack(base, "coefficient"),
+        baseline_ok=stack(base, "converged").astype(bool),
+        sensor_x=np.asarray(read.sensor_x, dtype=float),
+        terms=list(read.terms),
+        test_passages=[_passage(f) for f in test[0]],
+        baseline_passages=[_passage(f) for f in base],
+    )
+
+
+def severity_trend(states: Sequence[State], index: np.ndarray, healthy: int) -> np.ndarray:
+    """Spearman's rho of the damage index against severity, per case and sensor: (state, sensor).
+
+    The healthy state is severity 0 of every case's curve; a case with fewer
+    than two severities gets NaN.
+    """
+    rho = np.full(index.shape, np.nan)
+    for case in dict.fromkeys(st.case for st in states if not st.is_healthy):
+        rows = [k for k, st in enumerate(states) if st.case == case]
+        if len(rows) < 2:
+            continue
+        curve = [healthy, *rows]
+        sev = [states[k].severity for k in curve]
+        for s in range(index.shape[1]):
+            rho[rows, s] = spearman_rho(sev, index[curve, s])
+    return rho
+
+
+def build_dataset(
+    mats: ParameterMatrices,
+    settings: DetectionSettings,
+    existence_sensor: float,
+    attrs: Mapping[str, Any] | None = None,
+):
+    """Run detection and return the contract's detection dataset (:func:`vbishm.io.detection_dataset`)."""
+    healthy = mats.healthy
+    res: DetectionResult = detect(
+        mats.test, mats.test_ok, mats.baseline, mats.baseline_ok, settings, healthy_state=healthy
+    )
+    centres = [st.centres for st in mats.states]
+    est, err = locate_states(mats.sensor_x, res.damage_index, centres)
+    # beyond the paper: sensors differ in their healthy scatter, so compare each
+    # sensor's index with its own healthy-test index rather than across sensors
+    est_ratio, err_ratio = locate_states(mats.sensor_x, relative_index(res.damage_index, healthy), centres)
+    location = {
+        "estimated_location": est,
+        "location_error": err,
+        "estimated_location_ratio": est_ratio,
+        "location_ratio_error": err_ratio,
+    }
+    protocol = "in_sample" if settings.reference == "in_sample" else "held-out baseline"
+    summary_attrs = {
+        "reference": settings.reference,
+        "reference_protocol": IN_SAMPLE_NOTE if settings.reference == "in_sample" else protocol,
+        "covariance": settings.covariance,
+        "threshold_method": settings.threshold_method,
+        "threshold_level": settings.level,
+        "existence_sensor": float(existence_sensor),
+        "healthy_state": mats.states[healthy].label,
+        "failed_test_fits": int((~mats.test_ok).sum()),
+        "failed_baseline_fits": int((~mats.baseline_ok).sum()),
+        "notes": "; ".join(res.notes) if res.notes else "none",
+        **(attrs or {}),
+    }
+    return detection_dataset(
+        mats, res, location, severity_trend(mats.states, res.damage_index, healthy), summary_attrs
+    )
+
+
+SUMMARY_COLUMNS = (
+    "case",
+    "severity",
+    "damaged_length_m",
+    "reference",
+    "sensor_x",
+    "n_valid",
+    "threshold",
+    "detection_rate",
+    "false_alarm_rate",
+    "auc",
+    "damage_index",
+    "estimated_location_m",
+    "location_error_m",
+    "estimated_location_ratio_m",
+    "location_ratio_error_m",
+    "severity_spearman_rho",
+    "best_auc",
+    "best_auc_sensor_x",
+)
+
+
+def healthy_index(ds) -> int:
+    """Row of the healthy test set in a detection dataset, by its case name."""
+    cases = [str(c) for c in ds.case.values]
+    if HEALTHY not in cases:
+        raise ValueError(f"no {HEALTHY!r} state in the detection dataset (states: {cases})")
+    return cases.index(HEALTHY)
+
+
+def summary_rows(ds) -> list[dict[str, Any]]:
+    """One row per state at the existence sensor (plus its best sensor by AUC)."""
+    s = int(np.argmin(np.abs(ds.sensor_x.values - ds.attrs["existence_sensor"])))
+    rows = []
+    h = healthy_index(ds)
+    healthy_rate = float(ds.detection_rate.values[h, s])
+    for k in range(ds.sizes["state"]):
+        auc = ds.auc.values[k]
+        best = int(np.nanargmax(auc)) if k != h and np.any(np.isfinite(auc)) else s
+        rows.append(
+            {
+                "case": str(ds.case.values[k]),
+                "severity": float(ds.severity.values[k]),
+                "damaged_length_m": float(ds.damaged_length.values[k]),
+                "reference": ds.attrs["reference"],
+                "sensor_x": float(ds.sensor_x.values[s]),
+                "n_valid": int(ds.n_valid.values[k, s]),
+                "threshold": float(ds.threshold.values[s]),
+                "detection_rate": float(ds.detection_rate.values[k, s]),
+                "false_alarm_rate": healthy_rate,
+                "auc": float(auc[s]),
+                "damage_index": float(ds.damage_index.values[k, s]),
+                "estimated_location_m": float(ds.estimated_location.values[k]),
+                "location_error_m": float(ds.location_error.values[k]),
+                "estimated_location_ratio_m": float(ds.estimated_location_ratio.values[k]),
+                "location_ratio_error_m": float(ds.location_ratio_error.values[k]),
+                "severity_spearman_rho": float(ds.severity_spearman.values[k, s]),
+                "best_auc": float(auc[best]),
+                "best_auc_sensor_x": float(ds.sensor_x.values[best]),
+            }
+        )
+    return rows
+
+
+def write_summary(ds, path: str | os.PathLike) -> None:
+    """The per-state summary CSV; a header comment states protocol and failed fits."""
+    rows = summary_rows(ds)
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", newline="") as fh:
+            # comment lines stay free of the separator, so any CSV reader that skips '#' works
+            fh.write(f"# reference: {ds.attrs['reference_protocol']}\n".replace(",", ";"))
+            fh.write(
+                f"# threshold: {ds.attrs['threshold_method']} at level {ds.attrs['threshold_level']}; "
+                f"failed fits excluded: {ds.attrs['failed_test_fits']} test and "
+                f"{ds.attrs['failed_baseline_fits']} baseline\n"
+            )
+            if ds.attrs.get("notes", "none") != "none":
+                fh.write(f"# notes: {ds.attrs['notes']}\n".replace(",", ";"))
+            fh.write(
+                f"# made by vbishm {ds.attrs.get('vbishm.version', '?')} "
+                f"(git {ds.attrs.get('vbishm.git_commit', '?')}); damaged_length_m is the girder length "
+                "that loses stiffness (whole elements)\n"
+            )
+            writer = csv.DictWriter(fh, fieldnames=SUMMARY_COLUMNS)
+            writer.writeheader()
+            for row in rows:
+                writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+
+
+def gather_cells(
+    paths: Sequence[str], labels: Sequence[str], overrides: Sequence[Mapping[str, Any]], attrs=None
+):
+    """Stack per-cell detection files along ``cell`` (grid values as coordinates).
+
+    Keeps what a detectability map needs: AUC and detection rate per state and
+    sensor, the threshold, and the states' case, severity and damage length.
+    """
+    import xarray as xr
+
+    parts = []
+    for path in paths:
+        ds = open_dataset(path)
+        parts.append(ds[["auc", "detection_rate", "threshold", "damage_index", "n_valid"]])
+        first_attrs = dict(ds.attrs)
+    out = xr.concat(parts, dim="cell", coords="minimal", compat="override")
+    out = out.assign_coords(cell=("cell", list(labels)))
+    for key in overrides[0] if overrides else {}:
+        out = out.assign_coords({key.split(".")[-1]: ("cell", [float(o[key]) for o in overrides])})
+    out.attrs.update(
+        {
+            "title": "vbishm detectability map",
+            "grid_keys": ",".join(overrides[0]) if overrides else "",
+            "existence_sensor": first_attrs["existence_sensor"],
+            "reference": first_attrs["reference"],
+            "threshold_method": first_attrs["threshold_method"],
+            "threshold_level": first_attrs["threshold_level"],
+            **(attrs or {}),
+        }
+    )
+    return out

@@ -1,0 +1,180 @@
+"""The workflow's guards before any job: a bad config, a study that would overwrite another, stale locks.
+
+Called from ``workflow/rules/common.smk`` while Snakemake parses the workflow;
+each failure raises :class:`StudyError` with a message that names the key or
+the file, so nothing has run when the user reads it.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import sys
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from .errors import ParameterError
+
+RECORD = "study.yaml"
+"""``results/<study>/study.yaml``: the config files and config that made the folder."""
+PID_FILE = Path(".snakemake") / "vbishm-run.txt"
+LOCKS = Path(".snakemake") / "locks"
+
+
+class StudyError(ValueError):
+    """A study that must not start; the message says why and what to do."""
+
+
+def use_library(path: str) -> None:
+    """Make every job import the library at ``path`` (this checkout's), ahead of any installed one."""
+    inherited = os.environ.get("PYTHONPATH", "")
+    if path not in inherited.split(os.pathsep):
+        os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [path, inherited]))
+
+
+def _say(text: str) -> None:
+    print(text, file=sys.stderr, flush=True)
+
+
+def check_config_file(path: str) -> None:
+    """Duplicate keys and Python tags in a config file, before Snakemake reads it further."""
+    from .config import check_duplicate_keys
+
+    try:
+        check_duplicate_keys(path)
+    except ParameterError as exc:
+        raise StudyError(f"Invalid config: {exc}") from None
+
+
+def check_study(cfg: Mapping[str, Any], results: str, workflow) -> Any:
+    """Validate a schema-checked config and guard its results folder.
+
+    Returns the study's predicted :class:`~vbishm.config.StudySize`, which is
+    printed in the main Snakemake process, with the config's warnings.
+    """
+    from .config import validate
+
+    try:
+        size, warnings = validate(cfg)
+    except ParameterError as exc:
+        raise StudyError(f"Invalid config: {exc}") from None
+    main = getattr(workflow, "is_main_process", True)
+    if main:
+        remove_stale_locks()
+        check_results_owner(cfg, Path(results), _config_files(workflow))
+        _say(size.describe(cfg["study"]))
+        for text in warnings:
+            _say(f"Warning: {text}")
+    return size
+
+
+def _config_files(workflow) -> list[str]:
+    """The config files as given, relative to the working directory where they lie inside it."""
+    out = []
+    for path in getattr(workflow, "configfiles", []) or []:
+        p = Path(path).resolve()
+        try:
+            out.append(p.relative_to(Path.cwd().resolve()).as_posix())
+        except ValueError:
+            out.append(str(p))
+    return out
+
+
+def _flat(tree: Any, prefix: str = "") -> dict[str, Any]:
+    if isinstance(tree, Mapping):
+        out: dict[str, Any] = {}
+        for k, v in tree.items():
+            out.update(_flat(v, f"{prefix}{k}."))
+        return out
+    return {prefix[:-1]: tree}
+
+
+def differing_keys(old: Mapping[str, Any], new: Mapping[str, Any]) -> list[str]:
+    """Dotted keys whose values differ between two configs, as ``key: old -> new``."""
+    a, b = _flat(old), _flat(new)
+    return [
+        f"{k}: {a.get(k, '(unset)')!r} -> {b.get(k, '(unset)')!r}"
+        for k in sorted(a.keys() | b.keys())
+        if a.get(k) != b.get(k)
+    ]
+
+
+def check_results_owner(cfg: Mapping[str, Any], results: Path, config_files: list[str]) -> None:
+    """Refuse a study whose results folder was made from another config file.
+
+    The same file edited (more seeds, another order) is the incremental rerun
+    users rely on; its changed keys are listed. A *different* file with the same
+    ``study:`` name, typically a copied config, would silently rewrite the other
+    study's results, so it is refused.
+    """
+    import yaml
+
+    record = results / RECORD
+    if not record.exists():
+        return
+    try:
+        old = yaml.safe_load(record.read_text()) or {}
+    except (OSError, yaml.YAMLError):
+        return
+    changed = differing_keys(old.get("config", {}), dict(cfg))
+    if old.get("config_files") != config_files:
+        raise StudyError(
+            f"results/{cfg['study']}/ was made by config {old.get('config_files')} and this run's config is "
+            f"{config_files}: they would share and overwrite one results folder. Give this study its own "
+            f"name (study: ...), or delete {record} to let this config take the folder over."
+            + (f" Keys that differ: {'; '.join(changed[:12])}" if changed else "")
+        )
+    if changed:
+        _say(
+            f"Note: results/{cfg['study']}/ was made with a config that differs in: "
+            + "; ".join(changed[:20])
+        )
+
+
+def record_run(cfg: Mapping[str, Any], results: str, workflow) -> None:
+    """At the start of a run (not a dry run): who owns the results folder, and this run's pid."""
+    import yaml
+
+    from .io import atomic_path
+
+    record = Path(results) / RECORD
+    text = yaml.safe_dump({"config_files": _config_files(workflow), "config": dict(cfg)}, sort_keys=True)
+    if not record.exists() or record.read_text() != text:
+        with atomic_path(record) as tmp:
+            tmp.write_text(text)
+    PID_FILE.parent.mkdir(exist_ok=True)
+    PID_FILE.write_text(f"{socket.gethostname()} {os.getpid()}\n")
+
+
+def _alive(pid: int) -> bool:
+    if os.name == "nt":  # os.kill(pid, 0) would terminate the process there
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_stale_locks() -> None:
+    """Remove the locks of a Snakemake run on this machine that was killed (``kill -9``, power loss).
+
+    Snakemake leaves its locks behind then, and the next plain run would stop
+    with a LockException. The run's host and pid were recorded when it started;
+    the locks are removed only if that process is gone, so a run still going in
+    this directory stays protected.
+    """
+    if not LOCKS.is_dir() or not any(LOCKS.iterdir()):
+        return
+    try:
+        host, pid = PID_FILE.read_text().split()
+    except (OSError, ValueError):
+        return
+    if host != socket.gethostname() or _alive(int(pid)) and int(pid) != os.getpid():
+        return
+    for lock in LOCKS.iterdir():
+        lock.unlink(missing_ok=True)
+    _say(f"Note: removed the locks of an earlier run (pid {pid}) that ended without releasing them.")
