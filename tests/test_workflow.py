@@ -305,3 +305,117 @@ def test_missing_config_file_is_an_error(tmp_path):
     wd = make_workdir(tmp_path / "missing", TINY)
     out = snakemake(wd, "-n", "--configfile", str(tmp_path / "nope.yaml"), check=False)
     assert out.returncode != 0 and "nope.yaml" in out.stdout + out.stderr
+
+
+# -- issue 13: nothing lost, nothing stale, nothing silently wrong --------------------------
+
+REFUSED = [
+    (lambda c: c.pop("study"), "study"),
+    (lambda c: c.update(study=".."), "study"),
+    (lambda c: c["damage"].update(severities=[0.4, 0.40000000001]), "damage.severities"),
+    (lambda c: c["damage"].update(cases={"D1": [22.0, 25.0]}, length=5.0), "damage.cases.D1"),
+    (lambda c: c["detection"].update(threshold={"level": float("nan")}), "detection.threshold.level"),
+    (lambda c: c["vehicle"].update(speed=200.0), "vehicle.speed"),
+    (lambda c: c.update(grid={"simulation.noise_ratoi": [0.1]}), "noise_ratoi"),
+    (lambda c: c["damage"].update(cases={1: 25.0}), "damage.cases"),
+    (lambda c: c["observations"].update(test=1_000_000), "observations"),
+]
+
+
+@pytest.mark.parametrize("change, key", REFUSED)
+def test_config_that_used_to_pass_fails_before_any_job(tmp_path, change, key):
+    wd = make_workdir(tmp_path / "bad", changed(change))
+    out = snakemake(wd, "-j", "1", check=False)
+    assert out.returncode != 0
+    assert key in out.stdout + out.stderr
+    assert not (wd / "results").exists() and not list(tmp_path.glob("passages"))
+
+
+def test_another_config_file_cannot_take_over_a_study(copy_of):
+    wd = copy_of()
+    other = changed(lambda c: c["bridge"].update(n_elements=40))
+    (wd / "config/other.yaml").write_text(yaml.safe_dump(other))
+    before = netcdf_arrays(wd / "results")
+    out = snakemake(wd, "-j", "2", "--configfile", "config/other.yaml", check=False)
+    assert out.returncode != 0
+    text = out.stdout + out.stderr
+    assert "results/tiny/ was made by config ['config/config.yaml']" in text and "n_elements" in text
+    assert_same_arrays(before, netcdf_arrays(wd / "results"))
+
+
+def test_jobs_run_the_checkouts_library_and_record_it(studies):
+    import netCDF4
+
+    wd = studies["2"]
+    for name in ("passages/nominal/D1/0.4/test/000.nc", "features/nominal/D1/0.4/test/000.nc", "detection.nc"):
+        with netCDF4.Dataset(wd / "results/tiny" / name) as ds:
+            assert ds.getncattr("vbishm.path") == str(wd / "workflow/vbishm"), name
+            assert ds.getncattr("vbishm.git_commit") and ds.getncattr("vbishm.version")
+    with netCDF4.Dataset(wd / "results/tiny/detection.nc") as ds:
+        # every setting upstream of the detection file is in its attributes
+        assert ds.getncattr("physics.simulation.noise_ratio") == 0.05
+        assert list(ds.getncattr("features.arima.order")) == [1, 0, 1]
+
+
+UPSTREAM = ["simulate_passage", "fit_features", "detect"]
+EDITS = {
+    # module -> (jobs it must plan, stages upstream of it that must not rerun)
+    "workflow/vbishm/bridge.py": ({"simulate_passage": 8, "fit_features": 8, "detect": 1}, []),
+    "workflow/vbishm/features/arima.py": ({"fit_features": 8, "detect": 1}, UPSTREAM[:1]),
+    "workflow/vbishm/detection/mahalanobis.py": ({"detect": 1, "plot_detection": 3}, UPSTREAM[:2]),
+    "workflow/vbishm/plots.py": ({"plot_detection": 3}, UPSTREAM),
+}
+
+
+@pytest.mark.parametrize("module", list(EDITS))
+def test_editing_the_library_reruns_what_it_made(copy_of, module):
+    wd = copy_of()
+    with open(wd / module, "a") as fh:
+        fh.write("\n# an edit\n")
+    jobs = planned_jobs(wd)
+    expected, untouched = EDITS[module]
+    for rule, count in expected.items():
+        assert jobs.get(rule) == count, (module, jobs)
+    assert not set(untouched) & set(jobs), (module, jobs)
+
+
+def flip_used_bytes(path: Path, n: int = 40, seed: int = 0) -> None:
+    data = bytearray(path.read_bytes())
+    used = np.flatnonzero(np.frombuffer(bytes(data), dtype=np.uint8))
+    for pos in np.random.default_rng(seed).choice(used, size=n, replace=False):
+        data[pos] ^= 0xFF
+    path.write_bytes(bytes(data))
+
+
+def test_corrupt_feature_file_is_named_and_regenerated(copy_of, studies):
+    wd = copy_of()
+    target = wd / "results/tiny/features/nominal/D1/0.4/test/001.nc"
+    flip_used_bytes(target)
+    write_config(wd, changed(lambda c: c["detection"].update(threshold={"level": 0.95})))
+    out = snakemake(wd, "-j", "2", check=False)
+    assert out.returncode != 0
+    assert "features/nominal/D1/0.4/test/001.nc" in out.stdout + out.stderr
+    assert target.with_name("001.nc.corrupt").exists() and not target.exists()
+    snakemake(wd, "-j", "2")
+    again = netcdf_arrays(wd / "results/tiny/features")["nominal/D1/0.4/test/001.nc"]
+    original = netcdf_arrays(studies["2"] / "results/tiny/features")["nominal/D1/0.4/test/001.nc"]
+    assert_same_arrays({"f": again}, {"f": original})
+
+
+def test_truncated_passage_is_named_and_regenerated(copy_of, studies):
+    wd = copy_of()
+    target = wd / "results/tiny/passages/nominal/healthy/0/baseline/002.nc"
+    target.write_bytes(target.read_bytes()[:5000])
+    write_config(wd, changed(lambda c: c["features"]["arima"].update(order=[2, 0, 1])))
+    out = snakemake(wd, "-j", "2", check=False)
+    assert out.returncode != 0 and "baseline/002.nc" in out.stdout + out.stderr
+    snakemake(wd, "-j", "2")
+    again = netcdf_arrays(wd / "results/tiny/passages")["nominal/healthy/0/baseline/002.nc"]
+    original = netcdf_arrays(studies["2"] / "results/tiny/passages")["nominal/healthy/0/baseline/002.nc"]
+    assert_same_arrays({"p": again}, {"p": original})
+
+
+def test_rounded_damage_zone_is_reported_to_the_user(tmp_path):
+    wd = make_workdir(tmp_path / "rounded", changed(lambda c: c["damage"].update(length=3.0)))
+    out = snakemake(wd, "-n")
+    assert "Warning: damage.cases.D1: 3 m requested but 5 m of girder is damaged" in out.stdout + out.stderr

@@ -351,11 +351,15 @@ def _check_variability(cfg: Mapping[str, Any], setup: PassageSetup, cell: str) -
 
 def _check_cell(cfg: Mapping[str, Any], cell: str, spec: ArimaSpec) -> tuple[PassageSetup, int, float]:
     try:
-        setup = passage_setup(cfg)
+        return _check_cell_setup(cfg, cell, spec)
     except ParameterError as exc:
         if cell != "nominal":
             raise ParameterError(f"{exc.name} (grid cell {cell})", exc.value, exc.allowed) from None
         raise
+
+
+def _check_cell_setup(cfg: Mapping[str, Any], cell: str, spec: ArimaSpec) -> tuple[PassageSetup, int, float]:
+    setup = passage_setup(cfg)
     samples = record_samples(setup)
     need = minimum_samples(spec.order)
     if samples < need:

@@ -131,12 +131,12 @@ def checked(path: str | os.PathLike):
     :class:`CorruptFileError` naming the file. Fletcher-32 is verified as data are read."""
     import netCDF4
 
+    if not Path(path).exists():
+        raise FileNotFoundError(path)
     try:
         ds = netCDF4.Dataset(path)
-    except OSError as exc:
-        if not Path(path).exists():
-            raise
-        raise CorruptFileError(path, f"not a readable netCDF file ({exc})") from None
+    except Exception as exc:  # HDF5 reports a damaged file in many ways
+        raise CorruptFileError(path, f"not a readable netCDF file ({type(exc).__name__}: {exc})") from None
     try:
         ds.set_auto_mask(False)
         stored = ds.getncattr(CHECKSUM_ATTR) if CHECKSUM_ATTR in ds.ncattrs() else None
@@ -145,7 +145,9 @@ def checked(path: str | os.PathLike):
         if stored != content_digest(ds):
             raise CorruptFileError(path, "attributes or metadata differ from their checksum")
         yield ds
-    except (RuntimeError, KeyError, IndexError, ValueError) as exc:
+    except CorruptFileError:
+        raise
+    except Exception as exc:  # a damaged chunk, attribute or variable, however HDF5 reports it
         raise CorruptFileError(path, f"read failed ({type(exc).__name__}: {exc})") from None
     finally:
         ds.close()

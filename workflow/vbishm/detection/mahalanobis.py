@@ -258,7 +258,11 @@ def _sensor_distances(test, test_ok, ref, settings: DetectionSettings, s: int):
             f"sensor {s}: only {n} converged {settings.reference} reference fits "
             f"for {p} coefficients; no distances at this sensor"
         )
-    mean, scale = ref.mean(axis=0), ref.std(axis=0, ddof=1)
+    mean = ref.mean(axis=0)
+    # the spread first, so that squaring never overflows whatever the magnitude
+    span = np.max(np.abs(ref - mean), axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        scale = span * np.std((ref - mean) / span, axis=0, ddof=1)
     if not np.all(np.isfinite(scale) & (scale > 0)):
         return (
             f"sensor {s}: the reference coefficients do not vary (identical passages: add sensor noise "
