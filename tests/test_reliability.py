@@ -46,8 +46,10 @@ ACCEPTED_BEFORE = {
         "detection.threshold.level",
     ),
     "empirical threshold with baseline = p + 1": (
-        lambda c: c.update(observations={"baseline": 3, "test": 2, "seed": 7})
-        or c["detection"].setdefault("threshold", {}).update(method="empirical"),
+        lambda c: (
+            c.update(observations={"baseline": 3, "test": 2, "seed": 7})
+            or c["detection"].setdefault("threshold", {}).update(method="empirical")
+        ),
         "observations.baseline",
     ),
     # tiny's ARIMA(1,0,1) needs 30 samples: 54.3 m at 200 m/s and 100 Hz gives 28
@@ -250,7 +252,9 @@ def test_every_flipped_byte_is_detected_or_harmless(tmp_path):
             outcomes["detected"] += 1
             continue
         for key in ("sensor_x", "coefficient", "converged"):
-            np.testing.assert_array_equal(got[key], original[key], err_msg=f"byte {pos}: {key} changed silently")
+            np.testing.assert_array_equal(
+                got[key], original[key], err_msg=f"byte {pos}: {key} changed silently"
+            )
         assert got["term"] == original["term"], f"byte {pos}"
         assert repr(got["attrs"]) == repr(original["attrs"]), f"byte {pos}: attributes changed silently"
         outcomes["harmless"] += 1

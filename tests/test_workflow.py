@@ -347,7 +347,11 @@ def test_jobs_run_the_checkouts_library_and_record_it(studies):
     import netCDF4
 
     wd = studies["2"]
-    for name in ("passages/nominal/D1/0.4/test/000.nc", "features/nominal/D1/0.4/test/000.nc", "detection.nc"):
+    for name in (
+        "passages/nominal/D1/0.4/test/000.nc",
+        "features/nominal/D1/0.4/test/000.nc",
+        "detection.nc",
+    ):
         with netCDF4.Dataset(wd / "results/tiny" / name) as ds:
             assert ds.getncattr("vbishm.path") == str(wd / "workflow/vbishm"), name
             assert ds.getncattr("vbishm.git_commit") and ds.getncattr("vbishm.version")

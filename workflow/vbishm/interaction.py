@@ -92,13 +92,47 @@ def integrate(
     time = (steps - start_step) * dt
     x0 = -start_step * speed * dt
     pos = x0 + vehicle.offsets[None, :] + speed * dt * steps[:, None]  # (steps, contact)
+    r = np.stack([road.on_grid(x0 + o, speed * dt, n_steps) for o in vehicle.offsets], axis=1)
+    dr = np.stack([road.on_grid(x0 + o, speed * dt, n_steps, derivative=1) for o in vehicle.offsets], axis=1)
+    mass, damp, stiff, force = coupled_matrices(modes, vehicle, pos, r, dr, speed)
+    trans, offset = step_operators(mass, damp, stiff, force, dt)
+    state = initial_state(vehicle, nm, mass, stiff, force, r)
+    history = np.empty((n_steps, 3 * n))
+    history[0] = state
+    for step in range(1, n_steps):
+        state = trans[step] @ state + offset[step]
+        history[step] = state
+    return Response(
+        time=time,
+        modal_displacement=history[:, :nm],
+        modal_acceleration=history[:, 2 * n : 2 * n + nm],
+        vehicle_displacement=history[:, nm:n],
+        contact_position=pos,
+    )
 
+
+def coupled_matrices(
+    modes: Modes, vehicle: VehicleSystem, pos: np.ndarray, r: np.ndarray, dr: np.ndarray, speed: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """M, C(t), K(t) and Q(t) of the coupled system at every step (seed Eqs. 23-27).
+
+    Parameters
+    ----------
+    pos, r, dr : ndarray (steps, contact)
+        Contact positions (m), road elevation (m) and slope (-) under them.
+
+    Returns
+    -------
+    mass : ndarray (n, n)
+    damp, stiff : ndarray (steps, n, n)
+    force : ndarray (steps, n)
+    """
+    nm, nv = modes.frequencies.size, vehicle.n_dof
+    n = nm + nv
+    n_steps = pos.shape[0]
     phi = modes.shape(pos)  # (steps, contact, modes); zero off the span
     dphi = modes.shape(pos, derivative=1)
     on = (pos >= 0) & (pos <= modes.span)
-    r = np.stack([road.on_grid(x0 + o, speed * dt, n_steps) for o in vehicle.offsets], axis=1)
-    dr = np.stack([road.on_grid(x0 + o, speed * dt, n_steps, derivative=1) for o in vehicle.offsets], axis=1)
-
     omega = modes.angular_frequencies
     mass = np.zeros((n, n))
     mass[:nm, :nm] = np.eye(nm)
@@ -130,7 +164,18 @@ def integrate(
         damp[:, :nm, :nm] += c * ph[:, :, None] * ph[:, None, :]
         damp[:, :nm, dof] -= c * ph
         damp[:, dof, :nm] -= c * ph
+    return mass, damp, stiff, force
 
+
+def step_operators(
+    mass: np.ndarray, damp: np.ndarray, stiff: np.ndarray, force: np.ndarray, dt: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Newmark's step as an affine map of the state (u, v, a): state[k] = T[k] state[k-1] + f[k].
+
+    Formed for all steps at once with batched LAPACK, so the time loop is a
+    3n x 3n matrix-vector recursion.
+    """
+    n = mass.shape[0]
     a0, a1 = 1 / (BETA * dt**2), GAMMA / (BETA * dt)
     a2, a3 = 1 / (BETA * dt), 1 / (2 * BETA) - 1
     a4, a5 = GAMMA / BETA - 1, dt / 2 * (GAMMA / BETA - 2)
@@ -148,8 +193,15 @@ def integrate(
     tv = e_v + dt * (1 - GAMMA) * e_a + dt * GAMMA * ta
     trans = np.concatenate([gu, tv, ta], axis=1)  # (steps, 3n, 3n)
     offset = np.concatenate([fu, dt * GAMMA * a0 * fu, a0 * fu], axis=1)
+    return trans, offset
 
-    # initial state: bridge at rest, vehicle statically settled on the road under it
+
+def initial_state(
+    vehicle: VehicleSystem, nm: int, mass: np.ndarray, stiff: np.ndarray, force: np.ndarray, r: np.ndarray
+) -> np.ndarray:
+    """Bridge at rest, vehicle statically settled on the road under it, accelerations in balance."""
+    n = mass.shape[0]
+    nv = vehicle.n_dof
     state = np.zeros(3 * n)
     if nv:
         road_static = np.zeros(nv)
@@ -158,16 +210,4 @@ def integrate(
                 road_static[d] += vehicle.contact_stiffness[j] * r[0, j]
         state[nm:n] = np.linalg.solve(vehicle.stiffness, road_static)
     state[2 * n :] = np.linalg.solve(mass, force[0] - stiff[0] @ state[:n])
-
-    history = np.empty((n_steps, 3 * n))
-    history[0] = state
-    for step in range(1, n_steps):
-        state = trans[step] @ state + offset[step]
-        history[step] = state
-    return Response(
-        time=time,
-        modal_displacement=history[:, :nm],
-        modal_acceleration=history[:, 2 * n : 2 * n + nm],
-        vehicle_displacement=history[:, nm:n],
-        contact_position=pos,
-    )
+    return state

@@ -206,6 +206,22 @@ def _variable(ds, name, dtype, dims, data, units=None, long_name=None, **extra):
     return var
 
 
+PASSAGE_VARIABLES = (
+    # name, dims, units, long_name, extra attributes
+    ("time", ("time",), "s", "time since the front axle reached the bridge", {"axis": "T"}),
+    ("sensor_x", ("sensor",), "m", "sensor position from the left support", {}),
+    ("x_road", ("x_road",), "m", "position along the road, 0 at the bridge entrance", {}),
+    ("acceleration", ("sensor", "time"), "m s-2",
+     "vertical bridge acceleration at the sensor (upward positive)", {"coordinates": "sensor_x"}),
+    ("displacement", ("sensor", "time"), "m",
+     "vertical bridge displacement at the sensor from static equilibrium (upward positive)",
+     {"coordinates": "sensor_x"}),
+    ("roughness", ("x_road",), "m", "road profile elevation under the wheels", {}),
+    ("natural_frequency", ("mode",), "Hz", "natural frequency of the bridge in this damage state", {}),
+)  # fmt: skip
+"""The passage file's float variables (the contract's passage schema), from :class:`Passage` fields."""
+
+
 def write_passage(path: str | os.PathLike, passage: Passage, attrs: Mapping[str, Any]) -> None:
     """Store one passage as the contract's passage file.
 
@@ -217,87 +233,15 @@ def write_passage(path: str | os.PathLike, passage: Passage, attrs: Mapping[str,
         Global attributes: ``case``, ``severity``, ``role``, ``seed`` and every
         parameter used (nested mappings are flattened to dotted names).
     """
-
     with _writing(path) as ds:
         ds.createDimension("time", passage.time.size)
         ds.createDimension("sensor", passage.sensor_x.size)
         ds.createDimension("x_road", passage.x_road.size)
         ds.createDimension("mode", passage.natural_frequency.size)
-        _variable(
-            ds,
-            "time",
-            "f8",
-            ("time",),
-            passage.time,
-            "s",
-            "time since the front axle reached the bridge",
-            axis="T",
-        )
-        _variable(
-            ds,
-            "sensor_x",
-            "f8",
-            ("sensor",),
-            passage.sensor_x,
-            "m",
-            "sensor position from the left support",
-        )
-        _variable(
-            ds,
-            "x_road",
-            "f8",
-            ("x_road",),
-            passage.x_road,
-            "m",
-            "position along the road, 0 at the bridge entrance",
-        )
-        _variable(
-            ds,
-            "mode",
-            "i4",
-            ("mode",),
-            np.arange(1, passage.natural_frequency.size + 1),
-            None,
-            "mode number",
-        )
-        _variable(
-            ds,
-            "acceleration",
-            "f8",
-            ("sensor", "time"),
-            passage.acceleration,
-            "m s-2",
-            "vertical bridge acceleration at the sensor (upward positive)",
-            coordinates="sensor_x",
-        )
-        _variable(
-            ds,
-            "displacement",
-            "f8",
-            ("sensor", "time"),
-            passage.displacement,
-            "m",
-            "vertical bridge displacement at the sensor from static equilibrium (upward positive)",
-            coordinates="sensor_x",
-        )
-        _variable(
-            ds,
-            "roughness",
-            "f8",
-            ("x_road",),
-            passage.roughness,
-            "m",
-            "road profile elevation under the wheels",
-        )
-        _variable(
-            ds,
-            "natural_frequency",
-            "f8",
-            ("mode",),
-            passage.natural_frequency,
-            "Hz",
-            "natural frequency of the bridge in this damage state",
-        )
+        modes = np.arange(1, passage.natural_frequency.size + 1)
+        _variable(ds, "mode", "i4", ("mode",), modes, None, "mode number")
+        for name, dims, units, long_name, extra in PASSAGE_VARIABLES:
+            _variable(ds, name, "f8", dims, getattr(passage, name), units, long_name, **extra)
         _set_attrs(ds, flatten(attrs))
         ds.passage_speed = passage.speed
         ds.passage_mass_factor = passage.mass_factor
@@ -346,6 +290,50 @@ def read_acceleration(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, 
     return out["sensor_x"], out["acceleration"], out["attrs"]
 
 
+FIT_VARIABLES = (
+    # name, units, long_name (one value per sensor, from ArimaFit fields)
+    ("const", "m s-2", "process mean (statsmodels const)"),
+    ("sigma2", "m2 s-4", "innovation variance"),
+    ("loglik", "1", "exact Gaussian log-likelihood"),
+    ("aic", "1", "Akaike information criterion"),
+    ("bic", "1", "Bayesian information criterion"),
+)
+
+
+def _strings(ds, name: str, dim: str, values, long_name: str) -> None:
+    var = ds.createVariable(name, str, (dim,))
+    var.long_name = long_name
+    for i, v in enumerate(values):
+        var[i] = v
+
+
+def _per_sensor(ds, fits: list[ArimaFit], adf_pvalues: np.ndarray) -> None:
+    """The fit statistics of a feature file, one value per sensor."""
+    coord = {"coordinates": "sensor_x"}
+    for name, units, long_name in FIT_VARIABLES:
+        values = np.array([getattr(f, name) for f in fits], dtype=float)
+        _variable(ds, name, "f8", ("sensor",), values, units, long_name, **coord)
+    adf = np.asarray(adf_pvalues, dtype=float)
+    _variable(
+        ds,
+        "adf_pvalue",
+        "f8",
+        ("sensor",),
+        adf,
+        "1",
+        "augmented Dickey-Fuller p-value of the record",
+        **coord,
+    )
+    converged = np.array([f.converged for f in fits], dtype="i1")
+    flags = {"flag_values": np.array([0, 1], dtype="i1"), "flag_meanings": "failed converged", **coord}
+    _variable(
+        ds, "converged", "i1", ("sensor",), converged, None, "optimiser converged (1) or not (0)", **flags
+    )
+    nobs = np.array([f.nobs for f in fits])
+    _variable(ds, "nobs", "i4", ("sensor",), nobs, None, "observations fitted", **coord)
+    _strings(ds, "fit_message", "sensor", [f.message for f in fits], "optimiser report")
+
+
 def write_features(
     path: str | os.PathLike,
     sensor_x: np.ndarray,
@@ -355,80 +343,18 @@ def write_features(
     attrs: Mapping[str, Any],
 ) -> None:
     """Store the ARIMA fits of one passage (one per sensor) as the contract's feature file."""
-
-    terms = spec.terms
     with _writing(path) as ds:
         ds.createDimension("sensor", len(fits))
-        ds.createDimension("term", len(terms))
+        ds.createDimension("term", len(spec.terms))
+        x = np.asarray(sensor_x)
+        _variable(ds, "sensor_x", "f8", ("sensor",), x, "m", "sensor position from the left support")
+        _strings(ds, "term", "term", spec.terms, "ARIMA coefficient name (statsmodels convention)")
+        coefficients = np.array([f.coefficients for f in fits])
         _variable(
-            ds,
-            "sensor_x",
-            "f8",
-            ("sensor",),
-            np.asarray(sensor_x),
-            "m",
-            "sensor position from the left support",
-        )
-        tv = ds.createVariable("term", str, ("term",))
-        tv.long_name = "ARIMA coefficient name (statsmodels convention)"
-        for i, t in enumerate(terms):
-            tv[i] = t
-        coord = {"coordinates": "sensor_x"}
-        _variable(
-            ds,
-            "coefficient",
-            "f8",
-            ("sensor", "term"),
-            np.array([f.coefficients for f in fits]),
-            "1",
-            "ARIMA AR and MA coefficient",
-            **coord,
-        )
-        per_sensor = [
-            ("const", "m s-2", "process mean (statsmodels const)", [f.const for f in fits]),
-            ("sigma2", "m2 s-4", "innovation variance", [f.sigma2 for f in fits]),
-            ("loglik", "1", "exact Gaussian log-likelihood", [f.loglik for f in fits]),
-            ("aic", "1", "Akaike information criterion", [f.aic for f in fits]),
-            ("bic", "1", "Bayesian information criterion", [f.bic for f in fits]),
-            ("adf_pvalue", "1", "augmented Dickey-Fuller p-value of the record", adf_pvalues),
-        ]
-        for name, units, long_name, data in per_sensor:
-            _variable(
-                ds,
-                name,
-                "f8",
-                ("sensor",),
-                np.asarray(data, dtype=float),
-                units,
-                long_name,
-                **coord,
-            )
-        _variable(
-            ds,
-            "converged",
-            "i1",
-            ("sensor",),
-            np.array([f.converged for f in fits], dtype="i1"),
-            None,
-            "optimiser converged (1) or not (0)",
-            flag_values=np.array([0, 1], dtype="i1"),
-            flag_meanings="failed converged",
-            **coord,
-        )
-        _variable(
-            ds,
-            "nobs",
-            "i4",
-            ("sensor",),
-            np.array([f.nobs for f in fits]),
-            None,
-            "observations fitted",
-            **coord,
-        )
-        mv = ds.createVariable("fit_message", str, ("sensor",))
-        mv.long_name = "optimiser report"
-        for i, f in enumerate(fits):
-            mv[i] = f.message
+            ds, "coefficient", "f8", ("sensor", "term"), coefficients, "1", "ARIMA AR and MA coefficient",
+            coordinates="sensor_x",
+        )  # fmt: skip
+        _per_sensor(ds, fits, adf_pvalues)
         _set_attrs(ds, flatten(attrs))
         ds.setncattr("features.arima.order", np.asarray(spec.order, dtype="i4"))
         ds.setncattr("features.arima.engine", spec.engine)
@@ -467,6 +393,54 @@ def read_features(path: str | os.PathLike) -> dict[str, Any]:
     return out
 
 
+DETECTION_VARIABLES = (
+    # name, dims, units, long_name; the data come from DetectionResult fields of the same name
+    (
+        "mahalanobis_sq",
+        ("state", "observation", "sensor"),
+        "1",
+        "squared Mahalanobis distance from the reference",
+    ),
+    ("damage_index", ("state", "sensor"), "1", "damage index: sum of squared distances over observations"),
+    ("threshold", ("sensor",), "1", "decision threshold on D^2"),
+    ("detection_rate", ("state", "sensor"), "1", "fraction of test passages above the threshold"),
+    ("auc", ("state", "sensor"), "1", "ROC AUC of the state's D^2 against the healthy test set"),
+    ("n_valid", ("state", "sensor"), None, "converged test fits used"),
+    ("n_reference", ("sensor",), None, "converged reference fits used"),
+)
+LOCATION_VARIABLES = (
+    ("estimated_location", "sensor with the largest damage index"),
+    ("location_error", "distance from the estimated location to the nearest damage centre"),
+    ("estimated_location_ratio", "sensor with the largest damage index relative to the healthy test set"),
+    ("location_ratio_error", "distance from the ratio-based location to the nearest damage centre"),
+)
+
+
+def _with_units(units, long_name) -> dict[str, str]:
+    return {"long_name": long_name, **({"units": units} if units else {})}
+
+
+def _state_coords(states, mats) -> dict[str, tuple]:
+    m = {"units": "m"}
+    damaged = "girder length that loses stiffness (whole elements)"
+    return {
+        "case": ("state", [st.case for st in states]),
+        "severity": ("state", [st.severity for st in states], _with_units("1", "fraction of EI lost")),
+        "state_label": ("state", [st.label for st in states]),
+        "damage_centres": ("state", [",".join(f"{c:g}" for c in st.centres) for st in states]),
+        "damage_length": ("state", [float(st.length) for st in states], m),
+        "damaged_length": ("state", [float(st.damaged_length) for st in states], _with_units("m", damaged)),
+        "seed": ("observation", mats.test_passages, {"long_name": "test passage index"}),
+        "baseline_seed": (
+            "baseline_observation",
+            mats.baseline_passages,
+            _with_units(None, "baseline passage index"),
+        ),
+        "sensor_x": ("sensor", mats.sensor_x, _with_units("m", "sensor position")),
+        "term": ("term", mats.terms),
+    }
+
+
 def detection_dataset(
     mats, res, location: Mapping[str, np.ndarray], rho: np.ndarray, attrs: Mapping[str, Any]
 ):
@@ -477,8 +451,7 @@ def detection_dataset(
     mats : vbishm.detection.study.ParameterMatrices
     res : vbishm.detection.DetectionResult
     location : mapping
-        ``estimated_location``, ``location_error``, ``estimated_location_ratio``,
-        ``location_ratio_error``, each (state,), m.
+        The :data:`LOCATION_VARIABLES`, each (state,), m.
     rho : ndarray (state, sensor)
         Spearman's rho of the damage index against severity.
     attrs : mapping
@@ -486,97 +459,30 @@ def detection_dataset(
     """
     import xarray as xr
 
-    states = mats.states
-    protocol = "in-sample" if attrs.get("reference") == "in_sample" else "held-out baseline"
-    ref_name = (
-        "leave-one-out D^2 of the baseline passages"
-        if attrs.get("reference") == "baseline"
-        else "in-sample D^2 of the reference passages"
-    )
-    one = {"units": "1"}
-    m = {"units": "m"}
+    in_sample = attrs.get("reference") == "in_sample"
     variables = {
-        "mahalanobis_sq": (
-            ("state", "observation", "sensor"),
-            res.mahalanobis_sq,
-            {**one, "long_name": f"squared Mahalanobis distance from the reference ({protocol})"},
-        ),
-        "damage_index": (
-            ("state", "sensor"),
-            res.damage_index,
-            {**one, "long_name": "damage index: sum of squared distances over observations"},
-        ),
-        "threshold": (("sensor",), res.threshold, {**one, "long_name": "decision threshold on D^2"}),
-        "detection_rate": (
-            ("state", "sensor"),
-            res.detection_rate,
-            {**one, "long_name": "fraction of test passages above the threshold"},
-        ),
-        "auc": (
-            ("state", "sensor"),
-            res.auc,
-            {**one, "long_name": "ROC AUC of the state's D^2 against the healthy test set"},
-        ),
-        "n_valid": (("state", "sensor"), res.n_valid, {"long_name": "converged test fits used"}),
-        "n_reference": (("sensor",), res.n_reference, {"long_name": "converged reference fits used"}),
-        "reference_mahalanobis_sq": (
-            ("reference_observation", "sensor"),
-            res.reference_sq,
-            {**one, "long_name": ref_name},
-        ),
-        "estimated_location": (
-            ("state",),
-            location["estimated_location"],
-            {**m, "long_name": "sensor with the largest damage index"},
-        ),
-        "location_error": (
-            ("state",),
-            location["location_error"],
-            {**m, "long_name": "distance from the estimated location to the nearest damage centre"},
-        ),
-        "estimated_location_ratio": (
-            ("state",),
-            location["estimated_location_ratio"],
-            {**m, "long_name": "sensor with the largest damage index relative to the healthy test set"},
-        ),
-        "location_ratio_error": (
-            ("state",),
-            location["location_ratio_error"],
-            {**m, "long_name": "distance from the ratio-based location to the nearest damage centre"},
-        ),
-        "severity_spearman": (
-            ("state", "sensor"),
-            rho,
-            {**one, "long_name": "Spearman rho of damage index vs severity for the state's case"},
-        ),
-        "coefficient_test": (("state", "observation", "sensor", "term"), mats.test, one),
-        "coefficient_baseline": (("baseline_observation", "sensor", "term"), mats.baseline, one),
+        name: (dims, getattr(res, name), _with_units(units, long_name))
+        for name, dims, units, long_name in DETECTION_VARIABLES
     }
-    coords = {
-        "case": ("state", [st.case for st in states]),
-        "severity": (
-            "state",
-            [st.severity for st in states],
-            {"units": "1", "long_name": "fraction of EI lost"},
-        ),
-        "state_label": ("state", [st.label for st in states]),
-        "damage_centres": ("state", [",".join(f"{c:g}" for c in st.centres) for st in states]),
-        "damage_length": ("state", [float(st.length) for st in states], m),
-        "damaged_length": (
-            "state",
-            [float(st.damaged_length) for st in states],
-            {**m, "long_name": "girder length that loses stiffness (whole elements)"},
-        ),
-        "seed": ("observation", mats.test_passages, {"long_name": "test passage index"}),
-        "baseline_seed": (
-            "baseline_observation",
-            mats.baseline_passages,
-            {"long_name": "baseline passage index"},
-        ),
-        "sensor_x": ("sensor", mats.sensor_x, {**m, "long_name": "sensor position"}),
-        "term": ("term", mats.terms),
-    }
-    ds = xr.Dataset(variables, coords=coords)
+    variables["mahalanobis_sq"][2]["long_name"] += " (in-sample)" if in_sample else " (held-out baseline)"
+    ref_name = (
+        "in-sample D^2 of the reference passages"
+        if in_sample
+        else "leave-one-out D^2 of the baseline passages"
+    )
+    variables["reference_mahalanobis_sq"] = (("reference_observation", "sensor"), res.reference_sq,
+                                             _with_units("1", ref_name))  # fmt: skip
+    for name, long_name in LOCATION_VARIABLES:
+        variables[name] = (("state",), location[name], _with_units("m", long_name))
+    rho_name = "Spearman rho of damage index vs severity for the state's case"
+    variables["severity_spearman"] = (("state", "sensor"), rho, _with_units("1", rho_name))
+    variables["coefficient_test"] = (("state", "observation", "sensor", "term"), mats.test, {"units": "1"})
+    variables["coefficient_baseline"] = (
+        ("baseline_observation", "sensor", "term"),
+        mats.baseline,
+        {"units": "1"},
+    )
+    ds = xr.Dataset(variables, coords=_state_coords(mats.states, mats))
     ds.attrs.update({"title": "vbishm damage detection", "Conventions": "CF-1.8", **attrs})
     return ds
 

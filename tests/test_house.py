@@ -1,0 +1,102 @@
+"""The house rules: small functions, one job per module, and each default in one place (the schema)."""
+
+import ast
+import dataclasses
+import re
+from pathlib import Path
+
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+LIBRARY = REPO / "workflow" / "vbishm"
+SCHEMA = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())
+MAX_FUNCTION_LINES = 60
+
+
+def library_modules():
+    return sorted(LIBRARY.rglob("*.py"))
+
+
+@pytest.mark.parametrize("path", library_modules(), ids=lambda p: str(p.relative_to(LIBRARY)))
+def test_module_says_its_one_job_and_keeps_functions_short(path):
+    tree = ast.parse(path.read_text())
+    doc = ast.get_docstring(tree)
+    assert doc and doc.splitlines()[0].strip().endswith("."), f"{path}: first docstring line states its job"
+    long = [
+        f"{node.name} ({node.end_lineno - node.lineno + 1} lines)"
+        for node in ast.walk(tree)
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef)
+        and node.end_lineno - node.lineno + 1 > MAX_FUNCTION_LINES
+    ]
+    assert not long, f"{path}: {long}"
+
+
+def schema_defaults(node=SCHEMA, prefix=""):
+    """Dotted key -> default of every schema property that has one."""
+    out = {}
+    for key, prop in node.get("properties", {}).items():
+        name = f"{prefix}{key}"
+        if "default" in prop and prop.get("type") != "object":
+            out[name] = prop["default"]
+        if prop.get("type") == "object":
+            out.update(schema_defaults(prop, f"{name}."))
+    return out
+
+
+def readme_defaults():
+    """Dotted key -> default as config/README.md's tables state it."""
+    out, section, column = {}, "", None
+    for line in (REPO / "config/README.md").read_text().splitlines():
+        heading = re.match(r"## `([a-z_]+)`", line)
+        if heading:
+            section, column = heading.group(1), None
+            continue
+        if not line.startswith("|"):
+            column = None
+            continue
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if cells[0] == "key":
+            column = cells.index("default") if "default" in cells else None
+            continue
+        if column is None or set(cells[0]) <= {"-", " "}:
+            continue
+        key = re.fullmatch(r"`([a-z_.0-9]+)`", cells[0])
+        if not key or cells[column] == "" or cells[column].startswith("-"):
+            continue
+        name = key.group(1) if section == "study" else f"{section}.{key.group(1)}"
+        out[name] = yaml.safe_load(cells[column].replace("`", ""))
+    return out
+
+
+def test_config_readme_states_the_schemas_defaults():
+    schema, readme = schema_defaults(), readme_defaults()
+    assert len(readme) > 25, sorted(readme)
+    for key, value in readme.items():
+        assert key in schema, f"config/README.md documents {key}, which has no default in the schema"
+        assert value == schema[key], f"{key}: README says {value!r}, the schema {schema[key]!r}"
+
+
+@pytest.mark.parametrize(
+    "section, cls",
+    [
+        ("bridge", "vbishm.bridge:Bridge"),
+        ("simulation", "vbishm.passage:Simulation"),
+        ("roughness", "vbishm.roughness:Roughness"),
+        ("features.arima", "vbishm.features:ArimaSpec"),
+        ("plots", "vbishm.plots:Style"),
+    ],
+)
+def test_library_defaults_are_the_schemas(section, cls):
+    """A notebook user gets the same defaults as a workflow user."""
+    import importlib
+
+    module, name = cls.split(":")
+    fields = {f.name: f.default for f in dataclasses.fields(getattr(importlib.import_module(module), name))}
+    schema = {k.removeprefix(f"{section}."): v for k, v in schema_defaults().items() if k.startswith(f"{section}.")}
+    shared = set(fields) & set(schema)
+    assert shared, (section, fields)
+    for key in shared:
+        library = fields[key]
+        library = list(library) if isinstance(library, tuple) else library
+        assert library == schema[key], f"{section}.{key}: library {library!r}, schema {schema[key]!r}"
