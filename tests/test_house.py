@@ -37,7 +37,7 @@ def schema_defaults(node=SCHEMA, prefix=""):
     out = {}
     for key, prop in node.get("properties", {}).items():
         name = f"{prefix}{key}"
-        if "default" in prop and prop.get("type") != "object":
+        if "default" in prop and "properties" not in prop:
             out[name] = prop["default"]
         if prop.get("type") == "object":
             out.update(schema_defaults(prop, f"{name}."))
@@ -65,12 +65,40 @@ def readme_defaults():
         if not key or cells[column] == "" or cells[column].startswith("-"):
             continue
         name = key.group(1) if section == "study" else f"{section}.{key.group(1)}"
-        out[name] = yaml.safe_load(cells[column].replace("`", ""))
+        out[name] = _value(cells[column].replace("`", ""))
     return out
 
 
+def _plain(value):
+    return list(value) if isinstance(value, tuple) else value
+
+
+def _value(text: str):
+    """A README cell as a value; numbers like 6.96e10, which YAML 1.1 reads as strings, as floats."""
+    text = text.strip()
+    if text.startswith("[") and text.endswith("]"):
+        return [_value(v) for v in text[1:-1].split(",")]
+    try:
+        return float(text)
+    except ValueError:
+        return yaml.safe_load(text)
+
+
 def test_config_readme_states_the_schemas_defaults():
+    """Every default config/README.md states is the schema's, or for the half car's own keys
+    (whose defaults the schema leaves to the library) the library's."""
+    from vbishm.config import DEFAULT_K
+    from vbishm.vehicle import HalfCar
+
     schema, readme = schema_defaults(), readme_defaults()
+    schema["roughness.k"] = DEFAULT_K
+    schema.update(
+        {
+            f"vehicle.{f.name}": _plain(f.default)
+            for f in dataclasses.fields(HalfCar)
+            if f"vehicle.{f.name}" in readme
+        }
+    )
     assert len(readme) > 25, sorted(readme)
     for key, value in readme.items():
         assert key in schema, f"config/README.md documents {key}, which has no default in the schema"
@@ -93,7 +121,9 @@ def test_library_defaults_are_the_schemas(section, cls):
 
     module, name = cls.split(":")
     fields = {f.name: f.default for f in dataclasses.fields(getattr(importlib.import_module(module), name))}
-    schema = {k.removeprefix(f"{section}."): v for k, v in schema_defaults().items() if k.startswith(f"{section}.")}
+    schema = {
+        k.removeprefix(f"{section}."): v for k, v in schema_defaults().items() if k.startswith(f"{section}.")
+    }
     shared = set(fields) & set(schema)
     assert shared, (section, fields)
     for key in shared:

@@ -35,6 +35,8 @@ MAX_JOBS = 200_000
 """Jobs a study may plan: Snakemake's DAG of 20,000 jobs takes about 30 s to build."""
 MAX_JOB_MEMORY_MB = 16_000
 """Predicted peak memory of one simulation job."""
+DEFAULT_K = 3.0
+"""roughness.k when neither k, iso_class nor smooth is given (the schema cannot say "one of")."""
 MAX_SEED = 2**63 - 1
 """netCDF stores the study seed as a 64-bit integer attribute."""
 
@@ -70,7 +72,7 @@ def roughness(cfg: Mapping[str, Any]) -> Roughness:
     section = dict(cfg["roughness"])
     section.setdefault("k", None)
     if section["k"] is None and section.get("iso_class") is None and not section.get("smooth"):
-        section["k"] = 3.0
+        section["k"] = DEFAULT_K
     if "spatial_frequency" in section:
         section["spatial_frequency"] = tuple(section["spatial_frequency"])
     return Roughness(**section)
