@@ -40,12 +40,29 @@ def _figure(style: Style, nrows=1, ncols=1, height_factor=1.0, **kw):
     return fig, axes
 
 
-def _save(fig, path: str | os.PathLike, style: Style) -> None:
+def png_metadata(attrs: Mapping[str, Any] | None) -> dict[str, str]:
+    """What made a figure, as PNG text chunks: the code's identity and every upstream setting."""
+    import json
+
+    attrs = dict(attrs or {})
+    settings = {
+        k: v
+        for k, v in attrs.items()
+        if k.split(".")[0] in ("physics", "features", "observations", "detection")
+    }
+    return {
+        "Software": f"vbishm {attrs.get('vbishm.version', '?')} (git {attrs.get('vbishm.git_commit', '?')})",
+        "Source": str(attrs.get("vbishm.path", "")),
+        "Comment": json.dumps(settings, default=lambda v: v.tolist() if hasattr(v, "tolist") else str(v)),
+    }
+
+
+def _save(fig, path: str | os.PathLike, style: Style, attrs: Mapping[str, Any] | None = None) -> None:
     import matplotlib.pyplot as plt
 
     fig.tight_layout()
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=style.dpi, format="png")
+        fig.savefig(tmp, dpi=style.dpi, format="png", metadata=png_metadata(attrs))
     plt.close(fig)
 
 
@@ -103,7 +120,7 @@ def existence(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     axes[0, 0].set_ylabel("squared Mahalanobis distance D$^2$ (-)")
     axes[0, -1].legend(fontsize="small")
     fig.suptitle(f"Existence at x = {ds.sensor_x.values[s]:g} m; {_protocol(ds)}", fontsize="medium")
-    _save(fig, path, style)
+    _save(fig, path, style, ds.attrs)
 
 
 def location(ds, path: str | os.PathLike, style: Style = Style()) -> None:
@@ -129,7 +146,7 @@ def location(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     axes[0, 0].set_ylabel("damage index $\\sum D^2$ (-)")
     axes[0, -1].legend(fontsize="small")
     fig.suptitle(f"Location (vertical lines: true damage centres); {_protocol(ds)}", fontsize="medium")
-    _save(fig, path, style)
+    _save(fig, path, style, ds.attrs)
 
 
 def severity(ds, path: str | os.PathLike, style: Style = Style()) -> None:
@@ -158,7 +175,7 @@ def severity(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     ax.set_ylabel("damage index $\\sum D^2$ (-)")
     ax.legend(fontsize="small")
     ax.set_title(f"Severity; {_protocol(ds)}", fontsize="medium")
-    _save(fig, path, style)
+    _save(fig, path, style, ds.attrs)
 
 
 def passage_overview(
@@ -197,7 +214,7 @@ def passage_overview(
     ax.set_xlabel("position on the span (m; grey: sensors)")
     ax.set_ylabel("mode shape (normalised)")
     ax.legend(fontsize="small")
-    _save(fig, path, style)
+    _save(fig, path, style, healthy.attrs)
 
 
 def order_selection(table: Sequence[Mapping[str, Any]], chosen: Sequence[int], path, style: Style = Style()):
@@ -283,7 +300,7 @@ def pod(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     fig.suptitle(
         f"Detection at x = {ds.sensor_x.values[s]:g} m (severity 0: false alarms)", fontsize="medium"
     )
-    _save(fig, path, style)
+    _save(fig, path, style, ds.attrs)
 
 
 def auc_map(ds, path: str | os.PathLike, style: Style = Style()) -> None:
@@ -310,7 +327,7 @@ def auc_map(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     fig.suptitle(
         f"AUC of damaged vs healthy test passages at x = {ds.sensor_x.values[s]:g} m", fontsize="medium"
     )
-    _save(fig, path, style)
+    _save(fig, path, style, ds.attrs)
 
 
 DETECTION_FIGURES = {"existence": existence, "location": location, "severity": severity}

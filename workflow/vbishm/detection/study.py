@@ -258,6 +258,10 @@ def summary_rows(ds) -> list[dict[str, Any]]:
     return rows
 
 
+def _text(value) -> str:
+    return str(value.tolist() if hasattr(value, "tolist") else value)
+
+
 def write_summary(ds, path: str | os.PathLike) -> None:
     """The per-state summary CSV; a header comment states protocol and failed fits."""
     rows = summary_rows(ds)
@@ -272,6 +276,14 @@ def write_summary(ds, path: str | os.PathLike) -> None:
             )
             if ds.attrs.get("notes", "none") != "none":
                 fh.write(f"# notes: {ds.attrs['notes']}\n".replace(",", ";"))
+            for group in ("physics", "features", "observations", "detection"):
+                items = [
+                    f"{k.removeprefix(group + '.')}={_text(v)}"
+                    for k, v in ds.attrs.items()
+                    if k.startswith(group + ".")
+                ]
+                if items:
+                    fh.write(f"# {group}: " + "; ".join(items).replace(",", " ") + "\n")
             fh.write(
                 f"# made by vbishm {ds.attrs.get('vbishm.version', '?')} "
                 f"(git {ds.attrs.get('vbishm.git_commit', '?')}); damaged_length_m is the girder length "
