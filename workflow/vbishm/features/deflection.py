@@ -1,0 +1,122 @@
+"""The quasi-static deflection of a passage on a fixed grid of vehicle positions (the location feature family).
+
+A passage's displacement records (or its double-integrated accelerations) are
+low-passed well below the bridge's first frequency, so that what remains is the
+deck's static response to the moving axle loads; time is mapped to the front
+axle's position with the passage's measured speed (as axle detectors or
+weigh-in-motion give it, with an optional measurement error), and the records
+are resampled on a fixed grid of front-axle positions. By Maxwell-Betti this
+curve carries where the girder is softer (:mod:`vbishm.detection.deflection`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParameterError
+
+SOURCES = ("displacement", "acceleration")
+
+
+@dataclass(frozen=True)
+class DeflectionSpec:
+    """The contract's ``features.deflection`` section.
+
+    Parameters
+    ----------
+    enabled : bool
+        Compute this feature family.
+    source : str
+        ``displacement`` (displacement sensors: LVDT, laser, camera) or
+        ``acceleration`` (double-integrated accelerations, for users without
+        displacement sensors).
+    cutoff : float
+        Low-pass corner, Hz: well below the first bridge frequency.
+    position_step : float
+        Spacing of the front-axle position grid, m.
+    speed_error : float
+        Std of the speed measurement error, as a fraction of the speed.
+    """
+
+    enabled: bool = True
+    source: str = "displacement"
+    cutoff: float = 1.0
+    position_step: float = 0.5
+    speed_error: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.source not in SOURCES:
+            raise ParameterError("features.deflection.source", self.source, f"one of {SOURCES}")
+        if not 0 < self.cutoff < np.inf:
+            raise ParameterError("features.deflection.cutoff", self.cutoff, "a frequency > 0 Hz")
+        if not 0 < self.position_step < np.inf:
+            raise ParameterError("features.deflection.position_step", self.position_step, "a length > 0 m")
+        if not 0 <= self.speed_error < 0.5:
+            raise ParameterError("features.deflection.speed_error", self.speed_error, "in [0, 0.5)")
+
+
+def position_grid(span: float, wheelbase: float, step: float) -> np.ndarray:
+    """Front-axle positions from the bridge entrance until the rear axle leaves, m."""
+    n = int(np.floor((span + wheelbase) / step + 1e-9)) + 1
+    return step * np.arange(n)
+
+
+def lowpass(records: np.ndarray, sampling_rate: float, cutoff: float) -> np.ndarray:
+    """Zero-phase low-pass along the last axis: a raised-cosine taper from 0.5 to 1.5 x ``cutoff``.
+
+    The record is mirrored at both ends before the FFT, so the filter sees no
+    jump where the record ends (the quasi-static deflection is near zero there,
+    its slope is not).
+    """
+    n = records.shape[-1]
+    padded = np.concatenate([records[..., ::-1], records, records[..., ::-1]], axis=-1)
+    freq = np.fft.rfftfreq(padded.shape[-1], 1.0 / sampling_rate)
+    gain = np.clip((1.5 * cutoff - freq) / cutoff, 0.0, 1.0)
+    gain = 0.5 - 0.5 * np.cos(np.pi * gain)
+    out = np.fft.irfft(np.fft.rfft(padded, axis=-1) * gain, n=padded.shape[-1], axis=-1)
+    return out[..., n : 2 * n]
+
+
+def double_integral(acceleration: np.ndarray, sampling_rate: float) -> np.ndarray:
+    """Displacement from acceleration by two trapezoidal integrals, the bridge at rest at both ends.
+
+    The deck is at rest before the front axle arrives (w = w' = 0 at t = 0); the
+    linear drift that noise and the unknown end velocity leave is removed so that
+    w = 0 at both ends, as the quasi-static deflection is once the vehicle has left.
+    """
+    dt = 1.0 / sampling_rate
+    v = np.concatenate([np.zeros(acceleration.shape[:-1] + (1,)), np.cumsum(
+        0.5 * (acceleration[..., 1:] + acceleration[..., :-1]) * dt, axis=-1)], axis=-1)  # fmt: skip
+    w = np.concatenate([np.zeros(v.shape[:-1] + (1,)), np.cumsum(0.5 * (v[..., 1:] + v[..., :-1]) * dt, axis=-1)], axis=-1)
+    ramp = np.linspace(0.0, 1.0, w.shape[-1])
+    return w - w[..., -1:] * ramp
+
+
+def quasi_static(
+    records: np.ndarray,
+    time: np.ndarray,
+    speed: float,
+    positions: np.ndarray,
+    spec: DeflectionSpec,
+) -> np.ndarray:
+    """The low-passed deflection (sensor, position) at the front-axle ``positions``, m.
+
+    Parameters
+    ----------
+    records : ndarray (sensor, time)
+        Displacement (m) or, with ``spec.source == "acceleration"``, acceleration (m s-2).
+    time : ndarray (time,)
+        s, 0 when the front axle reaches the bridge.
+    speed : float
+        The speed the mapping uses (measured), m/s.
+    positions : ndarray (position,)
+        Front-axle positions, m; those the record does not reach are NaN.
+    """
+    fs = 1.0 / float(np.median(np.diff(time)))
+    w = double_integral(records, fs) if spec.source == "acceleration" else records
+    smooth = lowpass(w, fs, spec.cutoff)
+    x = speed * time
+    out = np.array([np.interp(positions, x, row, left=np.nan, right=np.nan) for row in smooth])
+    return out
