@@ -30,6 +30,7 @@ simulation:
   sampling_rate: 100.0
   free_vibration: 0.0
   noise_ratio: 0.05            # a mid-grade accelerometer on a 0.03 m/s2 RMS response
+  displacement_noise_ratio: 0.02  # 0.07 mm on a 3.5 mm RMS deflection: between a laser sensor and a camera
 sensors: [5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0]
 damage:
   length: 1.0
@@ -41,6 +42,7 @@ observations:
   seed: 2024
 features:
   arima: {order: [3, 0, 2], trend: c, engine: kalman}
+  deflection: {enabled: true, source: displacement, cutoff: 1.0, position_step: 0.5, speed_error: 0.0}
 detection:
   existence_sensor: 25.0
   reference: baseline

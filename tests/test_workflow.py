@@ -114,7 +114,7 @@ def test_outputs_follow_the_contract(studies):
     with xr.open_dataset(res / "passages/nominal/D1/0.4/test/000.nc") as ds:
         assert ds.acceleration.dims == ("sensor", "time")
         assert ds.acceleration.attrs["units"] == "m s-2"
-        assert list(ds.sensor_x.values) == [12.5, 25.0]
+        assert list(ds.sensor_x.values) == [12.5, 25.0, 37.5]
         assert ds.attrs["case"] == "D1" and ds.attrs["severity"] == 0.4
         assert ds.attrs["role"] == "test" and ds.attrs["bridge.span"] == 50.0
         assert "natural_frequency" in ds and "roughness" in ds

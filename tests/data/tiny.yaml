@@ -4,7 +4,7 @@ bridge: {n_elements: 20, n_modes: 2}
 vehicle: {model: half_car, speed: 25.0}
 roughness: {k: 3, approach_length: 5.0, per_passage: true}
 simulation: {time_step: 0.002, sampling_rate: 100.0, noise_ratio: 0.05}
-sensors: [12.5, 25.0]
+sensors: [12.5, 25.0, 37.5]
 damage: {length: 2.5, cases: {D1: 25.0}, severities: [0.4]}
 observations: {baseline: 4, test: 2, seed: 7}
 features:

@@ -53,6 +53,8 @@ os.environ[provenance.ENV] = json.dumps(provenance.code_identity())
 
 PASSAGE = f"{RESULTS}/passages/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.nc"
 FEATURE = f"{RESULTS}/features/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.nc"
+DEFLECTION = f"{RESULTS}/deflection/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.nc"
+DEFLECTION_ON = bool(config["features"]["deflection"]["enabled"])
 CELL_DETECTION = f"{RESULTS}/cells/{{cell}}/detection.nc"
 CELL_SUMMARY = f"{RESULTS}/cells/{{cell}}/summary.csv"
 DETECTION = f"{RESULTS}/detection.nc"
@@ -123,20 +125,28 @@ def damage_params(wildcards):
     )
 
 
+def test_files(pattern, cell):
+    return [
+        f
+        for st in STATES
+        for f in expand_keys(
+            pattern, test_keys(st.case, severity_label(st.severity)), cell
+        )
+    ]
+
+
 def detect_input(wildcards):
-    """Baseline and test feature files of a cell; detection groups the test files by the
-    state their attributes name, so no order is implied here."""
+    """Baseline and test feature files of a cell, of both families; detection groups the test
+    files by the state their attributes name, so no order is implied here."""
     cell = cell_of(wildcards)
-    return {
+    files = {
         "baseline": expand_keys(FEATURE, baseline_keys(), cell),
-        "test": [
-            f
-            for st in STATES
-            for f in expand_keys(
-                FEATURE, test_keys(st.case, severity_label(st.severity)), cell
-            )
-        ],
+        "test": test_files(FEATURE, cell),
     }
+    if DEFLECTION_ON:
+        files["deflection_baseline"] = expand_keys(DEFLECTION, baseline_keys(), cell)
+        files["deflection_test"] = test_files(DEFLECTION, cell)
+    return files
 
 
 def cell_provenance(wildcards):
@@ -153,7 +163,15 @@ def cell_provenance(wildcards):
 # figures come from the library's registries; the wildcard constraints are their keys
 DETECTION_FIGURE_NAMES = list(plots.DETECTION_FIGURES)
 DETECTABILITY_FIGURE_NAMES = list(plots.DETECTABILITY_FIGURES)
-DETECTION_FIGURES = DETECTABILITY_FIGURE_NAMES if GRID else DETECTION_FIGURE_NAMES
+DETECTION_FIGURES = (
+    DETECTABILITY_FIGURE_NAMES
+    if GRID
+    else [
+        f
+        for f in DETECTION_FIGURE_NAMES
+        if DEFLECTION_ON or f not in ("location_methods", "deflection_change")
+    ]
+)
 FIGURES = [
     f"{RESULTS}/figures/{name}.png"
     for name in [*DETECTION_FIGURES, "passage_overview", "order_selection"]

@@ -26,6 +26,7 @@ rule fit_features:
 rule features:
     input:
         all_cells(FEATURE),
+        all_cells(DEFLECTION) if DEFLECTION_ON else [],
 
 
 rule order_selection:
@@ -54,3 +55,26 @@ rule order_selection:
         code=CODE["features"],
     script:
         "../scripts/order_selection.py"
+
+
+rule deflection_features:
+    input:
+        PASSAGE,
+    output:
+        DEFLECTION,
+    log:
+        f"{LOGS}/deflection/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.log",
+    benchmark:
+        f"{BENCH}/deflection/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.tsv"
+    conda:
+        "../envs/vbishm.yaml"
+    threads: 1
+    resources:
+        mem_mb=400,
+        runtime=5,
+    params:
+        deflection=canonical(config["features"]["deflection"]),
+        physics=physics_params,
+        code=CODE["deflection"],
+    script:
+        "../scripts/deflection_features.py"

@@ -84,6 +84,15 @@ properties:
       sampling_rate: {type: number, exclusiveMinimum: 0, default: 100.0}
       free_vibration: {type: number, minimum: 0, default: 0.0}
       noise_ratio: {type: number, minimum: 0, maximum: 1, default: 0.0}
+      displacement_noise_ratio:
+        type: number
+        minimum: 0
+        maximum: 1
+        default: 0.02
+        description: >-
+          displacement sensors' noise std as a fraction of each displacement record's RMS
+          (noise_ratio is the accelerometers'); 0.02 is about 0.07 mm on the default
+          passage's 3.5 mm RMS, between a laser displacement sensor and a camera
   sensors:
     type: array
     items: {type: number}
@@ -145,6 +154,17 @@ properties:
             default: [3, 0, 2]
           trend: {type: string, enum: [c], default: c}
           engine: {type: string, enum: [kalman, statsmodels], default: kalman}
+      deflection:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: the quasi-static deflection feature family (location)
+        properties:
+          enabled: {type: boolean, default: true}
+          source: {type: string, enum: [displacement, acceleration], default: displacement}
+          cutoff: {type: number, exclusiveMinimum: 0, default: 1.0}
+          position_step: {type: number, exclusiveMinimum: 0, default: 0.5}
+          speed_error: {type: number, minimum: 0, exclusiveMaximum: 0.5, default: 0.0}
       order_selection:
         type: object
         additionalProperties: false

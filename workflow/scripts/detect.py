@@ -11,12 +11,17 @@ with job_log(snakemake) as log:
     det = snakemake.params.detection
     settings = config.detection_settings(det)
     states = [State.from_dict(s) for s in snakemake.params.states]
+    files = snakemake.input
     with regenerate_if_corrupt(log):
-        mats = study.load_matrices(list(snakemake.input.baseline), list(snakemake.input.test), states)
+        mats = study.load_matrices(list(files.baseline), list(files.test), states)
+        deflection = (
+            study.load_deflection(list(files.deflection_baseline), list(files.deflection_test), states)
+            if hasattr(files, "deflection_baseline")
+            else None
+        )
     provenance = flatten({**snakemake.params.upstream, "detection": det})
-    ds = study.build_dataset(
-        mats, settings, det["existence_sensor"], {**provenance, **job_metadata(snakemake)}
-    )
+    attrs = {**provenance, **job_metadata(snakemake)}
+    ds = study.build_dataset(mats, settings, det["existence_sensor"], attrs, deflection)
     if ds.attrs["failed_test_fits"] or ds.attrs["failed_baseline_fits"]:
         log.warning(
             "excluded fits that did not converge: %d test, %d baseline",

@@ -21,6 +21,7 @@ from .bridge import Bridge, DamageZone, damaged_length, element_rigidities
 from .detection.mahalanobis import DetectionSettings
 from .errors import ParameterError
 from .features.arima import ArimaSpec, minimum_samples
+from .features.deflection import DeflectionSpec
 from .passage import Operation, PassageSetup, Simulation
 from .roughness import Roughness
 from .sampling import filter_half_length
@@ -98,6 +99,11 @@ def arima_spec(section: Mapping[str, Any]) -> ArimaSpec:
     section = dict(section)
     section["order"] = tuple(section["order"])
     return ArimaSpec(**section)
+
+
+def deflection_spec(section: Mapping[str, Any]) -> DeflectionSpec:
+    """The ``features.deflection`` section as a :class:`DeflectionSpec`."""
+    return DeflectionSpec(**dict(section))
 
 
 def detection_settings(section: Mapping[str, Any]) -> DetectionSettings:
@@ -419,6 +425,44 @@ def _check_observations(cfg: Mapping[str, Any], spec: ArimaSpec, settings: Detec
         )
 
 
+def _check_deflection(cfg: Mapping[str, Any], setup: PassageSetup, warnings: list[str]) -> None:
+    """The deflection family needs sensors to fit a shape across, and a passage slow enough to
+    separate the quasi-static deflection from the bridge's vibration."""
+    from .bridge import modal_analysis
+    from .detection.deflection import locatable
+
+    spec = deflection_spec(cfg["features"]["deflection"])
+    if not spec.enabled:
+        return
+    if len(setup.sensors) < 3:
+        raise ParameterError(
+            "sensors", list(setup.sensors), "at least 3 positions for features.deflection (or enabled: false)"
+        )
+    f1 = float(modal_analysis(Bridge(**{**dict(cfg["bridge"]), "n_modes": 1})).frequencies[0])
+    if spec.cutoff > 0.75 * f1:
+        raise ParameterError(
+            "features.deflection.cutoff",
+            spec.cutoff,
+            f"at most 0.75 f1 = {0.75 * f1:.3g} Hz (below the bridge's vibration)",
+        )
+    seconds = (setup.bridge.span + setup.vehicle.system().length) / setup.operation.max_speed
+    if spec.cutoff * seconds < 2:
+        raise ParameterError(
+            "features.deflection.cutoff",
+            spec.cutoff,
+            f">= {2 / seconds:.3g} Hz: a passage of {seconds:.3g} s needs two cycles of the cutoff "
+            "(or a lower vehicle.speed)",
+        )
+    for case in cfg["damage"]["cases"]:
+        centres, _ = case_geometry(cfg, case)
+        near = [c for c in centres if not locatable(c, setup.bridge.span)]
+        if near:
+            warnings.append(
+                f"damage.cases.{case}: a zone at {near} m is too near a support for the deflection "
+                "family to locate (the moment influence line vanishes there); it is reported as not locatable"
+            )
+
+
 def _check_plots(cfg: Mapping[str, Any]) -> None:
     style = cfg.get("plots", {}).get("style", "default")
     if style != "default":
@@ -464,6 +508,7 @@ def validate(cfg: Mapping[str, Any]) -> tuple[StudySize, list[str]]:
     setup = passage_setup(cfg)
     warnings: list[str] = []
     _check_damage(cfg, setup, warnings)
+    _check_deflection(cfg, setup, warnings)
     _check_observations(cfg, spec, settings)
     if float(cfg["detection"]["existence_sensor"]) not in setup.sensors:
         raise ParameterError(

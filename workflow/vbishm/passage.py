@@ -29,7 +29,7 @@ from .vehicle import HalfCar, VehicleModel
 
 ROLES = {"baseline": 0, "test": 1}
 _ROAD_KEY = 2
-_PURPOSE = {"roughness": 0, "operation": 1, "noise": 2}
+_PURPOSE = {"roughness": 0, "operation": 1, "noise": 2, "speed_measurement": 3}
 ROAD_GRID = 0.01
 """Spacing of the stored roughness profile, m."""
 
@@ -47,23 +47,29 @@ class Simulation:
     free_vibration : float
         Recorded after the rear contact leaves the bridge, s.
     noise_ratio : float
-        Sensor noise std as a fraction of each record's RMS.
+        Accelerometer noise std as a fraction of each acceleration record's RMS.
+    displacement_noise_ratio : float
+        Displacement sensor noise std as a fraction of each displacement record's RMS.
     """
 
     time_step: float = 0.001
     sampling_rate: float = 100.0
     free_vibration: float = 0.0
     noise_ratio: float = 0.0
+    displacement_noise_ratio: float = 0.02
 
     def __post_init__(self) -> None:
         require_positive("simulation.time_step", self.time_step)
         require_positive("simulation.sampling_rate", self.sampling_rate)
         require_nonnegative("simulation.free_vibration", self.free_vibration)
         require_nonnegative("simulation.noise_ratio", self.noise_ratio)
-        if not self.noise_ratio <= 1:
-            raise ParameterError(
-                "simulation.noise_ratio", self.noise_ratio, "at most 1 (noise std equal to the record's RMS)"
-            )
+        for key in ("noise_ratio", "displacement_noise_ratio"):
+            value = getattr(self, key)
+            require_nonnegative(f"simulation.{key}", value)
+            if not value <= 1:
+                raise ParameterError(
+                    f"simulation.{key}", value, "at most 1 (noise std equal to the record's RMS)"
+                )
         ratio = 1.0 / (self.time_step * self.sampling_rate)
         if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
             raise ParameterError(
@@ -245,11 +251,12 @@ def simulate_on_road(
     shapes = modes.shape(np.asarray(setup.sensors))  # (sensor, mode)
     displacement = shapes @ modal_rec[:, :nm].T
     acceleration = shapes @ modal_rec[:, nm:].T
-    if sim.noise_ratio > 0:
+    if sim.noise_ratio > 0 or sim.displacement_noise_ratio > 0:
         if noise_rng is None:
-            raise ValueError("noise_ratio > 0 needs a noise stream")
+            raise ValueError("sensor noise needs a noise stream")
+        # accelerometers first, then displacement sensors, from the passage's one noise stream
         acceleration = add_noise(acceleration, sim.noise_ratio, noise_rng)
-        displacement = add_noise(displacement, sim.noise_ratio, noise_rng)
+        displacement = add_noise(displacement, sim.displacement_noise_ratio, noise_rng)
 
     x_start = response.contact_position[0].min()
     x_end = response.contact_position[last, 0]

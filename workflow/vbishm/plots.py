@@ -330,7 +330,94 @@ def auc_map(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     _save(fig, path, style, ds.attrs)
 
 
-DETECTION_FIGURES = {"existence": existence, "location": location, "severity": severity}
+METHODS = (
+    # variable of the pooled estimate, of the per-passage estimates, label, marker
+    ("location_arima_sum_m", None, "ARIMA, largest summed D$^2$ (paper)", "s"),
+    (
+        "location_arima_robust_m",
+        "location_passage_arima_robust_m",
+        "ARIMA, median D$^2$ / healthy median",
+        "^",
+    ),
+    ("location_deflection_m", "location_passage_deflection_m", "quasi-static deflection template", "o"),
+)
+
+
+def location_methods(ds, path: str | os.PathLike, style: Style = Style()) -> None:
+    """Every location method's estimate against the true centre per damaged state; single passages as dots."""
+    states = _damaged_states(ds)
+    fig, axes = _figure(style, 1, 1, height_factor=max(1.0, 0.22 * len(states)))
+    ax = axes[0, 0]
+    colours = _case_colours([m[0] for m in METHODS])
+    for row, k in enumerate(states):
+        for c in str(ds.damage_centres.values[k]).split(","):
+            if c:
+                ax.plot(float(c), row, "|", color="k", ms=16, mew=2)
+        for j, (pooled, single, label, marker) in enumerate(METHODS):
+            if pooled not in ds:
+                continue
+            y = row + 0.22 * (j - 1)
+            if single is not None and single in ds:
+                xs = ds[single].values[k]
+                ax.plot(xs, np.full(xs.shape, y), ".", color=colours[pooled], alpha=0.35, ms=4)
+            ax.plot(float(ds[pooled].values[k]), y, marker, color=colours[pooled], ms=7, mec="k",
+                    label=label if row == 0 else None)  # fmt: skip
+    ax.set_yticks(
+        range(len(states)), [f"{ds.case.values[k]} {float(ds.severity.values[k]):.0%}" for k in states]
+    )
+    ax.set_xlim(0, float(ds.attrs.get("deflection.span", ds.attrs.get("physics.bridge.span", 50.0))))
+    ax.invert_yaxis()
+    ax.set_xlabel("position on the span (m); black bars: true damage centres; dots: single passages")
+    ax.legend(fontsize="x-small", loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=3, frameon=False)
+    ax.set_title(f"Where is the damage? Estimated location by method ({_protocol(ds)})", fontsize="medium")
+    _save(fig, path, style, ds.attrs)
+
+
+def deflection_change(ds, path: str | os.PathLike, style: Style = Style()) -> None:
+    """One damaged state's mean deflection change across positions and sensors, beside the fitted template."""
+    from .detection.deflection import Vehicle, templates
+
+    states = [k for k in _damaged_states(ds) if np.isfinite(ds.location_deflection_m.values[k])]
+    k = max(states or _damaged_states(ds), key=lambda i: float(ds.severity.values[i]))
+    fig, axes = _figure(style, 1, 2, sharey=True)
+    change = ds.deflection_change.values[k] * 1e3
+    x, pos = ds.sensor_x.values, ds.position.values
+    est = float(ds.location_deflection_m.values[k])
+    if np.isfinite(est):
+        veh = Vehicle(
+            tuple(np.atleast_1d(ds.attrs["deflection.axle_offsets"])),
+            tuple(np.atleast_1d(ds.attrs["deflection.axle_loads"])),
+        )
+        g = templates(np.array([est]), x, pos, veh, float(ds.attrs["deflection.span"]))[0]
+        amp = float(ds.extent_deflection_m.values[k]) / float(ds.attrs["deflection.flexural_rigidity"])
+        fitted = amp * g * 1e3
+    else:
+        fitted = np.full_like(change, np.nan)
+    import matplotlib
+
+    cmap = matplotlib.colormaps["viridis"]
+    for i in range(x.size):
+        colour = cmap(i / max(1, x.size - 1))
+        axes[0, 0].plot(pos, change[i], color=colour, lw=1, label=f"{x[i]:g} m")
+        axes[0, 1].plot(pos, fitted[i], color=colour, lw=1)
+    axes[0, 0].set_title(
+        f"measured: {ds.case.values[k]} {float(ds.severity.values[k]):.0%}", fontsize="small"
+    )
+    axes[0, 1].set_title(f"template at {est:.2f} m (true {ds.damage_centres.values[k]} m)", fontsize="small")
+    for ax in axes[0]:
+        ax.set_xlabel("front axle position (m)")
+    axes[0, 0].set_ylabel("deflection change from healthy mean (mm)")
+    axes[0, 0].legend(fontsize="xx-small", title="sensor", title_fontsize="xx-small", ncol=2)
+    _save(fig, path, style, ds.attrs)
+
+
+DETECTION_FIGURES = {
+    "existence": existence,
+    "location": location,
+    "severity": severity,
+    "location_methods": location_methods,
+    "deflection_change": deflection_change,
+}
 """Figures of a plain study's detection file, by name (the ``figure`` wildcard)."""
 DETECTABILITY_FIGURES = {"pod": pod, "auc_map": auc_map}
 """Figures of a grid study's detectability file, by name."""

@@ -28,7 +28,17 @@ STAGES: dict[str, tuple[str, ...]] = {
         "states.py",
         "io.py",
     ),
-    "features": ("features/*.py", "features/_arma.c", "io.py"),
+    "features": (
+        "features/__init__.py",
+        "features/arima.py",
+        "features/kernel.py",
+        "features/_arma.c",
+        "features/statsmodels_engine.py",
+        "features/stationarity.py",
+        "features/selection.py",
+        "io.py",
+    ),
+    "deflection": ("features/deflection.py", "io.py"),
     "detect": ("detection/*.py", "states.py", "io.py"),
     "plots": ("plots.py",),
 }

@@ -31,3 +31,49 @@ def relative_index(index: np.ndarray, healthy: int) -> np.ndarray:
     """Each sensor's index divided by its own healthy-test index (sensors differ in scatter)."""
     with np.errstate(divide="ignore", invalid="ignore"):
         return index / index[healthy]
+
+
+def robust_index(d2: np.ndarray, healthy: int) -> np.ndarray:
+    """Each sensor's median D^2 over a state's passages over its own healthy median: (state, sensor).
+
+    The median keeps one bad fit from deciding (a single passage can carry 95 % of a
+    sensor's summed D^2), and the ratio keeps quiet and noisy sensors comparable.
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        med = np.nanmedian(d2, axis=1)
+        return med / med[healthy]
+
+
+def passage_robust_locations(d2: np.ndarray, healthy: int, sensor_x: np.ndarray) -> np.ndarray:
+    """Per passage, the sensor of the largest D^2 relative to its healthy median: (state, observation), m."""
+    med = np.nanmedian(d2[healthy], axis=0)  # (sensor,)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rel = d2 / med
+    ok = np.any(np.isfinite(rel), axis=-1)
+    idx = np.argmax(np.where(np.isfinite(rel), rel, -np.inf), axis=-1)
+    return np.where(ok, sensor_x[idx], np.nan)
+
+
+OUTLIER_SHARE = 0.5
+"""A passage that carries more than this share of a sensor's summed D^2 is an outlier fit."""
+
+
+def outlier_passages(d2: np.ndarray) -> np.ndarray:
+    """Passages carrying more than :data:`OUTLIER_SHARE` of their sensor's summed D^2: (state, sensor).
+
+    Only where at least three passages are valid (with two, one always carries half).
+    """
+    total = np.nansum(d2, axis=1, keepdims=True)
+    valid = np.sum(np.isfinite(d2), axis=1)
+    with np.errstate(invalid="ignore"):
+        count = np.sum(d2 > OUTLIER_SHARE * total, axis=1)
+    return np.where(valid >= 3, count, 0)
+
+
+def nearest_error(estimate: np.ndarray, centres) -> np.ndarray:
+    """Distance from each estimate (state, ...) to its state's nearest true centre, m; NaN without one."""
+    out = np.full(np.shape(estimate), np.nan)
+    for k, c in enumerate(centres):
+        if len(c):
+            out[k] = np.min(np.abs(np.asarray(estimate[k])[..., None] - np.asarray(c)), axis=-1)
+    return out

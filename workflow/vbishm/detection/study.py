@@ -10,9 +10,17 @@ from typing import Any
 
 import numpy as np
 
-from ..io import atomic_path, detection_dataset, open_dataset, read_features
+from ..io import atomic_path, detection_dataset, open_dataset, read_deflection, read_features
 from ..states import HEALTHY, State, severity_label
-from .location import locate_states, relative_index
+from . import deflection as dfl
+from .location import (
+    locate_states,
+    nearest_error,
+    outlier_passages,
+    passage_robust_locations,
+    relative_index,
+    robust_index,
+)
 from .mahalanobis import DetectionResult, DetectionSettings, detect, spearman_rho
 
 IN_SAMPLE_NOTE = (
@@ -135,6 +143,156 @@ def load_matrices(
     )
 
 
+@dataclass(frozen=True, eq=False)
+class DeflectionMatrices:
+    """Quasi-static deflections of a study by state: test (state, observation, sensor, position)."""
+
+    test: np.ndarray
+    baseline: np.ndarray
+    sensor_x: np.ndarray
+    positions: np.ndarray
+    vehicle: dfl.Vehicle
+    span: float
+    flexural_rigidity: float
+
+
+def load_deflection(
+    baseline_files: Sequence[str], test_files: Sequence[str], states: Sequence[State]
+) -> DeflectionMatrices:
+    """Read a study's deflection feature files, grouped by the state their attributes name."""
+    base = sorted((read_deflection(p) | {"path": p} for p in baseline_files), key=_passage)
+    groups = group_by_state([read_deflection(p) | {"path": p} for p in test_files], states)
+    a = base[0]["attrs"]
+    vehicle = dfl.Vehicle(
+        tuple(float(v) for v in np.atleast_1d(a["axle_offsets"])),
+        tuple(float(v) for v in np.atleast_1d(a["axle_loads"])),
+    )
+    return DeflectionMatrices(
+        test=np.array([[f["deflection"] for f in groups[st.label]] for st in states]),
+        baseline=np.array([f["deflection"] for f in base]),
+        sensor_x=np.asarray(base[0]["sensor_x"], float),
+        positions=np.asarray(base[0]["position"], float),
+        vehicle=vehicle,
+        span=float(a["bridge.span"]),
+        flexural_rigidity=float(a["bridge.flexural_rigidity"]),
+    )
+
+
+METHOD_VARIABLES = {
+    # name: (units, long_name); method and unit are in the name
+    "location_arima_sum_m": ("m", "sensor of the largest summed D^2 (the paper's rule)"),
+    "location_error_arima_sum_m": ("m", "arima_sum location's distance to the damage"),
+    "location_arima_robust_m": ("m", "sensor of the largest median D^2 relative to its healthy median"),
+    "location_error_arima_robust_m": ("m", "arima_robust location's distance to the damage"),
+    "location_passage_arima_robust_m": ("m", "arima_robust location of each single test passage"),
+    "location_spread_arima_robust_m": ("m", "std of the single-passage arima_robust locations"),
+    "arima_outlier_passages": (None, "test passages carrying more than half of the sensor's summed D^2"),
+    "deflection_statistic": ("1", "squared norm the template adds, over the healthy scatter"),
+    "deflection_reference_statistic": ("1", "leave-one-out deflection statistic of the baseline passages"),
+    "deflection_threshold": (
+        "1",
+        "existence threshold on deflection_statistic (gamma fit to the baseline's)",
+    ),
+    "detection_rate_deflection": ("1", "fraction of test passages above the deflection threshold"),
+    "auc_deflection": ("1", "ROC AUC of deflection_statistic against the healthy test set"),
+    "location_passage_deflection_m": ("m", "deflection template's best centre for each single test passage"),
+    "location_deflection_m": ("m", "best centre for the state's mean change (NaN: no significant change)"),
+    "location_error_deflection_m": ("m", "deflection location's distance to the damage"),
+    "location_spread_deflection_m": ("m", "std of the single-passage deflection locations"),
+    "within_2_5m_deflection": ("1", "fraction of single passages located within 2.5 m of the damage"),
+    "extent_deflection_m": ("m", "estimated s/(1-s) x damaged length, from the pooled amplitude"),
+    "extent_passage_deflection_m": ("m", "estimated extent of each single passage"),
+    "true_extent_m": ("m", "s/(1-s) x damaged length of the state"),
+    "goodness_deflection": ("1", "R^2 of the pooled template fit"),
+    "severity_spearman_deflection": ("1", "Spearman rho of the deflection extent vs severity for the case"),
+    "locatable_deflection": (None, "1: every zone of the state lies where the deflection family can locate"),
+    "deflection_change": ("m", "mean deflection change of the state's passages from the healthy mean"),
+}
+
+
+def _variables(data: Mapping[str, tuple]) -> dict[str, tuple]:
+    """name -> (dims, values) into xarray's (dims, values, attrs), with :data:`METHOD_VARIABLES`."""
+    out = {}
+    for name, (dims, values) in data.items():
+        units, long_name = METHOD_VARIABLES[name]
+        out[name] = (
+            dims,
+            np.asarray(values),
+            {"long_name": long_name, **({"units": units} if units else {})},
+        )
+    return out
+
+
+def arima_location_variables(mats: ParameterMatrices, res: DetectionResult) -> dict[str, tuple]:
+    """Both ARIMA location rules side by side, and the outlier fits that mislead the summed one."""
+    healthy, centres = mats.healthy, [st.centres for st in mats.states]
+    est_sum, err_sum = locate_states(mats.sensor_x, res.damage_index, centres)
+    est_rob, err_rob = locate_states(mats.sensor_x, robust_index(res.mahalanobis_sq, healthy), centres)
+    per = passage_robust_locations(res.mahalanobis_sq, healthy, mats.sensor_x)
+    return _variables(
+        {
+            "location_arima_sum_m": ("state", est_sum),
+            "location_error_arima_sum_m": ("state", err_sum),
+            "location_arima_robust_m": ("state", est_rob),
+            "location_error_arima_robust_m": ("state", err_rob),
+            "location_passage_arima_robust_m": (("state", "observation"), per),
+            "location_spread_arima_robust_m": ("state", np.nanstd(per, axis=1)),
+            "arima_outlier_passages": (("state", "sensor"), outlier_passages(res.mahalanobis_sq)),
+        }
+    )
+
+
+def _within(err: np.ndarray, radius: float = 2.5) -> np.ndarray:
+    """Fraction of each row's finite errors at most ``radius``; NaN for a row with none."""
+    ok = np.isfinite(err)
+    with np.errstate(invalid="ignore"):
+        return np.where(ok.any(axis=1), np.sum(ok & (err <= radius), axis=1) / ok.sum(axis=1), np.nan)
+
+
+def deflection_variables(
+    dm: DeflectionMatrices, states: Sequence[State], healthy: int, level: float
+) -> tuple[dict[str, tuple], dict[str, Any]]:
+    """The deflection family's existence, location, extent and severity per state (and its coords)."""
+    r = dfl.assess(dm.test, dm.baseline, dm.sensor_x, dm.positions, dm.vehicle, dm.span, level, healthy)
+    centres = [st.centres for st in states]
+    # a state's location and extent are said only where its mean change is significant
+    seen = r.pooled.statistic > r.threshold
+    pooled = np.where(seen, r.pooled.location, np.nan)
+    per = r.passages.location
+    extent = np.where(seen, r.pooled.amplitude * dm.flexural_rigidity, np.nan)
+    # for the severity trend, no significant change is no extent
+    trend = np.where(seen, extent, 0.0)
+    true_extent = [st.severity / (1 - st.severity) * st.damaged_length for st in states]
+    locatable = [
+        int(bool(st.centres) and bool(np.all(dfl.locatable(np.array(st.centres), dm.span)))) for st in states
+    ]
+    obs = ("state", "observation")
+    variables = _variables(
+        {
+            "deflection_statistic": (obs, r.passages.statistic),
+            "deflection_reference_statistic": ("baseline_observation", r.reference_statistic),
+            "deflection_threshold": ((), r.threshold),
+            "detection_rate_deflection": ("state", r.detection_rate),
+            "auc_deflection": ("state", r.auc),
+            "location_passage_deflection_m": (obs, per),
+            "location_deflection_m": ("state", pooled),
+            "location_error_deflection_m": ("state", nearest_error(pooled, centres)),
+            "location_spread_deflection_m": ("state", np.nanstd(per, axis=1)),
+            "within_2_5m_deflection": ("state", _within(nearest_error(per, centres))),
+            "extent_deflection_m": ("state", extent),
+            "extent_passage_deflection_m": (obs, r.passages.amplitude * dm.flexural_rigidity),
+            "true_extent_m": ("state", true_extent),
+            "goodness_deflection": ("state", r.pooled.goodness),
+            "severity_spearman_deflection": ("state", severity_trend(states, trend[:, None], healthy)[:, 0]),
+            "locatable_deflection": ("state", locatable),
+            "deflection_change": (("state", "sensor", "position"), r.change),
+        }
+    )
+    return variables, {
+        "position": ("position", dm.positions, {"units": "m", "long_name": "front axle position"})
+    }
+
+
 def severity_trend(states: Sequence[State], index: np.ndarray, healthy: int) -> np.ndarray:
     """Spearman's rho of the damage index against severity, per case and sensor: (state, sensor).
 
@@ -158,6 +316,7 @@ def build_dataset(
     settings: DetectionSettings,
     existence_sensor: float,
     attrs: Mapping[str, Any] | None = None,
+    deflection: DeflectionMatrices | None = None,
 ):
     """Run detection and return the contract's detection dataset (:func:`vbishm.io.detection_dataset`)."""
     healthy = mats.healthy
@@ -189,9 +348,23 @@ def build_dataset(
         "notes": "; ".join(res.notes) if res.notes else "none",
         **(attrs or {}),
     }
-    return detection_dataset(
+    ds = detection_dataset(
         mats, res, location, severity_trend(mats.states, res.damage_index, healthy), summary_attrs
     )
+    extra = arima_location_variables(mats, res)
+    coords: dict[str, Any] = {}
+    if deflection is not None:
+        more, coords = deflection_variables(deflection, mats.states, healthy, settings.level)
+        extra.update(more)
+        ds.attrs.update(
+            {
+                "deflection.axle_offsets": np.asarray(deflection.vehicle.offsets),
+                "deflection.axle_loads": np.asarray(deflection.vehicle.loads),
+                "deflection.span": deflection.span,
+                "deflection.flexural_rigidity": deflection.flexural_rigidity,
+            }
+        )
+    return ds.assign_coords(coords).assign(extra)
 
 
 SUMMARY_COLUMNS = (
@@ -213,7 +386,29 @@ SUMMARY_COLUMNS = (
     "severity_spearman_rho",
     "best_auc",
     "best_auc_sensor_x",
+    "location_arima_sum_m",
+    "location_error_arima_sum_m",
+    "location_arima_robust_m",
+    "location_error_arima_robust_m",
+    "location_spread_arima_robust_m",
+    "arima_outlier_passages",
+    "detection_rate_deflection",
+    "false_alarm_rate_deflection",
+    "auc_deflection",
+    "location_deflection_m",
+    "location_error_deflection_m",
+    "location_spread_deflection_m",
+    "within_2_5m_deflection",
+    "extent_deflection_m",
+    "true_extent_m",
+    "severity_spearman_deflection",
+    "locatable_deflection",
 )
+PER_STATE = [
+    c
+    for c in SUMMARY_COLUMNS[SUMMARY_COLUMNS.index("location_arima_sum_m") :]
+    if c != "false_alarm_rate_deflection"
+]
 
 
 def healthy_index(ds) -> int:
@@ -253,9 +448,25 @@ def summary_rows(ds) -> list[dict[str, Any]]:
                 "severity_spearman_rho": float(ds.severity_spearman.values[k, s]),
                 "best_auc": float(auc[best]),
                 "best_auc_sensor_x": float(ds.sensor_x.values[best]),
+                **_method_columns(ds, k, h),
             }
         )
     return rows
+
+
+def _method_columns(ds, k: int, h: int) -> dict[str, Any]:
+    """Every location method's columns for state k (NaN for a family the study did not run)."""
+    out: dict[str, Any] = {}
+    for name in PER_STATE:
+        if name not in ds:
+            out[name] = float("nan")
+        elif name == "arima_outlier_passages":
+            out[name] = int(ds[name].values[k].sum())
+        else:
+            out[name] = float(ds[name].values[k])
+    rate = ds["detection_rate_deflection"].values[h] if "detection_rate_deflection" in ds else float("nan")
+    out["false_alarm_rate_deflection"] = float(rate)
+    return out
 
 
 def _text(value) -> str:

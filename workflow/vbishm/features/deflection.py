@@ -1,4 +1,4 @@
-"""The quasi-static deflection of a passage on a fixed grid of vehicle positions (the location feature family).
+"""The quasi-static deflection of a passage on a grid of vehicle positions (the location feature family).
 
 A passage's displacement records (or its double-integrated accelerations) are
 low-passed well below the bridge's first frequency, so that what remains is the
@@ -87,9 +87,12 @@ def double_integral(acceleration: np.ndarray, sampling_rate: float) -> np.ndarra
     w = 0 at both ends, as the quasi-static deflection is once the vehicle has left.
     """
     dt = 1.0 / sampling_rate
-    v = np.concatenate([np.zeros(acceleration.shape[:-1] + (1,)), np.cumsum(
-        0.5 * (acceleration[..., 1:] + acceleration[..., :-1]) * dt, axis=-1)], axis=-1)  # fmt: skip
-    w = np.concatenate([np.zeros(v.shape[:-1] + (1,)), np.cumsum(0.5 * (v[..., 1:] + v[..., :-1]) * dt, axis=-1)], axis=-1)
+
+    def integral(f):
+        steps = np.cumsum(0.5 * (f[..., 1:] + f[..., :-1]) * dt, axis=-1)
+        return np.concatenate([np.zeros(f.shape[:-1] + (1,)), steps], axis=-1)
+
+    w = integral(integral(acceleration))
     ramp = np.linspace(0.0, 1.0, w.shape[-1])
     return w - w[..., -1:] * ramp
 

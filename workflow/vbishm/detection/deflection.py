@@ -1,0 +1,235 @@
+"""Where, whether and how much from the quasi-static deflection: the Maxwell-Betti template fit.
+
+Losing a fraction s of EI over a short length L_d at x_d changes the static
+deflection at a sensor x_i under a unit load at a by (Maxwell-Betti, the unit-
+load theorem with the moment influence lines of the simply supported span)
+
+    dw(x_i; a) = [s / (1 - s)] (L_d / EI) m(x_d; x_i) m(x_d; a),
+
+m(x_d; a) = a (L - x_d) / L for a <= x_d, x_d (L - a) / L otherwise: the bending
+moment at x_d for a unit load at a. Under a vehicle with axle loads W_j at
+a + o_j the change is A g(x_d) with g = -m(x_d; x_i) sum_j W_j m(x_d; a + o_j)
+(upward positive: the softer deck deflects further down) and the amplitude
+A = s' L_d / EI, s' = s / (1 - s). Across the sensors and positions that is a
+product of two triangles with their apex at the damage.
+
+Every passage's change from the healthy baseline mean is fitted by A g(x_d) +
+B w_ref over candidate x_d (B, a nuisance term proportional to the healthy mean,
+absorbs the vehicle's weight varying between passages); the candidate of least
+residual with A > 0 is the estimate, A EI = s' L_d its extent (m). Existence: the
+squared norm that the template adds beyond the nuisance term, against a
+threshold from the baseline's own leave-one-out statistics.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+LOCATABLE_SENSITIVITY = 0.1
+"""A zone is locatable where m(x_d; x_d) is at least this fraction of its midspan value L / 4:
+near a support the moment influence line vanishes and so does the signal."""
+
+
+def moment_influence(x_d: float | np.ndarray, a: np.ndarray, span: float) -> np.ndarray:
+    """Bending moment at x_d for a unit load at a (m per N of load); 0 off the span."""
+    x_d, a = np.asarray(x_d, float), np.asarray(a, float)
+    m = np.where(a <= x_d, a * (span - x_d) / span, x_d * (span - a) / span)
+    return np.where((a >= 0) & (a <= span), m, 0.0)
+
+
+def locatable(x_d: float | np.ndarray, span: float) -> np.ndarray:
+    """True where the template at x_d is large enough to be fitted (see :data:`LOCATABLE_SENSITIVITY`)."""
+    x_d = np.asarray(x_d, float)
+    return 4 * x_d * (span - x_d) / span**2 >= LOCATABLE_SENSITIVITY
+
+
+def candidates(span: float, step: float = 0.25) -> np.ndarray:
+    """Candidate damage centres, m: every ``step`` where a zone is locatable."""
+    x = np.arange(step, span, step)
+    return x[locatable(x, span)]
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """What the template needs of the vehicle: axle offsets behind the front axle (m, <= 0) and loads (N)."""
+
+    offsets: tuple[float, ...]
+    loads: tuple[float, ...]
+
+
+def templates(
+    x_d: np.ndarray, sensor_x: np.ndarray, positions: np.ndarray, vehicle: Vehicle, span: float
+) -> np.ndarray:
+    """g(x_d) for every candidate: (candidate, sensor, position), m per unit A (N m^2 / m)."""
+    m_sensor = moment_influence(x_d[:, None], sensor_x[None, :], span)  # (cand, sensor)
+    moment = sum(
+        w * moment_influence(x_d[:, None], positions[None, :] + o, span)
+        for o, w in zip(vehicle.offsets, vehicle.loads, strict=True)
+    )  # (cand, position): N m
+    return -m_sensor[:, :, None] * moment[:, None, :]
+
+
+@dataclass(frozen=True, eq=False)
+class TemplateFit:
+    """The template fit of one or more deflection changes.
+
+    Attributes
+    ----------
+    location : ndarray
+        Estimated damage centre, m; NaN where no candidate gives A > 0.
+    amplitude : ndarray
+        A = s' L_d / EI at that location, m / (N m^2).
+    statistic : ndarray
+        Squared norm the template adds beyond the nuisance term, over the
+        reference's mean squared scatter per point (dimensionless).
+    goodness : ndarray
+        Fraction of the change's squared norm the two terms explain (R^2).
+    """
+
+    location: np.ndarray
+    amplitude: np.ndarray
+    statistic: np.ndarray
+    goodness: np.ndarray
+
+
+def fit_template(
+    change: np.ndarray, reference: np.ndarray, g: np.ndarray, x_d: np.ndarray, scatter: float
+) -> TemplateFit:
+    """Least squares of ``change`` (..., sensor, position) on A g(x_d) + B ``reference`` at every candidate.
+
+    NaN entries (positions a record did not reach) are left out of every sum.
+    """
+    ok = np.isfinite(change) & np.isfinite(reference)
+    y = np.where(ok, change, 0.0).reshape(change.shape[:-2] + (-1,))
+    r = np.where(ok, reference, 0.0).reshape(ok.shape[:-2] + (-1,))
+    gk = g.reshape(g.shape[0], -1)  # (cand, point)
+    mask = ok.reshape(ok.shape[:-2] + (-1,)).astype(float)
+    # normal equations for every (passage, candidate): [gg gr; gr rr] [A B] = [gy ry]
+    gg = np.einsum("...p,cp->...c", mask, gk**2)
+    gr = np.einsum("...p,cp->...c", r * mask, gk)
+    gy = np.einsum("...p,cp->...c", y * mask, gk)
+    rr = np.sum(r * r * mask, axis=-1)[..., None]
+    ry = np.sum(r * y * mask, axis=-1)[..., None]
+    yy = np.sum(y * y * mask, axis=-1)
+    det = gg * rr - gr**2
+    with np.errstate(invalid="ignore", divide="ignore"):
+        a = (gy * rr - gr * ry) / det
+        b = (gg * ry - gr * gy) / det
+        explained = a * gy + b * ry  # squared norm of the fitted part
+        nuisance = np.where(rr[..., 0] > 0, ry[..., 0] ** 2 / rr[..., 0], 0.0)
+    score = np.where(a > 0, explained, -np.inf)
+    best = np.argmax(score, axis=-1)
+    pick = np.take_along_axis
+    found = np.isfinite(pick(score, best[..., None], -1)[..., 0])
+    location = np.where(found, x_d[best], np.nan)
+    amplitude = np.where(found, pick(a, best[..., None], -1)[..., 0], np.nan)
+    gain = np.where(found, pick(explained, best[..., None], -1)[..., 0] - nuisance, 0.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        goodness = np.where(found, pick(explained, best[..., None], -1)[..., 0] / yy, np.nan)
+        statistic = np.maximum(gain, 0.0) / scatter
+    return TemplateFit(location, amplitude, statistic, goodness)
+
+
+def leave_one_out_changes(baseline: np.ndarray) -> np.ndarray:
+    """Each baseline passage's change from the mean of the others, rescaled to a new passage's variance.
+
+    A new passage's change from the mean of n has variance (1 + 1/n) sigma^2, a
+    left-out one's from the mean of n - 1 (1 + 1/(n-1)) sigma^2: rescaled by the
+    ratio, the leave-one-out statistics are distributed as a new healthy
+    passage's (exactly, for Gaussian scatter).
+    """
+    n = baseline.shape[0]
+    total = np.nansum(baseline, axis=0)
+    others = (total[None] - np.nan_to_num(baseline)) / (n - 1)
+    factor = np.sqrt((1 + 1 / n) / (1 + 1 / (n - 1)))
+    return factor * (baseline - others)
+
+
+def gamma_threshold(statistics: np.ndarray, level: float) -> float:
+    """The ``level`` quantile of a gamma law fitted to the statistics by their moments.
+
+    The statistic is a maximum over candidates of squared projections, a
+    chi-square-like, right-skewed law; a baseline of 20 passages has too few for an
+    empirical 0.99 quantile, so the tail comes from the fitted law (its false-alarm
+    rate is checked by Monte Carlo in the tests).
+    """
+    from scipy.stats import gamma
+
+    s = np.asarray(statistics, float)
+    s = s[np.isfinite(s)]
+    mean, var = float(np.mean(s)), float(np.var(s, ddof=1))
+    if not (mean > 0 and var > 0):
+        return float("nan")
+    return float(gamma.ppf(level, mean**2 / var, scale=var / mean))
+
+
+@dataclass(frozen=True, eq=False)
+class DeflectionResult:
+    """The deflection family's answers for every state.
+
+    Attributes
+    ----------
+    passages : TemplateFit
+        Per test passage, arrays (state, observation).
+    pooled : TemplateFit
+        The mean change of each state's passages, arrays (state,); ``statistic``
+        scaled by the passages pooled, so that it compares with ``threshold``.
+    reference_statistic : ndarray (baseline observation,)
+        Leave-one-out statistics of the baseline passages.
+    threshold : float
+    detection_rate, auc : ndarray (state,)
+    change : ndarray (state, sensor, position)
+        Each state's mean change from the healthy baseline mean, m.
+    """
+
+    passages: TemplateFit
+    pooled: TemplateFit
+    reference_statistic: np.ndarray
+    threshold: float
+    detection_rate: np.ndarray
+    auc: np.ndarray
+    change: np.ndarray
+
+
+def assess(
+    test: np.ndarray,
+    baseline: np.ndarray,
+    sensor_x: np.ndarray,
+    positions: np.ndarray,
+    vehicle: Vehicle,
+    span: float,
+    level: float,
+    healthy: int,
+) -> DeflectionResult:
+    """Fit the template to every test passage and to each state's mean change.
+
+    Parameters
+    ----------
+    test : ndarray (state, observation, sensor, position)
+    baseline : ndarray (baseline observation, sensor, position)
+        Deflections, m (NaN where a record did not reach).
+    level : float
+        The existence threshold's level (``detection.threshold.level``).
+    healthy : int
+        Row of the healthy test set.
+    """
+    from .mahalanobis import roc_auc
+
+    reference = np.nanmean(baseline, axis=0)
+    scatter = float(np.nanmean(np.nanvar(baseline, axis=0, ddof=1)))
+    x_d = candidates(span)
+    g = templates(x_d, sensor_x, positions, vehicle, span)
+    loo = fit_template(leave_one_out_changes(baseline), reference, g, x_d, scatter)
+    threshold = gamma_threshold(loo.statistic, level)
+    passages = fit_template(test - reference, reference, g, x_d, scatter)
+    change = np.nanmean(test, axis=1) - reference
+    pooled = fit_template(change, reference, g, x_d, scatter)
+    n = np.sum(np.all(np.isfinite(test), axis=(2, 3)), axis=1)
+    pooled = TemplateFit(pooled.location, pooled.amplitude, pooled.statistic * n, pooled.goodness)
+    rate = np.mean(passages.statistic > threshold, axis=1)
+    auc = np.array(
+        [roc_auc(passages.statistic[healthy], passages.statistic[k]) for k in range(test.shape[0])]
+    )
+    return DeflectionResult(passages, pooled, loo.statistic, threshold, rate, auc, change)
