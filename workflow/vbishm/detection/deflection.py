@@ -147,22 +147,38 @@ def leave_one_out_changes(baseline: np.ndarray) -> np.ndarray:
     return factor * (baseline - others)
 
 
-def gamma_threshold(statistics: np.ndarray, level: float) -> float:
-    """The ``level`` quantile of a gamma law fitted to the statistics by their moments.
+NULL_DRAWS = 2000
+"""Synthetic healthy changes drawn for the existence threshold."""
 
-    The statistic is a maximum over candidates of squared projections, a
-    chi-square-like, right-skewed law; a baseline of 20 passages has too few for an
-    empirical 0.99 quantile, so the tail comes from the fitted law (its false-alarm
-    rate is checked by Monte Carlo in the tests).
+
+def null_threshold(
+    baseline: np.ndarray,
+    reference: np.ndarray,
+    g: np.ndarray,
+    x_d: np.ndarray,
+    scatter: float,
+    level: float,
+    rng: np.random.Generator,
+    draws: int = NULL_DRAWS,
+) -> float:
+    """The ``level`` quantile of the statistic over synthetic healthy changes.
+
+    A new healthy passage's change from the baseline mean is Gaussian with
+    covariance (1 + 1/n) Sigma; drawing it as sqrt((1 + 1/n) / (n - 1)) sum_i z_i r_i,
+    with r_i the baseline passages' own deviations and z_i standard normal, gives
+    exactly that law with the sample covariance in place of Sigma: the spatial
+    correlation of the scatter (the vehicle's weight, the road) is kept, and the
+    statistic's tail, a maximum over candidate positions, comes from the draws
+    rather than from a model. 20 baseline passages are far too few for an
+    empirical 0.99 quantile of their own.
     """
-    from scipy.stats import gamma
-
-    s = np.asarray(statistics, float)
-    s = s[np.isfinite(s)]
-    mean, var = float(np.mean(s)), float(np.var(s, ddof=1))
-    if not (mean > 0 and var > 0):
-        return float("nan")
-    return float(gamma.ppf(level, mean**2 / var, scale=var / mean))
+    n = baseline.shape[0]
+    deviations = np.nan_to_num(baseline - reference)
+    z = rng.standard_normal((draws, n))
+    synthetic = np.sqrt((1 + 1 / n) / (n - 1)) * np.einsum("dn,n...->d...", z, deviations)
+    synthetic[:, ~np.all(np.isfinite(baseline), axis=0)] = np.nan
+    stats = fit_template(synthetic, reference, g, x_d, scatter).statistic
+    return float(np.quantile(stats, level))
 
 
 @dataclass(frozen=True, eq=False)
@@ -202,6 +218,7 @@ def assess(
     span: float,
     level: float,
     healthy: int,
+    rng: np.random.Generator,
 ) -> DeflectionResult:
     """Fit the template to every test passage and to each state's mean change.
 
@@ -214,6 +231,8 @@ def assess(
         The existence threshold's level (``detection.threshold.level``).
     healthy : int
         Row of the healthy test set.
+    rng : numpy.random.Generator
+        For the threshold's synthetic healthy changes (see :func:`null_threshold`).
     """
     from .mahalanobis import roc_auc
 
@@ -222,7 +241,7 @@ def assess(
     x_d = candidates(span)
     g = templates(x_d, sensor_x, positions, vehicle, span)
     loo = fit_template(leave_one_out_changes(baseline), reference, g, x_d, scatter)
-    threshold = gamma_threshold(loo.statistic, level)
+    threshold = null_threshold(baseline, reference, g, x_d, scatter, level, rng)
     passages = fit_template(test - reference, reference, g, x_d, scatter)
     change = np.nanmean(test, axis=1) - reference
     pooled = fit_template(change, reference, g, x_d, scatter)

@@ -154,6 +154,8 @@ class DeflectionMatrices:
     vehicle: dfl.Vehicle
     span: float
     flexural_rigidity: float
+    seed: int
+    """The study seed (``observations.seed``)."""
 
 
 def load_deflection(
@@ -175,6 +177,7 @@ def load_deflection(
         vehicle=vehicle,
         span=float(a["bridge.span"]),
         flexural_rigidity=float(a["bridge.flexural_rigidity"]),
+        seed=int(a["observations.seed"]),
     )
 
 
@@ -249,11 +252,16 @@ def _within(err: np.ndarray, radius: float = 2.5) -> np.ndarray:
         return np.where(ok.any(axis=1), np.sum(ok & (err <= radius), axis=1) / ok.sum(axis=1), np.nan)
 
 
+DEFLECTION_NULL_KEY = 4
+"""``SeedSequence(observations.seed, spawn_key=(4,))``: the deflection threshold's synthetic draws."""
+
+
 def deflection_variables(
-    dm: DeflectionMatrices, states: Sequence[State], healthy: int, level: float
+    dm: DeflectionMatrices, states: Sequence[State], healthy: int, level: float, seed: int
 ) -> tuple[dict[str, tuple], dict[str, Any]]:
     """The deflection family's existence, location, extent and severity per state (and its coords)."""
-    r = dfl.assess(dm.test, dm.baseline, dm.sensor_x, dm.positions, dm.vehicle, dm.span, level, healthy)
+    rng = np.random.default_rng(np.random.SeedSequence(int(seed), spawn_key=(DEFLECTION_NULL_KEY,)))
+    r = dfl.assess(dm.test, dm.baseline, dm.sensor_x, dm.positions, dm.vehicle, dm.span, level, healthy, rng)
     centres = [st.centres for st in states]
     # a state's location and extent are said only where its mean change is significant
     seen = r.pooled.statistic > r.threshold
@@ -354,7 +362,7 @@ def build_dataset(
     extra = arima_location_variables(mats, res)
     coords: dict[str, Any] = {}
     if deflection is not None:
-        more, coords = deflection_variables(deflection, mats.states, healthy, settings.level)
+        more, coords = deflection_variables(deflection, mats.states, healthy, settings.level, deflection.seed)
         extra.update(more)
         ds.attrs.update(
             {
@@ -506,6 +514,17 @@ def write_summary(ds, path: str | os.PathLike) -> None:
                 writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
 
 
+CELL_METHOD_VARIABLES = (
+    "location_error_arima_sum_m",
+    "location_error_arima_robust_m",
+    "location_error_deflection_m",
+    "within_2_5m_deflection",
+    "detection_rate_deflection",
+    "auc_deflection",
+)
+"""What a detectability map keeps of each cell's location and deflection results."""
+
+
 def gather_cells(
     paths: Sequence[str], labels: Sequence[str], overrides: Sequence[Mapping[str, Any]], attrs=None
 ):
@@ -519,7 +538,9 @@ def gather_cells(
     parts = []
     for path in paths:
         ds = open_dataset(path)
-        parts.append(ds[["auc", "detection_rate", "threshold", "damage_index", "n_valid"]])
+        keep = ["auc", "detection_rate", "threshold", "damage_index", "n_valid"]
+        keep += [v for v in CELL_METHOD_VARIABLES if v in ds]
+        parts.append(ds[keep])
         first_attrs = dict(ds.attrs)
     out = xr.concat(parts, dim="cell", coords="minimal", compat="override")
     out = out.assign_coords(cell=("cell", list(labels)))
