@@ -104,6 +104,7 @@ def test_j1_and_j2_give_bit_identical_files(studies):
     assert a.keys() == b.keys()
     assert any("detection.nc" in k for k in a)
     assert sum("passages" in k for k in a) == 4 + 2 * 2
+    assert sum("/deflection/" in k for k in a) == 4 + 2 * 2
     assert_same_arrays(a, b)
 
 
@@ -129,7 +130,10 @@ def test_outputs_follow_the_contract(studies):
             assert name in ds
     summary = (res / "summary.csv").read_text()
     assert "detection_rate" in summary and "auc" in summary
-    for fig in ("existence", "location", "severity", "passage_overview", "order_selection"):
+    for fig in (
+        "existence", "location", "severity", "location_methods", "deflection_change", "passage_overview",
+        "order_selection",
+    ):  # fmt: skip
         assert (res / "figures" / f"{fig}.png").stat().st_size > 1000
     # warnings and progress land in the jobs' logs
     assert (res / "logs/features/nominal/D1/0.4/test/000.log").read_text().strip()
@@ -176,23 +180,27 @@ INCREMENTAL = {
     # change -> jobs it must plan (rules absent from the mapping must not run)
     "one more test seed": (
         lambda c: c["observations"].update(test=3),
-        {"simulate_passage": 2, "fit_features": 2, "detect": 1},
+        {"simulate_passage": 2, "fit_features": 2, "deflection_features": 2, "detect": 1},
     ),
     "one more severity": (
         lambda c: c["damage"].update(severities=[0.4, 0.6]),
-        {"simulate_passage": 2, "fit_features": 2, "detect": 1},
+        {"simulate_passage": 2, "fit_features": 2, "deflection_features": 2, "detect": 1},
     ),
     "one more baseline seed": (
         lambda c: c["observations"].update(baseline=5),
-        {"simulate_passage": 1, "fit_features": 1, "detect": 1},
+        {"simulate_passage": 1, "fit_features": 1, "deflection_features": 1, "detect": 1},
     ),
     "another ARIMA order": (
         lambda c: c["features"]["arima"].update(order=[2, 0, 1]),
         {"fit_features": 8, "detect": 1},
     ),
+    "a deflection key": (
+        lambda c: c["features"].update(deflection={"cutoff": 1.2}),
+        {"deflection_features": 8, "detect": 1},
+    ),
     "a bridge parameter": (
         lambda c: c["bridge"].update(damping_ratio=0.04),
-        {"simulate_passage": 8, "fit_features": 8, "detect": 1},
+        {"simulate_passage": 8, "fit_features": 8, "deflection_features": 8, "detect": 1},
     ),
 }
 DOWNSTREAM = {"all", "order_selection", "plot_detection", "plot_passage_overview", "plot_order_selection"}
@@ -361,13 +369,23 @@ def test_jobs_run_the_checkouts_library_and_record_it(studies):
         assert list(ds.getncattr("features.arima.order")) == [1, 0, 1]
 
 
-UPSTREAM = ["simulate_passage", "fit_features", "detect"]
+UPSTREAM = ["simulate_passage", "fit_features", "deflection_features", "detect"]
 EDITS = {
-    # module -> (jobs it must plan, stages upstream of it that must not rerun)
-    "workflow/vbishm/bridge.py": ({"simulate_passage": 8, "fit_features": 8, "detect": 1}, []),
-    "workflow/vbishm/features/arima.py": ({"fit_features": 8, "detect": 1}, UPSTREAM[:1]),
-    "workflow/vbishm/detection/mahalanobis.py": ({"detect": 1, "plot_detection": 3}, UPSTREAM[:2]),
-    "workflow/vbishm/plots.py": ({"plot_detection": 3}, UPSTREAM),
+    # module -> (jobs it must plan, stages that must not rerun)
+    "workflow/vbishm/bridge.py": (
+        {"simulate_passage": 8, "fit_features": 8, "deflection_features": 8, "detect": 1},
+        [],
+    ),
+    "workflow/vbishm/features/arima.py": (
+        {"fit_features": 8, "detect": 1},
+        ["simulate_passage", "deflection_features"],
+    ),
+    "workflow/vbishm/features/deflection.py": (
+        {"deflection_features": 8, "detect": 1},
+        ["simulate_passage", "fit_features"],
+    ),
+    "workflow/vbishm/detection/mahalanobis.py": ({"detect": 1, "plot_detection": 5}, UPSTREAM[:3]),
+    "workflow/vbishm/plots.py": ({"plot_detection": 5}, UPSTREAM),
 }
 
 
