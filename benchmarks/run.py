@@ -11,6 +11,7 @@ Prints a table and writes benchmarks/results/latest.json. Sections:
 3. jobs      per-job fixed cost of each rule: job wall time minus its compute, on a tiny study
 4. study     the default study end to end with -j2, both engines
 5. scaling   dry-run DAG build for ~1k/5k/20k jobs; detection over 10,000 synthetic feature files
+6. location  the deflection family's location at the default study's settings (benchmarks/location.py)
 
 Timings are medians; the machine is shared, so read ratios measured in the same run.
 """
@@ -281,6 +282,13 @@ def bench_scaling() -> list[dict]:
     return rows
 
 
+def bench_location() -> list[dict]:
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    import location
+
+    return location.run()
+
+
 def print_table(rows: list[dict]) -> None:
     for row in rows:
         items = [
@@ -293,14 +301,16 @@ def print_table(rows: list[dict]) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--only", nargs="*", choices=["passage", "arima", "jobs", "study", "scaling"])
+    parser.add_argument(
+        "--only", nargs="*", choices=["passage", "arima", "jobs", "study", "scaling", "location"]
+    )
     parser.add_argument("--quick", action="store_true", help="fewer repeats, skip the end-to-end study")
     args = parser.parse_args()
     repeat = 3 if args.quick else 9
     chosen = args.only or (
         ["passage", "arima", "jobs", "scaling"]
         if args.quick
-        else ["passage", "arima", "jobs", "study", "scaling"]
+        else ["passage", "arima", "jobs", "study", "scaling", "location"]
     )
     rows: list[dict] = []
     for name in chosen:
@@ -311,6 +321,7 @@ def main() -> None:
             "jobs": lambda: bench_jobs(repeat),
             "study": bench_study,
             "scaling": bench_scaling,
+            "location": bench_location,
         }[name]()
         print_table(section)
         print(f"           ({name}: {time.perf_counter() - t:.0f} s)", flush=True)
