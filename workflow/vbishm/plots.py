@@ -378,7 +378,13 @@ def deflection_change(ds, path: str | os.PathLike, style: Style = Style()) -> No
     from .detection.deflection import Vehicle, templates
 
     states = [k for k in _damaged_states(ds) if np.isfinite(ds.location_deflection_m.values[k])]
-    k = max(states or _damaged_states(ds), key=lambda i: float(ds.severity.values[i]))
+    span = float(ds.attrs.get("deflection.span", 50.0))
+
+    def off_midspan(i):  # an off-midspan case shows what the ARIMA features cannot
+        centres = [float(c) for c in str(ds.damage_centres.values[i]).split(",") if c]
+        return (max(abs(c - span / 2) for c in centres) if centres else 0.0, float(ds.severity.values[i]))
+
+    k = max(states or _damaged_states(ds), key=off_midspan)
     fig, axes = _figure(style, 1, 2, sharey=True)
     change = ds.deflection_change.values[k] * 1e3
     x, pos = ds.sensor_x.values, ds.position.values
