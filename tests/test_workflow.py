@@ -271,6 +271,8 @@ def test_grid_study_runs_and_growing_the_grid_runs_only_new_cells(tmp_path):
         assert list(ds.noise_ratio.values) == [0.05]
     assert (wd / "results/tiny/figures/pod.png").exists()
     assert (wd / "results/tiny/figures/auc_map.png").exists()
+    assert (wd / "results/tiny/figures/location_map.png").exists()
+    assert (wd / "results/tiny/figures/location_map_arima.png").exists()
     cfg["grid"]["simulation.noise_ratio"] = [0.05, 0.1]
     write_config(wd, cfg)
     jobs = planned_jobs(wd)

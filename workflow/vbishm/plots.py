@@ -303,31 +303,61 @@ def pod(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     _save(fig, path, style, ds.attrs)
 
 
+def _cell_map(ds, values: np.ndarray, fmt: str, colour_range, cmap: str, label: str, title: str, path, style):
+    """A (cell x severity) map per damage case, each cell's value written in it."""
+    cases = _damaged_cases(ds)
+    fig, axes = _figure(style, 1, max(1, len(cases)), sharey=True)
+    cells = _cell_labels(ds)
+    vmin, vmax = colour_range
+    for ax, case in zip(axes[0], cases, strict=False):
+        idx = [k for k in range(ds.sizes["state"]) if str(ds.case.values[k]) == case]
+        grid = values[:, idx]
+        im = ax.imshow(grid, origin="lower", aspect="auto", vmin=vmin, vmax=vmax, cmap=cmap)
+        for (r, c), v in np.ndenumerate(grid):
+            dark = (v - vmin) / (vmax - vmin) < 0.6 if np.isfinite(v) else True
+            text = fmt.format(v) if np.isfinite(v) else "-"
+            ax.text(c, r, text, ha="center", va="center", fontsize="x-small", color="w" if dark else "k")
+        ax.set_xticks(range(len(idx)), [f"{float(ds.severity.values[k]):.0%}" for k in idx])
+        ax.set_yticks(range(len(cells)), [c.replace(",", "\n") for c in cells], fontsize="x-small")
+        ax.set_title(f"{case}: {float(ds.damage_length.values[idx[0]]):g} m", fontsize="medium")
+        ax.set_xlabel("severity")
+    fig.colorbar(im, ax=axes[0, -1], label=label)
+    fig.suptitle(title, fontsize="medium")
+    _save(fig, path, style, ds.attrs)
+
+
 def auc_map(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     """ROC AUC at the existence sensor over grid cell x severity, one panel per damage case."""
     s = _existence_index(ds)
-    cases = _damaged_cases(ds)
-    fig, axes = _figure(style, 1, max(1, len(cases)), sharey=True)
-    auc = ds.auc.values
-    cells = _cell_labels(ds)
-    for ax, case in zip(axes[0], cases, strict=False):
-        idx = [k for k in range(ds.sizes["state"]) if str(ds.case.values[k]) == case]
-        grid = auc[:, idx, s]
-        im = ax.imshow(grid, origin="lower", aspect="auto", vmin=0.5, vmax=1.0, cmap="magma")
-        for (r, c), v in np.ndenumerate(grid):
-            ax.text(
-                c, r, f"{v:.2f}", ha="center", va="center", fontsize="x-small", color="w" if v < 0.8 else "k"
-            )
-        ax.set_xticks(range(len(idx)), [f"{float(ds.severity.values[k]):.0%}" for k in idx])
-        ax.set_yticks(range(len(cells)), [c.replace(",", "\n") for c in cells], fontsize="x-small")
-        length = float(ds.damage_length.values[idx[0]])
-        ax.set_title(f"{case}: {length:g} m", fontsize="medium")
-        ax.set_xlabel("severity")
-    fig.colorbar(im, ax=axes[0, -1], label="ROC AUC (0.5 = chance)")
-    fig.suptitle(
-        f"AUC of damaged vs healthy test passages at x = {ds.sensor_x.values[s]:g} m", fontsize="medium"
+    x = ds.sensor_x.values[s]
+    title = f"AUC of damaged vs healthy test passages at x = {x:g} m"
+    _cell_map(
+        ds,
+        ds.auc.values[:, :, s],
+        "{:.2f}",
+        (0.5, 1.0),
+        "magma",
+        "ROC AUC (0.5 = chance)",
+        title,
+        path,
+        style,
     )
-    _save(fig, path, style, ds.attrs)
+
+
+def _location_map(ds, name: str, label: str, path, style: Style) -> None:
+    title = f"Location error (m) of the {label} estimate; '-': no significant change or no estimate"
+    values = ds[name].values if name in ds else np.full(ds.auc.shape[:2], np.nan)
+    _cell_map(ds, values, "{:.1f}", (0.0, 10.0), "viridis_r", "location error (m)", title, path, style)
+
+
+def location_map(ds, path: str | os.PathLike, style: Style = Style()) -> None:
+    """Location error of the deflection family over grid cell x severity, one panel per damage case."""
+    _location_map(ds, "location_error_deflection_m", "quasi-static deflection", path, style)
+
+
+def location_map_arima(ds, path: str | os.PathLike, style: Style = Style()) -> None:
+    """Location error of the robust ARIMA rule over grid cell x severity, one panel per damage case."""
+    _location_map(ds, "location_error_arima_robust_m", "robust ARIMA", path, style)
 
 
 METHODS = (
@@ -425,6 +455,11 @@ DETECTION_FIGURES = {
     "deflection_change": deflection_change,
 }
 """Figures of a plain study's detection file, by name (the ``figure`` wildcard)."""
-DETECTABILITY_FIGURES = {"pod": pod, "auc_map": auc_map}
+DETECTABILITY_FIGURES = {
+    "pod": pod,
+    "auc_map": auc_map,
+    "location_map": location_map,
+    "location_map_arima": location_map_arima,
+}
 """Figures of a grid study's detectability file, by name."""
 FIGURES = {**DETECTION_FIGURES, **DETECTABILITY_FIGURES}
