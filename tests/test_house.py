@@ -130,3 +130,12 @@ def test_library_defaults_are_the_schemas(section, cls):
         library = fields[key]
         library = list(library) if isinstance(library, tuple) else library
         assert library == schema[key], f"{section}.{key}: library {library!r}, schema {schema[key]!r}"
+
+
+def test_the_readmes_library_snippet_runs(capsys, monkeypatch):
+    text = (REPO / "README.md").read_text()
+    snippet = text.split("The library works without Snakemake")[1].split("```python\n")[1].split("```")[0]
+    monkeypatch.chdir(REPO)
+    exec(compile(snippet, "README.md", "exec"), {})
+    out = capsys.readouterr().out
+    assert "natural frequencies (Hz): {1: 1.98" in out and "'ar.L1'" in out and "converged: True" in out

@@ -67,6 +67,10 @@ onstart:
     guards.record_run(config, RESULTS, workflow)
 
 
+onsuccess:
+    print(guards.headline(RESULTS))
+
+
 def passage_label(i):
     """The path label of passage index ``i`` (the ``seed`` wildcard): 0 -> '000'."""
     return f"{i:03d}"

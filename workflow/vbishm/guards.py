@@ -178,3 +178,33 @@ def remove_stale_locks() -> None:
     for lock in LOCKS.iterdir():
         lock.unlink(missing_ok=True)
     _say(f"Note: removed the locks of an earlier run (pid {pid}) that ended without releasing them.")
+
+
+def headline(results: str) -> str:
+    """What a finished run tells the user: where the results are, and the answer per state."""
+    import csv
+
+    summary = Path(results) / "summary.csv"
+    lines = [f"Results in {results}/: summary.csv, detection.nc, figures/*.png"]
+    lines.append(f"  report: snakemake --report {results}/report.html")
+    if not summary.exists():
+        return "\n".join(lines)
+    with open(summary) as fh:
+        rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
+    lines.append(
+        "  state        ARIMA rate/AUC   deflection rate/AUC   location (m): deflection / ARIMA robust"
+    )
+    try:
+        lines += [_headline_row(r) for r in rows]
+    except (KeyError, ValueError):  # a summary written by an older version
+        lines.append("  (summary.csv has no per-method columns: rerun the detection)")
+    return "\n".join(lines)
+
+
+def _headline_row(r: Mapping[str, str]) -> str:
+    state = f"{r['case']} {float(r['severity']):.0%}"
+    return (
+        f"  {state:<12} {float(r['detection_rate']):4.2f} / {float(r['auc']):4.2f}      "
+        f"{float(r['detection_rate_deflection']):4.2f} / {float(r['auc_deflection']):4.2f}           "
+        f"{float(r['location_deflection_m']):6.2f} / {float(r['location_arima_robust_m']):6.2f}"
+    )
