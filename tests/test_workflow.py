@@ -293,7 +293,23 @@ BAD = [
 ]
 
 
-@pytest.mark.parametrize("change, key", BAD)
+@pytest.mark.parametrize(
+    "change, key",
+    BAD
+    + [
+        # issue 13: configs that used to be accepted, then gave nonsense or a late crash
+        (lambda c: c.pop("study"), "study"),
+        (lambda c: c.update(study=".."), "study"),
+        (lambda c: c["damage"].update(severities=[0.4, 0.40000000001]), "damage.severities"),
+        (lambda c: c["damage"].update(cases={"D1": [22.0, 25.0]}, length=5.0), "damage.cases.D1"),
+        (lambda c: c["detection"].update(threshold={"level": float("nan")}), "detection.threshold.level"),
+        (lambda c: c["vehicle"].update(speed=200.0), "vehicle.speed"),
+        (lambda c: c.update(grid={"simulation.noise_ratoi": [0.1]}), "noise_ratoi"),
+        (lambda c: c["damage"].update(cases={1: 25.0}), "damage.cases"),
+        (lambda c: c["observations"].update(test=1_000_000), "observations"),
+        (lambda c: c.update(sensors=[12.5, 25.0]), "sensors"),
+    ],
+)
 def test_bad_config_fails_before_any_job_naming_the_key(tmp_path, change, key):
     wd = make_workdir(tmp_path / "bad", changed(change))
     out = snakemake(wd, "-j", "1", check=False)
@@ -318,27 +334,6 @@ def test_missing_config_file_is_an_error(tmp_path):
 
 
 # -- issue 13: nothing lost, nothing stale, nothing silently wrong --------------------------
-
-REFUSED = [
-    (lambda c: c.pop("study"), "study"),
-    (lambda c: c.update(study=".."), "study"),
-    (lambda c: c["damage"].update(severities=[0.4, 0.40000000001]), "damage.severities"),
-    (lambda c: c["damage"].update(cases={"D1": [22.0, 25.0]}, length=5.0), "damage.cases.D1"),
-    (lambda c: c["detection"].update(threshold={"level": float("nan")}), "detection.threshold.level"),
-    (lambda c: c["vehicle"].update(speed=200.0), "vehicle.speed"),
-    (lambda c: c.update(grid={"simulation.noise_ratoi": [0.1]}), "noise_ratoi"),
-    (lambda c: c["damage"].update(cases={1: 25.0}), "damage.cases"),
-    (lambda c: c["observations"].update(test=1_000_000), "observations"),
-]
-
-
-@pytest.mark.parametrize("change, key", REFUSED)
-def test_config_that_used_to_pass_fails_before_any_job(tmp_path, change, key):
-    wd = make_workdir(tmp_path / "bad", changed(change))
-    out = snakemake(wd, "-j", "1", check=False)
-    assert out.returncode != 0
-    assert key in out.stdout + out.stderr
-    assert not (wd / "results").exists() and not list(tmp_path.glob("passages"))
 
 
 def test_another_config_file_cannot_take_over_a_study(copy_of):
