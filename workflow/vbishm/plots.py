@@ -57,10 +57,13 @@ def png_metadata(attrs: Mapping[str, Any] | None) -> dict[str, str]:
     }
 
 
-def _save(fig, path: str | os.PathLike, style: Style, attrs: Mapping[str, Any] | None = None) -> None:
+def _save(
+    fig, path: str | os.PathLike, style: Style, attrs: Mapping[str, Any] | None = None, layout: bool = True
+) -> None:
     import matplotlib.pyplot as plt
 
-    fig.tight_layout()
+    if layout:
+        fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=style.dpi, format="png", metadata=png_metadata(attrs))
     plt.close(fig)
@@ -98,6 +101,23 @@ def _damaged_cases(ds) -> list[str]:
     return [c for c in dict.fromkeys(str(v) for v in ds.case.values) if c != HEALTHY]
 
 
+def _case_label(ds, k: int) -> str:
+    centres = str(ds.damage_centres.values[k]).replace(",", ", ")
+    return f"{ds.case.values[k]} ({centres} m)"
+
+
+def _legend_below(fig, axes) -> None:
+    """One legend under the panels, so that it never covers data."""
+    handles, labels = {}, {}
+    for ax in axes.flat:
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            handles.setdefault(lab, h)
+    labels = list(handles)
+    fig.legend([handles[k] for k in labels], labels, loc="lower center", ncol=min(4, len(labels)),
+               fontsize="x-small", frameon=False)  # fmt: skip
+    fig.subplots_adjust(bottom=0.3)
+
+
 def existence(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     """D^2 vs observation at the existence sensor, one panel per severity (paper Fig. 7)."""
     s = int(np.argmin(np.abs(ds.sensor_x.values - ds.attrs["existence_sensor"])))
@@ -107,20 +127,37 @@ def existence(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     colours = _case_colours(_damaged_cases(ds))
     obs = np.arange(1, ds.sizes["observation"] + 1)
     d2 = ds.mahalanobis_sq.values
+    thr = float(ds.threshold.values[s])
+    method = f"{ds.attrs['threshold_method']} threshold at {float(ds.attrs['threshold_level']):g}"
     for ax, sev in zip(axes[0], severities or [0.0], strict=False):
-        ax.semilogy(obs, d2[h, :, s], "o-", color="k", label="healthy (test)", ms=4)
+        # independent passages: points, not a line
+        ax.semilogy(obs, d2[h, :, s], "o", color="k", label="healthy (test)", ms=4)
         for k in _damaged_states(ds):
             if float(ds.severity.values[k]) == sev:
                 case = str(ds.case.values[k])
-                ax.semilogy(obs, d2[k, :, s], "s--", color=colours[case], label=case, ms=4)
-        ax.axhline(float(ds.threshold.values[s]), color="r", lw=1, label="threshold")
-        ax.set_title(f"severity {sev:.0%}")
-        ax.set_xlabel("observation (test passage)")
+                ax.semilogy(
+                    obs, d2[k, :, s], "s", color=colours[case], label=_case_label(ds, k), ms=4, alpha=0.8
+                )
+        ax.axhline(thr, color="r", lw=1, label=f"{method}: {thr:.3g}")
+        ax.set_title(f"severity {sev:.0%}", fontsize="small")
+        ax.set_xlabel("test passage")
         ax.xaxis.get_major_locator().set_params(integer=True)
     axes[0, 0].set_ylabel("squared Mahalanobis distance D$^2$ (-)")
-    axes[0, -1].legend(fontsize="small")
-    fig.suptitle(f"Existence at x = {ds.sensor_x.values[s]:g} m; {_protocol(ds)}", fontsize="medium")
-    _save(fig, path, style, ds.attrs)
+    n_ref = int(np.max(ds.n_reference.values))
+    fig.suptitle(
+        f"Existence at x = {ds.sensor_x.values[s]:g} m; {_protocol(ds)} of {n_ref} passages",
+        fontsize="medium",
+    )
+    fig.tight_layout()
+    _legend_below(fig, axes)
+    _save(fig, path, style, ds.attrs, layout=False)
+
+
+def _outlier_sensors(ds, h: int) -> np.ndarray:
+    """Sensors whose healthy damage index is carried by one passage (more than half of it)."""
+    d2 = ds.mahalanobis_sq.values[h]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.nanmax(d2, axis=0) > 0.5 * np.nansum(d2, axis=0)
 
 
 def location(ds, path: str | os.PathLike, style: Style = Style()) -> None:
@@ -131,51 +168,62 @@ def location(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     colours = _case_colours(_damaged_cases(ds))
     x = ds.sensor_x.values
     di = ds.damage_index.values
+    outliers = _outlier_sensors(ds, h)
     for ax, sev in zip(axes[0], severities or [0.0], strict=False):
         ax.semilogy(x, di[h], "o-", color="k", label="healthy (test)", ms=4)
+        if outliers.any():
+            ax.semilogy(x[outliers], di[h, outliers], "x", color="r", ms=10, mew=2,
+                        label="one healthy passage carries > 50 % (outlier fit)")  # fmt: skip
         for k in _damaged_states(ds):
             if float(ds.severity.values[k]) != sev:
                 continue
             case = str(ds.case.values[k])
-            ax.semilogy(x, di[k], "s--", color=colours[case], label=case, ms=4)
+            ax.semilogy(x, di[k], "s--", color=colours[case], label=_case_label(ds, k), ms=4)
             for c in str(ds.damage_centres.values[k]).split(","):
                 if c:
                     ax.axvline(float(c), color=colours[case], lw=0.8, alpha=0.6)
-        ax.set_title(f"severity {sev:.0%}")
+        ax.set_title(f"severity {sev:.0%}", fontsize="small")
         ax.set_xlabel("sensor position (m)")
     axes[0, 0].set_ylabel("damage index $\\sum D^2$ (-)")
-    axes[0, -1].legend(fontsize="small")
-    fig.suptitle(f"Location (vertical lines: true damage centres); {_protocol(ds)}", fontsize="medium")
-    _save(fig, path, style, ds.attrs)
+    fig.suptitle(
+        f"Location: summed D$^2$ per sensor (vertical lines: true centres); {_protocol(ds)}",
+        fontsize="medium",
+    )
+    fig.tight_layout()
+    _legend_below(fig, axes)
+    _save(fig, path, style, ds.attrs, layout=False)
 
 
 def severity(ds, path: str | os.PathLike, style: Style = Style()) -> None:
-    """Damage index vs severity per case at the sensor nearest each damage (paper Fig. 9)."""
+    """Damage index vs severity per case, at the sensor nearest each damage and at the existence sensor."""
     fig, axes = _figure(style)
     ax = axes[0, 0]
     colours = _case_colours(_damaged_cases(ds))
     x = ds.sensor_x.values
+    e = int(np.argmin(np.abs(x - ds.attrs["existence_sensor"])))
+    h = _healthy(ds)
     for case in _damaged_cases(ds):
         idx = [k for k in range(ds.sizes["state"]) if str(ds.case.values[k]) == case]
         centres = [float(c) for c in str(ds.damage_centres.values[idx[0]]).split(",") if c]
-        s = int(np.argmin(np.abs(x - centres[0]))) if centres else 0
-        sev = [0.0] + [float(ds.severity.values[k]) for k in idx]
-        di = [float(ds.damage_index.values[_healthy(ds), s])] + [
-            float(ds.damage_index.values[k, s]) for k in idx
-        ]
-        rho = float(ds.severity_spearman.values[idx[0], s])
-        ax.semilogy(
-            np.array(sev) * 100,
-            di,
-            "o-",
-            color=colours[case],
-            label=f"{case} at x = {x[s]:g} m (rho = {rho:.2f})",
-        )
+        # the sensor nearest the (first) centre; of two equally near, the lower position (argmin's first)
+        s = int(np.argmin(np.abs(x - centres[0]))) if centres else e
+        sev = np.array([0.0] + [float(ds.severity.values[k]) for k in idx]) * 100
+        for sensor, line in ((s, "o-"), (e, "s:")):
+            if sensor == e and line == "o-" and s == e:
+                continue
+            di = [float(ds.damage_index.values[h, sensor])] + [
+                float(ds.damage_index.values[k, sensor]) for k in idx
+            ]
+            rho = float(ds.severity_spearman.values[idx[0], sensor])
+            where = "nearest" if line == "o-" else "existence sensor"
+            label = f"{case} ({centres[0]:g} m) at {x[sensor]:g} m, {where} (rho = {rho:.2f})"
+            ax.semilogy(sev, di, line, color=colours[case], label=label)
     ax.set_xlabel("severity (% of EI lost)")
     ax.set_ylabel("damage index $\\sum D^2$ (-)")
-    ax.legend(fontsize="small")
-    ax.set_title(f"Severity; {_protocol(ds)}", fontsize="medium")
-    _save(fig, path, style, ds.attrs)
+    ax.set_title(f"Severity; {_protocol(ds)}; nearest sensor ties go to the lower position", fontsize="small")
+    fig.tight_layout()
+    _legend_below(fig, axes)
+    _save(fig, path, style, ds.attrs, layout=False)
 
 
 def passage_overview(
