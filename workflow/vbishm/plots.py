@@ -362,7 +362,8 @@ def _cell_map(ds, values: np.ndarray, fmt: str, colour_range, cmap: str, label: 
         grid = values[:, idx]
         im = ax.imshow(grid, origin="lower", aspect="auto", vmin=vmin, vmax=vmax, cmap=cmap)
         for (r, c), v in np.ndenumerate(grid):
-            dark = (v - vmin) / (vmax - vmin) < 0.6 if np.isfinite(v) else True
+            red, green, blue, _ = im.cmap(im.norm(v)) if np.isfinite(v) else (0, 0, 0, 1)
+            dark = 0.299 * red + 0.587 * green + 0.114 * blue < 0.5  # white text on dark cells
             text = fmt.format(v) if np.isfinite(v) else "-"
             ax.text(c, r, text, ha="center", va="center", fontsize="x-small", color="w" if dark else "k")
         ax.set_xticks(range(len(idx)), [f"{float(ds.severity.values[k]):.0%}" for k in idx])
@@ -393,7 +394,7 @@ def auc_map(ds, path: str | os.PathLike, style: Style = Style()) -> None:
 
 
 def _location_map(ds, name: str, label: str, path, style: Style) -> None:
-    title = f"Location error (m) of the {label} estimate; '-': no significant change or no estimate"
+    title = f"Location error (m), {label}; '-': no estimate"
     values = ds[name].values if name in ds else np.full(ds.auc.shape[:2], np.nan)
     _cell_map(ds, values, "{:.1f}", (0.0, 10.0), "viridis_r", "location error (m)", title, path, style)
 

@@ -29,6 +29,9 @@ import numpy as np
 from ..errors import ParameterError
 
 COVARIANCES = ("sample", "ledoit_wolf")
+SINGULAR = 1e-14
+"""Reciprocal condition number of the (standardised) reference covariance below which it is
+treated as singular: beyond 1e14 a distance keeps fewer than two significant digits."""
 THRESHOLDS = ("f", "chi2", "empirical")
 REFERENCES = ("baseline", "in_sample")
 
@@ -271,7 +274,7 @@ def _sensor_distances(test, test_ok, ref, settings: DetectionSettings, s: int):
     z_ref = (ref - mean) / scale
     cov = covariance(z_ref, settings.covariance)
     eig = np.linalg.eigvalsh(cov)
-    if not eig[0] > 1e-12 * eig[-1]:
+    if not eig[0] > SINGULAR * eig[-1]:
         return (
             f"sensor {s}: the reference covariance is singular (condition number "
             f"{eig[-1] / max(eig[0], 1e-300):.2g}: collinear coefficients); no distances at this sensor"
