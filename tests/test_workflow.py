@@ -438,3 +438,19 @@ def test_rounded_damage_zone_is_reported_to_the_user(tmp_path):
     wd = make_workdir(tmp_path / "rounded", changed(lambda c: c["damage"].update(length=3.0)))
     out = snakemake(wd, "-n")
     assert "Warning: damage.cases.D1: 3 m requested but 5 m of girder is damaged" in out.stdout + out.stderr
+
+
+def test_reordering_the_cases_changes_nothing_but_order(tmp_path):
+    """States travel by name: the same study with its cases listed the other way round gives
+    the same numbers for every state, in the other order."""
+    two = {"D1": 25.0, "D2": 12.5}
+    runs = {}
+    for name, cases in (("ab", two), ("ba", dict(reversed(list(two.items()))))):
+        wd = make_workdir(tmp_path / name, changed(lambda c, cases=cases: c["damage"].update(cases=cases)))
+        snakemake(wd, "-j", "2")
+        runs[name] = netcdf_arrays(wd / "results")["tiny/detection.nc"]
+    a, b = runs["ab"], runs["ba"]
+    order = [0, 2, 1]  # healthy, D1, D2 <-> healthy, D2, D1
+    for var in ("mahalanobis_sq", "damage_index", "detection_rate", "auc", "location_deflection_m"):
+        np.testing.assert_array_equal(a[var][order], b[var], err_msg=var)
+    np.testing.assert_array_equal(a["threshold"], b["threshold"])
