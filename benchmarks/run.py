@@ -108,35 +108,53 @@ def arima_records() -> list:
 
 
 def bench_arima(repeat: int) -> list[dict]:
+    """The default engine against statsmodels' own ARIMA(y, (3,0,2), trend='c').fit() on the
+    record as it is (the reference of the target), and against the library's statsmodels
+    engine, which fits the standardised record (so statsmodels' optimiser is better
+    conditioned and reaches better optima: its loglik gap to the default engine closes)."""
     import numpy as np
+    from statsmodels.tsa.arima.model import ARIMA
 
     from vbishm.features import ArimaSpec, fit
 
     records = arima_records()
     fast, ref = ArimaSpec(), ArimaSpec(engine="statsmodels")
-    fit(records[0][1], fast)  # compile / load the cache
+
+    def direct(y):
+        return ARIMA(y, order=(3, 0, 2), trend="c").fit()
+
+    fit(records[0][1], fast)  # load the kernel
+    rows = []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        fit(records[0][1], ref)
-        t_fast, t_ref, dll = [], [], []
-        for _, y in records:
-            t_fast.append(median_time(lambda y=y: fit(y, fast), repeat))
-            t_ref.append(median_time(lambda y=y: fit(y, ref), max(1, repeat // 3)))
-            dll.append(fit(y, fast).loglik - fit(y, ref).loglik)
-    ratio = [r / f for r, f in zip(t_ref, t_fast, strict=True)]
-    return [
-        {
-            "section": "arima",
-            "case": f"{len(records)} records x 1000 samples",
-            "kalman_ms": 1e3 * statistics.median(t_fast),
-            "statsmodels_ms": 1e3 * statistics.median(t_ref),
-            "ratio_median": statistics.median(ratio),
-            "ratio_min": min(ratio),
-            "loglik_diff_min": float(np.min(dll)),
-            "loglik_diff_median": float(np.median(dll)),
-            "records_worse_by_0.01": int(np.sum(np.array(dll) < -0.01)),
-        }
-    ]
+        direct(records[0][1])
+        t_fast = [median_time(lambda y=y: fit(y, fast), repeat) for _, y in records]
+        for name, call, loglik in (
+            ("statsmodels ARIMA(y).fit() on the record", direct, lambda r: float(r.llf)),
+            ("engine: statsmodels (standardised record)", lambda y: fit(y, ref), lambda r: r.loglik),
+        ):
+            t_ref, dll = [], []
+            for _, y in records:
+                t_ref.append(median_time(lambda y=y, call=call: call(y), max(1, repeat // 3)))
+                dll.append(fit(y, fast).loglik - loglik(call(y)))
+            ratio = [r / f for r, f in zip(t_ref, t_fast, strict=True)]
+            rows.append(
+                {
+                    "section": "arima",
+                    "case": f"{len(records)} records x 1000 samples vs {name}",
+                    "kalman_ms": 1e3 * statistics.median(t_fast),
+                    "reference_ms": 1e3 * statistics.median(t_ref),
+                    "ratio_median": statistics.median(ratio),
+                    "ratio_min": min(ratio),
+                    "loglik_diff_min": float(np.min(dll)),
+                    "loglik_diff_median": float(np.median(dll)),
+                    "records_worse_by_0.01": int(np.sum(np.array(dll) < -0.01)),
+                    "target": ">= 50x median, never worse by 0.01"
+                    if "record" in name and "on" in name
+                    else "",
+                }
+            )
+    return rows
 
 
 def snakemake(workdir: Path, *args: str) -> float:
@@ -186,7 +204,7 @@ def bench_jobs(repeat: int) -> list[dict]:
     tiny["observations"]["baseline"] = 8
     with tempfile.TemporaryDirectory() as tmp:
         wd = study_dir(Path(tmp), tiny)
-        snakemake(wd, "-j", "1", "--scheduler", "greedy")
+        snakemake(wd, "-j", "1")
         walls = benchmark_tables(wd / "results")
         passage_file = next((wd / "results").rglob("passages/**/baseline/000.nc"))
         setup = vcfg.passage_setup(tiny)
@@ -227,10 +245,10 @@ def bench_study() -> list[dict]:
         with tempfile.TemporaryDirectory() as tmp:
             wd = study_dir(Path(tmp), cfg)
             shutil.copytree(REPO / "workflow/profiles", wd / "profiles")
-            wall = snakemake(wd, "-j", "2", "--scheduler", "greedy")
+            wall = snakemake(wd, "-j", "2")
             walls = benchmark_tables(wd / "results")
             jobs_wall = sum(sum(v) for v in walls.values())
-            noop = snakemake(wd, "-j", "2", "--scheduler", "greedy")
+            noop = snakemake(wd, "-j", "2")
         times[engine] = wall
         rows.append(
             {
@@ -256,13 +274,14 @@ def bench_scaling() -> list[dict]:
 
     rows = []
     cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
-    for test in (49, 249, 999):
+    # three jobs per passage: simulation, ARIMA fit, deflection feature
+    for test in (33, 166, 666):
         c = yaml.safe_load(yaml.safe_dump(cfg))
         c["observations"]["test"] = test
-        n_jobs = 2 * (c["observations"]["baseline"] + test * 10)
+        n_jobs = 3 * (c["observations"]["baseline"] + test * 10)
         with tempfile.TemporaryDirectory() as tmp:
             wd = study_dir(Path(tmp), c)
-            t = snakemake(wd, "-n", "--scheduler", "greedy")
+            t = snakemake(wd, "-n")
         rows.append({"section": "scaling", "case": f"dry run, ~{n_jobs} jobs", "wall_s": t})
     script = str(REPO / "benchmarks" / "synthetic_features.py")
     with tempfile.TemporaryDirectory() as tmp:

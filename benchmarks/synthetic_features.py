@@ -8,13 +8,14 @@ from pathlib import Path
 
 import numpy as np
 
-from vbishm import io, study
-from vbishm.detection import DetectionSettings
+from vbishm import io
+from vbishm.detection import DetectionSettings, study
 from vbishm.features import ArimaFit, ArimaSpec
+from vbishm.states import HEALTHY_STATE, State
 
 SENSORS = np.arange(5.0, 50.0, 5.0)
-STATES = [study.State("healthy", 0.0)] + [
-    study.State(c, s, (x,), 1.0)
+STATES = [HEALTHY_STATE] + [
+    State(c, s, (x,), 1.0, 1.0)
     for c, x in (("D1", 25.0), ("D2", 12.5), ("D3", 37.5))
     for s in (0.2, 0.4, 0.6)
 ]
@@ -27,16 +28,20 @@ def write_files(root: Path, n_files: int) -> tuple[list[str], list[list[str]]]:
     n_base = n_files // 10
     n_test = (n_files - n_base) // len(STATES)
 
-    def one(path: Path, shift: float) -> str:
+    def one(path: Path, shift: float, state: State, role: str, index: int) -> str:
+        # coefficients within the stationary bound the reader checks (|c| <= 2^3)
         fits = [
-            ArimaFit(rng.normal(shift, 1, 5), 0.0, 1e-4, 1000.0, -1990.0, -1970.0, True, 500) for _ in SENSORS
+            ArimaFit(np.clip(rng.normal(shift, 1, 5), -7, 7), 0.0, 1e-4, 1000.0, -1990.0, -1970.0, True, 500)
+            for _ in SENSORS
         ]
-        io.write_features(path, SENSORS, fits, np.zeros(SENSORS.size), spec, {"seed": 0})
+        attrs = {"seed": index, "case": state.case, "severity": state.severity, "role": role}
+        io.write_features(path, SENSORS, fits, np.zeros(SENSORS.size), spec, attrs)
         return str(path)
 
-    base = [one(root / f"b{i:05d}.nc", 0.0) for i in range(n_base)]
+    base = [one(root / f"b{i:05d}.nc", 0.0, HEALTHY_STATE, "baseline", i) for i in range(n_base)]
     test = [
-        [one(root / f"t{k}_{i:05d}.nc", 0.3 * (k > 0)) for i in range(n_test)] for k in range(len(STATES))
+        [one(root / f"t{k}_{i:05d}.nc", 0.3 * (k > 0), st, "test", i) for i in range(n_test)]
+        for k, st in enumerate(STATES)
     ]
     return base, test
 
@@ -51,9 +56,9 @@ def file_lists(root: Path, n_files: int) -> tuple[list[str], list[list[str]]]:
 
 def detect(root: Path, n_files: int) -> None:
     base, test = file_lists(root, n_files)
-    mats = study.load_matrices(base, test)
-    ds = study.build_dataset(mats, STATES, DetectionSettings(), 25.0)
-    study.write_dataset(ds, root / "detection.nc")
+    mats = study.load_matrices(base, [f for files in test for f in files], STATES)
+    ds = study.build_dataset(mats, DetectionSettings(), 25.0)
+    io.write_dataset(ds, root / "detection.nc")
     study.write_summary(ds, root / "summary.csv")
 
 

@@ -6,6 +6,5 @@ printshellcmds: false
 show-failed-logs: true     # a failed job's log is printed, not only its path
 keep-going: false
 latency-wait: 5
-default-resources:
-  mem_mb: 500
-  runtime: 10
+# no default-resources: every rule declares its threads, mem_mb and runtime, and Snakemake
+# evaluates profile defaults once per job (17 s of a 5,000-job dry run)

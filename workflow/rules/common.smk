@@ -1,5 +1,6 @@
 # Config validation, the study's guards, paths and input functions shared by every stage.
 
+import functools
 import json
 import os
 import sys
@@ -117,16 +118,26 @@ def canonical(value):
     return value
 
 
+# params are asked for once per job: 20,000 jobs must not rebuild a cell's config or a
+# state's damaged length 20,000 times
+@functools.cache
+def _cell_physics(cell):
+    return canonical(study_config.physics(config, CELLS[cell]))
+
+
+@functools.cache
+def _state_params(case, severity):
+    return canonical(study_config.state(config, case, float(severity)).as_dict())
+
+
 def physics_params(wildcards):
     """Everything a passage depends on except its damage state and index: the cell's config."""
-    return canonical(study_config.physics(config, CELLS[cell_of(wildcards)]))
+    return _cell_physics(cell_of(wildcards))
 
 
 def damage_params(wildcards):
     """Only the passage's own state, so adding a case or severity reruns nothing else."""
-    return canonical(
-        study_config.state(config, wildcards.case, float(wildcards.severity)).as_dict()
-    )
+    return _state_params(wildcards.case, wildcards.severity)
 
 
 def test_files(pattern, cell):
@@ -155,9 +166,14 @@ def detect_input(wildcards):
 
 def cell_provenance(wildcards):
     """The settings upstream of a cell's detection, stored in its attributes."""
+    return _cell_provenance(cell_of(wildcards))
+
+
+@functools.cache
+def _cell_provenance(cell):
     return canonical(
         {
-            "physics": study_config.physics(config, CELLS[cell_of(wildcards)]),
+            "physics": study_config.physics(config, CELLS[cell]),
             "features": config["features"],
             "observations": config["observations"],
         }

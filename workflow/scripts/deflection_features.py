@@ -24,9 +24,8 @@ with job_log(snakemake) as log:
     speed = true_speed * (1 + spec.speed_error * rng.standard_normal())
     positions = position_grid(setup.bridge.span, vehicle.length, spec.position_step)
     deflection = quasi_static(passage[spec.source], passage["time"], speed, positions, spec)
-    upstream = {k: v for k, v in attrs.items() if k not in io.OWN_ATTRS and not k.startswith("wildcards.")}
     meta = {
-        **upstream,
+        **io.upstream_attrs(attrs),
         "source": source,
         "features.deflection": dict(snakemake.params.deflection),
         "measured_speed": speed,

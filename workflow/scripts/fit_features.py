@@ -25,9 +25,6 @@ with job_log(snakemake) as log:
         fits.append(result)
         adf.append(features.adf_pvalue(acceleration[i]))
     # the passage's settings travel on: a feature file says what made its record
-    upstream = {
-        k: v for k, v in passage_attrs.items() if k not in io.OWN_ATTRS and not k.startswith("wildcards.")
-    }
-    attrs = {**upstream, "source": source, **job_metadata(snakemake)}
+    attrs = {**io.upstream_attrs(passage_attrs), "source": source, **job_metadata(snakemake)}
     io.write_features(snakemake.output[0], sensor_x, fits, adf, spec, attrs)
     log.info("fitted %d records, %d converged", len(fits), sum(f.converged for f in fits))

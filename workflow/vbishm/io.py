@@ -39,6 +39,29 @@ COMPRESSION = {"zlib": True, "complevel": 4, "shuffle": True, "fletcher32": True
 CHECKSUM_ATTR = "content_sha256"
 OWN_ATTRS = ("title", "Conventions", CHECKSUM_ATTR, "rule", "source", "vbishm.stage_digest")
 """Global attributes that describe a file itself, not the settings upstream of it."""
+IDENTITY_ATTRS = (
+    "case",
+    "severity",
+    "role",
+    "seed",
+    "observations.seed",
+    "bridge.span",
+    "bridge.flexural_rigidity",
+)
+"""What a feature file keeps of its passage's attributes as attributes of its own (what detection
+reads and the range checks use); the rest travels as one JSON attribute, ``upstream``: a file
+with 60 attributes opens and checks several times slower, and detection reads thousands."""
+
+
+def upstream_attrs(passage_attrs: Mapping[str, Any]) -> dict[str, Any]:
+    """A feature file's attributes from its passage's: the identity ones, and ``upstream`` (JSON)."""
+    settings = {
+        k: _canonical(v)
+        for k, v in passage_attrs.items()
+        if k not in OWN_ATTRS and not k.startswith("wildcards.")
+    }
+    own = {k: passage_attrs[k] for k in IDENTITY_ATTRS if k in passage_attrs}
+    return {**own, "upstream": json.dumps(settings, sort_keys=True, default=str)}
 
 
 class CorruptFileError(OSError):
