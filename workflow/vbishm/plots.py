@@ -108,14 +108,27 @@ def _case_label(ds, k: int) -> str:
 
 def _legend_below(fig, axes) -> None:
     """One legend under the panels, so that it never covers data."""
-    handles, labels = {}, {}
+    handles: dict[str, Any] = {}
     for ax in axes.flat:
         for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
             handles.setdefault(lab, h)
     labels = list(handles)
-    fig.legend([handles[k] for k in labels], labels, loc="lower center", ncol=min(4, len(labels)),
-               fontsize="x-small", frameon=False)  # fmt: skip
-    fig.subplots_adjust(bottom=0.3)
+    ncol = 1 if max((len(lab) for lab in labels), default=0) > 45 else min(4, max(1, len(labels)))
+    rows = -(-len(labels) // ncol)
+    height = fig.get_size_inches()[1]
+    bottom = min(0.6, (0.35 + 0.2 * rows) / height)  # inches of legend over the figure's height
+    fig.subplots_adjust(bottom=bottom + 0.12)
+    fig.legend(
+        [handles[k] for k in labels], labels, loc="lower center", ncol=ncol, fontsize="x-small", frameon=False
+    )
+
+
+def _finish(fig, axes, title: str, path, style: Style, attrs) -> None:
+    """Title, the legend below the panels, and save."""
+    fig.suptitle(title, fontsize="medium")
+    fig.tight_layout()
+    _legend_below(fig, axes)
+    _save(fig, path, style, attrs, layout=False)
 
 
 def existence(ds, path: str | os.PathLike, style: Style = Style()) -> None:
@@ -144,13 +157,8 @@ def existence(ds, path: str | os.PathLike, style: Style = Style()) -> None:
         ax.xaxis.get_major_locator().set_params(integer=True)
     axes[0, 0].set_ylabel("squared Mahalanobis distance D$^2$ (-)")
     n_ref = int(np.max(ds.n_reference.values))
-    fig.suptitle(
-        f"Existence at x = {ds.sensor_x.values[s]:g} m; {_protocol(ds)} of {n_ref} passages",
-        fontsize="medium",
-    )
-    fig.tight_layout()
-    _legend_below(fig, axes)
-    _save(fig, path, style, ds.attrs, layout=False)
+    title = f"Existence at x = {ds.sensor_x.values[s]:g} m; {_protocol(ds)} of {n_ref} passages"
+    _finish(fig, axes, title, path, style, ds.attrs)
 
 
 def _outlier_sensors(ds, h: int) -> np.ndarray:
@@ -185,13 +193,8 @@ def location(ds, path: str | os.PathLike, style: Style = Style()) -> None:
         ax.set_title(f"severity {sev:.0%}", fontsize="small")
         ax.set_xlabel("sensor position (m)")
     axes[0, 0].set_ylabel("damage index $\\sum D^2$ (-)")
-    fig.suptitle(
-        f"Location: summed D$^2$ per sensor (vertical lines: true centres); {_protocol(ds)}",
-        fontsize="medium",
-    )
-    fig.tight_layout()
-    _legend_below(fig, axes)
-    _save(fig, path, style, ds.attrs, layout=False)
+    title = f"Location: summed D$^2$ per sensor (vertical lines: true centres); {_protocol(ds)}"
+    _finish(fig, axes, title, path, style, ds.attrs)
 
 
 def severity(ds, path: str | os.PathLike, style: Style = Style()) -> None:
@@ -220,10 +223,8 @@ def severity(ds, path: str | os.PathLike, style: Style = Style()) -> None:
             ax.semilogy(sev, di, line, color=colours[case], label=label)
     ax.set_xlabel("severity (% of EI lost)")
     ax.set_ylabel("damage index $\\sum D^2$ (-)")
-    ax.set_title(f"Severity; {_protocol(ds)}; nearest sensor ties go to the lower position", fontsize="small")
-    fig.tight_layout()
-    _legend_below(fig, axes)
-    _save(fig, path, style, ds.attrs, layout=False)
+    title = f"Severity; {_protocol(ds)}; nearest sensor ties go to the lower position"
+    _finish(fig, axes, title, path, style, ds.attrs)
 
 
 def passage_overview(
