@@ -161,13 +161,6 @@ def existence(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     _finish(fig, axes, title, path, style, ds.attrs)
 
 
-def _outlier_sensors(ds, h: int) -> np.ndarray:
-    """Sensors whose healthy damage index is carried by one passage (more than half of it)."""
-    d2 = ds.mahalanobis_sq.values[h]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.nanmax(d2, axis=0) > 0.5 * np.nansum(d2, axis=0)
-
-
 def location(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     """Damage index vs sensor position per case, one panel per severity (paper Fig. 8)."""
     h = _healthy(ds)
@@ -176,7 +169,8 @@ def location(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     colours = _case_colours(_damaged_cases(ds))
     x = ds.sensor_x.values
     di = ds.damage_index.values
-    outliers = _outlier_sensors(ds, h)
+    # sensors whose healthy index one passage carries (detection's outlier count)
+    outliers = ds.arima_outlier_passages.values[h] > 0
     for ax, sev in zip(axes[0], severities or [0.0], strict=False):
         ax.semilogy(x, di[h], "o-", color="k", label="healthy (test)", ms=4)
         if outliers.any():

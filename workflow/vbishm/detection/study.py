@@ -226,10 +226,15 @@ def _variables(data: Mapping[str, tuple]) -> dict[str, tuple]:
     return out
 
 
-def arima_location_variables(mats: ParameterMatrices, res: DetectionResult) -> dict[str, tuple]:
-    """Both ARIMA location rules side by side, and the outlier fits that mislead the summed one."""
+def arima_location_variables(
+    mats: ParameterMatrices, res: DetectionResult, est_sum: np.ndarray, err_sum: np.ndarray
+) -> dict[str, tuple]:
+    """Both ARIMA location rules side by side, and the outlier fits that mislead the summed one.
+
+    ``est_sum`` and ``err_sum`` are the summed rule's estimate and error, already computed
+    for the contract's ``estimated_location``.
+    """
     healthy, centres = mats.healthy, [st.centres for st in mats.states]
-    est_sum, err_sum = locate_states(mats.sensor_x, res.damage_index, centres)
     est_rob, err_rob = locate_states(mats.sensor_x, robust_index(res.mahalanobis_sq, healthy), centres)
     per = passage_robust_locations(res.mahalanobis_sq, healthy, mats.sensor_x)
     return _variables(
@@ -359,7 +364,7 @@ def build_dataset(
     ds = detection_dataset(
         mats, res, location, severity_trend(mats.states, res.damage_index, healthy), summary_attrs
     )
-    extra = arima_location_variables(mats, res)
+    extra = arima_location_variables(mats, res, est, err)
     coords: dict[str, Any] = {}
     if deflection is not None:
         more, coords = deflection_variables(deflection, mats.states, healthy, settings.level, deflection.seed)
