@@ -15,6 +15,10 @@ if not workflow.overwrite_configfiles:
     configfile: "config/config.yaml"
 
 
+# the report's first screen: the study's answer (results/<study>/report.rst, written by the run)
+report: "workflow/report/workflow.rst"
+
+
 include: "workflow/rules/common.smk"
 
 
@@ -38,3 +42,4 @@ rule all:
         rules.detection.input,
         FIGURES,
         IN_SAMPLE_OUTPUTS,
+        f"{RESULTS}/report.rst",

@@ -12,6 +12,8 @@ Prints a table and writes benchmarks/results/latest.json. Sections:
 4. study     the default study end to end with -j2, both engines
 5. scaling   dry-run DAG build for ~1k/5k/20k jobs; detection over 10,000 synthetic feature files
 6. location  the deflection family's location at the default study's settings (benchmarks/location.py)
+7. bundling  the default study -j2, per passage and bundled, beside its compute (benchmarks/cluster.py)
+8. cluster   tiny and default study on a single-node SLURM vs locally; 20,000-passage dry run
 
 Timings are medians; the machine is shared, so read ratios measured in the same run.
 """
@@ -308,6 +310,20 @@ def bench_location() -> list[dict]:
     return location.run()
 
 
+def bench_bundling() -> list[dict]:
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    import cluster
+
+    return cluster.bench_bundling()
+
+
+def bench_cluster() -> list[dict]:
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    import cluster
+
+    return cluster.bench_cluster()
+
+
 def print_table(rows: list[dict]) -> None:
     for row in rows:
         items = [
@@ -321,7 +337,9 @@ def print_table(rows: list[dict]) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
-        "--only", nargs="*", choices=["passage", "arima", "jobs", "study", "scaling", "location"]
+        "--only",
+        nargs="*",
+        choices=["passage", "arima", "jobs", "study", "scaling", "location", "bundling", "cluster"],
     )
     parser.add_argument("--quick", action="store_true", help="fewer repeats, skip the end-to-end study")
     args = parser.parse_args()
@@ -329,7 +347,7 @@ def main() -> None:
     chosen = args.only or (
         ["passage", "arima", "jobs", "scaling"]
         if args.quick
-        else ["passage", "arima", "jobs", "study", "scaling", "location"]
+        else ["passage", "arima", "jobs", "study", "scaling", "location", "bundling", "cluster"]
     )
     rows: list[dict] = []
     for name in chosen:
@@ -341,6 +359,8 @@ def main() -> None:
             "study": bench_study,
             "scaling": bench_scaling,
             "location": bench_location,
+            "bundling": bench_bundling,
+            "cluster": bench_cluster,
         }[name]()
         print_table(section)
         print(f"           ({name}: {time.perf_counter() - t:.0f} s)", flush=True)

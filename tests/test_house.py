@@ -64,7 +64,8 @@ def readme_defaults():
         key = re.fullmatch(r"`([a-z_.0-9]+)`", cells[0])
         if not key or cells[column] == "" or cells[column].startswith("-"):
             continue
-        name = key.group(1) if section == "study" else f"{section}.{key.group(1)}"
+        # a top-level key (study, passages_per_job) has a section of its own name
+        name = key.group(1) if key.group(1) == section else f"{section}.{key.group(1)}"
         out[name] = _value(cells[column].replace("`", ""))
     return out
 

@@ -55,7 +55,11 @@ def snakemake(workdir: Path, *args: str, check: bool = True) -> subprocess.Compl
 def planned_jobs(workdir: Path) -> dict[str, int]:
     """Rule -> job count of a dry run ({} when nothing is to be done)."""
     out = snakemake(workdir, "-n")
-    text = out.stdout + out.stderr
+    return planned_jobs_of(out.stdout + out.stderr)
+
+
+def planned_jobs_of(text: str) -> dict[str, int]:
+    """Rule -> job count of a dry run's printed job stats."""
     counts: dict[str, int] = {}
     if "Job stats:" not in text:
         return counts
@@ -145,6 +149,68 @@ def test_report_gathers_the_figures(studies, tmp_path):
     assert report.stat().st_size > 10_000
 
 
+CHROMIUM_FLAGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    # this machine has no network: Chromium's own connections would be refused by the dozen
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
+
+
+@pytest.fixture(scope="module")
+def chromium():
+    """Debian's headless Chromium (tests/browser/chromium.sh installs it if absent)."""
+    pytest.importorskip("playwright", reason="pip install -e '.[test]'")
+    found = subprocess.run(
+        ["bash", str(REPO / "tests/browser/chromium.sh")], capture_output=True, text=True, timeout=900
+    )
+    if found.returncode == 3:
+        pytest.skip(found.stderr.strip())
+    assert found.returncode == 0, found.stderr
+    return found.stdout.strip().splitlines()[-1]
+
+
+def test_report_opens_on_the_answer_in_a_browser(studies, chromium, tmp_path):
+    from playwright.sync_api import sync_playwright
+
+    report = tmp_path / "report.html"
+    snakemake(studies["2"], "--report", str(report))
+    html = report.read_text()
+    # each figure's own caption, with this study's numbers (the threshold of detection.nc)
+    import xarray as xr
+
+    with xr.open_dataset(studies["2"] / "results/tiny/detection.nc") as ds:
+        s = int(np.argmin(np.abs(ds.sensor_x.values - TINY["detection"]["existence_sensor"])))
+        threshold = float(ds.threshold.values[s])
+    assert f"D² = {threshold:.4g}" in html and "Passages above the line" in html
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=chromium, args=CHROMIUM_FLAGS)
+        try:
+            page = browser.new_page(viewport={"width": 1280, "height": 900})
+            page.goto(report.as_uri())
+            page.get_by_text("Study tiny: the answer").wait_for(timeout=30_000)
+            page.wait_for_timeout(500)
+            screen = {"x": 0, "y": 0, "width": 1280, "height": 900}
+
+            def on_first_screen(locator) -> bool:
+                box = locator.bounding_box()
+                return bool(box) and box["y"] >= 0 and box["y"] + box["height"] <= screen["height"]
+
+            table = page.locator("table", has_text="ARIMA AUC")
+            assert table.count() == 1 and table.is_visible() and on_first_screen(table)
+            assert table.get_by_text("healthy").count() >= 1
+            for name in ("existence", "location", "severity"):
+                img = page.locator(f"img[alt='{name}']")
+                assert img.count() == 1 and img.is_visible() and on_first_screen(img), name
+                assert img.evaluate("i => i.complete && i.naturalWidth > 100"), f"{name} did not decode"
+            page.screenshot(path=str(tmp_path / "first_screen.png"))
+        finally:
+            browser.close()
+
+
 def test_second_run_does_nothing(studies):
     assert planned_jobs(studies["2"]) == {}
 
@@ -152,6 +218,47 @@ def test_second_run_does_nothing(studies):
 def test_the_default_profile_is_loaded(studies):
     out = snakemake(studies["2"], "-n")
     assert "Using workflow specific profile profiles/default" in out.stdout + out.stderr
+
+
+def result_bytes(results: Path) -> dict[str, bytes]:
+    """Every netCDF and CSV result file's bytes (logs and timings left out)."""
+    return {
+        str(p.relative_to(results)): p.read_bytes()
+        for p in sorted(results.rglob("*"))
+        if p.suffix in (".nc", ".csv") and "benchmarks" not in p.parts
+    }
+
+
+def test_bundled_jobs_write_the_same_bytes_and_a_new_passage_reruns_one_bundle(tmp_path):
+    wd = make_workdir(tmp_path / "study", TINY)
+    snakemake(wd, "-j2")
+    res = wd / "results" / "tiny"
+    per_passage = result_bytes(res)
+    shutil.rmtree(res)
+    write_config(wd, {**TINY, "passages_per_job": 3})
+    plan = planned_jobs(wd)
+    # 4 baseline passages in bundles of 3 and 1, two test passages per state in one
+    assert plan["simulate_passage__000_002"] == 1 and plan["simulate_passage__003_003"] == 1
+    assert plan["simulate_passage__000_001"] == 2 and "simulate_passage" not in plan
+    snakemake(wd, "-j2")
+    bundled = result_bytes(res)
+    assert len(bundled) > 20 and bundled == per_passage
+    assert (res / "logs/simulate/nominal/healthy/0/baseline/000-002.log").read_text().count("passage ") == 3
+    # one more baseline passage: only the last baseline bundle, now 003-004, and what follows
+    cfg = changed(lambda c: c["observations"].update(baseline=5))
+    write_config(wd, {**cfg, "passages_per_job": 3})
+    plan = planned_jobs(wd)
+    for rule in ("simulate_passage", "fit_features", "deflection_features"):
+        assert plan.get(f"{rule}__003_004") == 1 and f"{rule}__000_002" not in plan, plan
+    assert "simulate_passage__000_001" not in plan and plan["detect"] == 1
+
+
+def test_the_slurm_profile_bundles_passages(studies):
+    out = snakemake(studies["2"], "--profile", "workflow/profiles/slurm", "-n", "--forceall")
+    text = out.stdout + out.stderr
+    assert "Using profiles workflow/profiles/slurm and workflow specific profile profiles/default" in text
+    jobs = planned_jobs_of(text)
+    assert jobs["simulate_passage__000_003"] == 1 and jobs["simulate_passage__000_001"] == 2
 
 
 @pytest.fixture

@@ -22,9 +22,13 @@ for _var in (
     "MKL_NUM_THREADS",
 ):
     os.environ.setdefault(_var, "1")
+# HDF5's file locks fail on many network filesystems (NFS, Lustre: "unable to lock file"), and
+# no file here is read while written (each is written under a temporary name, then renamed)
+os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
 
 from vbishm import config as study_config
 from vbishm import plots, provenance
+from vbishm import report as report_text
 from vbishm.states import HEALTHY, severity_label
 
 for _path in getattr(workflow, "configfiles", []) or []:
@@ -75,6 +79,53 @@ onsuccess:
 def passage_label(i):
     """The path label of passage index ``i`` (the ``seed`` wildcard): 0 -> '000'."""
     return f"{i:03d}"
+
+
+PER_JOB = config["passages_per_job"]
+
+
+def passage_jobs():
+    """The passage stages' rules: (name suffix, passage labels, roles) for each.
+
+    With passages_per_job 1, one rule whose ``seed`` wildcard makes one job per
+    passage (labels None). Otherwise one rule for each range of passage indices, its labels
+    are written into the paths and (cell, case, severity, role) stay wildcards, so that
+    one job makes one state's consecutive passages, and adding a passage reruns only
+    the last bundle of each state.
+    """
+    if PER_JOB == 1:
+        return [("", None, "baseline|test")]
+    ranges = {}
+    for role, n in (("baseline", N_BASELINE), ("test", N_TEST)):
+        for start in range(0, n, PER_JOB):
+            ranges.setdefault((start, min(start + PER_JOB, n)), []).append(role)
+    return [
+        (
+            f"__{passage_label(a)}_{passage_label(b - 1)}",
+            [passage_label(i) for i in range(a, b)],
+            "|".join(roles),
+        )
+        for (a, b), roles in ranges.items()
+    ]
+
+
+def per_passage(pattern, labels):
+    """``pattern`` for each passage label of a bundle, or as it is ({seed} a wildcard)."""
+    if labels is None:
+        return [pattern]
+    return [pattern.replace("{seed}", label) for label in labels]
+
+
+def per_job(pattern, labels):
+    """A job's log or benchmark file: per passage, or per bundle (first-last label)."""
+    if labels is None:
+        return pattern
+    return pattern.replace("{seed}", f"{labels[0]}-{labels[-1]}")
+
+
+def job_runtime(labels, minutes):
+    """Minutes of wall time asked for a job of ``minutes`` per passage."""
+    return minutes * (1 if labels is None else len(labels))
 
 
 def baseline_keys():
@@ -196,6 +247,8 @@ FIGURES = [
     f"{RESULTS}/figures/{name}.png"
     for name in [*DETECTION_FIGURES, "passage_overview", "order_selection"]
 ]
+# the paper's three questions on the report's first screen
+FRONT_FIGURES = report_text.FRONT_FIGURES["grid" if GRID else "plain"]
 # the paper's in-sample protocol beside the held-out one (plain studies only)
 IN_SAMPLE = bool(config["detection"]["also_in_sample"]) and not GRID
 IN_SAMPLE_OUTPUTS = (

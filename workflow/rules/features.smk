@@ -1,26 +1,71 @@
-# Stage 2: one ARIMA fit per sensor of every passage file, one feature file per passage.
+# Stage 2: one ARIMA fit per sensor of every passage file, one feature file per passage, and the
+# quasi-static deflection file per passage; jobs per passage or per bundle, as stage 1.
 
 
-rule fit_features:
-    input:
-        PASSAGE,
-    output:
-        FEATURE,
-    log:
-        f"{LOGS}/features/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.log",
-    benchmark:
-        f"{BENCH}/features/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.tsv"
-    conda:
-        "../envs/vbishm.yaml"
-    threads: 1
-    resources:
-        mem_mb=400,
-        runtime=5,
-    params:
-        arima=canonical(config["features"]["arima"]),
-        code=CODE["features"],
-    script:
-        "../scripts/fit_features.py"
+for suffix, labels, roles in passage_jobs():
+
+    rule:
+        name:
+            f"fit_features{suffix}"
+        input:
+            per_passage(PASSAGE, labels),
+        output:
+            per_passage(FEATURE, labels),
+        log:
+            per_job(
+                f"{LOGS}/features/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.log",
+                labels,
+            ),
+        benchmark:
+            per_job(
+                f"{BENCH}/features/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.tsv",
+                labels,
+            )
+        wildcard_constraints:
+            role=roles,
+        conda:
+            "../envs/vbishm.yaml"
+        threads: 1
+        resources:
+            mem_mb=400,
+            runtime=job_runtime(labels, 5),
+        params:
+            arima=canonical(config["features"]["arima"]),
+            code=CODE["features"],
+        script:
+            "../scripts/fit_features.py"
+
+    rule:
+        name:
+            f"deflection_features{suffix}"
+        input:
+            per_passage(PASSAGE, labels),
+        output:
+            per_passage(DEFLECTION, labels),
+        log:
+            per_job(
+                f"{LOGS}/deflection/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.log",
+                labels,
+            ),
+        benchmark:
+            per_job(
+                f"{BENCH}/deflection/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.tsv",
+                labels,
+            )
+        wildcard_constraints:
+            role=roles,
+        conda:
+            "../envs/vbishm.yaml"
+        threads: 1
+        resources:
+            mem_mb=400,
+            runtime=job_runtime(labels, 5),
+        params:
+            deflection=canonical(config["features"]["deflection"]),
+            physics=physics_params,
+            code=CODE["deflection"],
+        script:
+            "../scripts/deflection_features.py"
 
 
 rule features:
@@ -55,26 +100,3 @@ rule order_selection:
         code=CODE["features"],
     script:
         "../scripts/order_selection.py"
-
-
-rule deflection_features:
-    input:
-        PASSAGE,
-    output:
-        DEFLECTION,
-    log:
-        f"{LOGS}/deflection/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.log",
-    benchmark:
-        f"{BENCH}/deflection/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.tsv"
-    conda:
-        "../envs/vbishm.yaml"
-    threads: 1
-    resources:
-        mem_mb=400,
-        runtime=5,
-    params:
-        deflection=canonical(config["features"]["deflection"]),
-        physics=physics_params,
-        code=CODE["deflection"],
-    script:
-        "../scripts/deflection_features.py"

@@ -1,16 +1,27 @@
 # Stage 4: figures, drawn from the detection file(s) (and one passage pair for the overview).
 
 
+# a figure takes a second or two: on a cluster it is drawn where Snakemake runs, not queued
+localrules:
+    plot_detection,
+    plot_passage_overview,
+    plot_order_selection,
+    report_front,
+
+
 rule plot_detection:
     input:
         DETECTION,
     output:
+        # the caption is written with the figure, from the study's numbers; the report's
+        # caption template includes it
         report(
             f"{RESULTS}/figures/{{figure}}.png",
-            caption="../report/detection.rst",
+            caption="../report/figure.rst",
             labels={"figure": "{figure}"},
             category="Detection",
         ),
+        f"{RESULTS}/figures/{{figure}}.rst",
     log:
         f"{LOGS}/plots/{{figure}}.log",
     wildcard_constraints:
@@ -41,10 +52,11 @@ use rule plot_detection as plot_detection_in_sample with:
     output:
         report(
             f"{RESULTS}/figures/in_sample/{{figure}}.png",
-            caption="../report/detection.rst",
+            caption="../report/figure.rst",
             labels={"figure": "{figure}"},
             category="Detection (in-sample, the paper's protocol)",
         ),
+        f"{RESULTS}/figures/in_sample/{{figure}}.rst",
     log:
         f"{LOGS}/plots/in_sample/{{figure}}.log",
 
@@ -111,7 +123,32 @@ rule plot_order_selection:
         runtime=5,
     params:
         order=config["features"]["arima"]["order"],
+        sensor=config["detection"]["existence_sensor"],
         style=canonical(config["plots"]),
         code=CODE["plots"],
     script:
         "../scripts/plot_order_selection.py"
+
+
+rule report_front:
+    input:
+        summary=[] if GRID else SUMMARY,
+        detection=f"{RESULTS}/detectability.nc" if GRID else DETECTION,
+        figures=[f"{RESULTS}/figures/{name}.png" for name in FRONT_FIGURES],
+    output:
+        # the first screen of `snakemake --report` (workflow/report/workflow.rst includes it)
+        f"{RESULTS}/report.rst",
+    log:
+        f"{LOGS}/plots/report_front.log",
+    conda:
+        "../envs/vbishm.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    params:
+        study=STUDY,
+        baseline=N_BASELINE,
+        code=CODE["plots"],
+    script:
+        "../scripts/report_front.py"

@@ -205,6 +205,15 @@ properties:
       items: {type: number}
       minItems: 1
       uniqueItems: true
+  passages_per_job:
+    type: integer
+    minimum: 1
+    maximum: 10000
+    default: 1
+    description: >-
+      passages simulated (and fitted) per job. 1: one job, and one cached rerun, per passage;
+      more: bundles of one state's consecutive passages, for clusters, where every job costs
+      seconds. Changes no result (top level, so that `--config passages_per_job=50` is a number)
   plots:
     type: object
     additionalProperties: false

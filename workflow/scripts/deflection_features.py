@@ -1,6 +1,9 @@
-"""The quasi-static deflection of one passage on the position grid (thin: see vbishm.features.deflection)."""
+"""The quasi-static deflection of a job's passages, one or a bundle, on the position grid.
 
-from vbishm.jobs import job_log, job_metadata, regenerate_if_corrupt
+Thin: the method lives in vbishm.features.deflection.
+"""
+
+from vbishm.jobs import job_log, passages, regenerate_if_corrupt
 
 with job_log(snakemake) as log:
     import numpy as np
@@ -10,32 +13,31 @@ with job_log(snakemake) as log:
     from vbishm.passage import seed_sequence
 
     spec = config.deflection_spec(snakemake.params.deflection)
-    source = snakemake.input[0]
-    with regenerate_if_corrupt(log):
-        passage = io.read_passage(source, (spec.source,))
-    attrs = passage["attrs"]
     setup = config.passage_setup(snakemake.params.physics)
     vehicle = setup.vehicle.system()
-    # the speed a deployment measures (axle detectors, weigh-in-motion), with its error
-    true_speed = float(attrs["passage_speed"])
-    rng = np.random.default_rng(
-        seed_sequence(int(attrs["observations.seed"]), attrs["role"], int(attrs["seed"]), "speed_measurement")
-    )
-    speed = true_speed * (1 + spec.speed_error * rng.standard_normal())
     positions = position_grid(setup.bridge.span, vehicle.length, spec.position_step)
-    deflection = quasi_static(passage[spec.source], passage["time"], speed, positions, spec)
-    meta = {
-        **io.upstream_attrs(attrs),
-        "source": source,
-        "features.deflection": dict(snakemake.params.deflection),
-        "measured_speed": speed,
-        "axle_offsets": np.asarray(vehicle.offsets, dtype=float),
-        # the nominal vehicle's axle loads: what is known without weighing each passage
-        "axle_loads": np.asarray(vehicle.static_loads, dtype=float),
-        **job_metadata(snakemake),
-    }
-    io.write_deflection(snakemake.output[0], passage["sensor_x"], positions, deflection, meta)
-    log.info(
-        "deflection of %s from %s at %.3f m/s (true %.3f): %d sensors x %d positions",
-        source, spec.source, speed, true_speed, *deflection.shape,
-    )  # fmt: skip
+    for source, output, job_meta in passages(snakemake):
+        with regenerate_if_corrupt(log):
+            passage = io.read_passage(source, (spec.source,))
+        attrs = passage["attrs"]
+        # the speed a deployment measures (axle detectors, weigh-in-motion), with its error
+        true_speed = float(attrs["passage_speed"])
+        draw = (int(attrs["observations.seed"]), attrs["role"], int(attrs["seed"]), "speed_measurement")
+        rng = np.random.default_rng(seed_sequence(*draw))
+        speed = true_speed * (1 + spec.speed_error * rng.standard_normal())
+        deflection = quasi_static(passage[spec.source], passage["time"], speed, positions, spec)
+        stored = {
+            **io.upstream_attrs(attrs),
+            "source": source,
+            "features.deflection": dict(snakemake.params.deflection),
+            "measured_speed": speed,
+            "axle_offsets": np.asarray(vehicle.offsets, dtype=float),
+            # the nominal vehicle's axle loads: what is known without weighing each passage
+            "axle_loads": np.asarray(vehicle.static_loads, dtype=float),
+            **job_meta,
+        }
+        io.write_deflection(output, passage["sensor_x"], positions, deflection, stored)
+        log.info(
+            "deflection of %s from %s at %.3f m/s (true %.3f): %d sensors x %d positions",
+            source, spec.source, speed, true_speed, *deflection.shape,
+        )  # fmt: skip

@@ -1,13 +1,12 @@
-"""Draw one detection figure from detection.nc (thin: see vbishm.plots)."""
+"""Draw one detection figure and write its caption (thin: see vbishm.plots and vbishm.report)."""
 
 from vbishm.jobs import job_log
 
 with job_log(snakemake):
-    from vbishm import io, plots
+    from vbishm import io, plots, report
 
-    draw = plots.FIGURES[snakemake.wildcards.figure]
-    draw(
-        io.open_dataset(snakemake.input[0]),
-        snakemake.output[0],
-        plots.Style.from_config(snakemake.params.style),
-    )
+    name = snakemake.wildcards.figure
+    ds = io.open_dataset(snakemake.input[0])
+    plots.FIGURES[name](ds, snakemake.output[0], plots.Style.from_config(snakemake.params.style))
+    with io.atomic_path(snakemake.output[1]) as tmp:
+        tmp.write_text(report.CAPTIONS[name](ds) + "\n")

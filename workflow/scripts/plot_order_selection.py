@@ -12,6 +12,7 @@ with job_log(snakemake):
     plots.order_selection(
         table,
         snakemake.params.order,
+        float(snakemake.params.sensor),
         snakemake.output[0],
         plots.Style.from_config(snakemake.params.style),
     )

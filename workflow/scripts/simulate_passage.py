@@ -1,6 +1,6 @@
-"""Simulate one passage and store it (thin: the physics lives in vbishm.passage)."""
+"""Simulate a job's passages, one or a bundle, and store each (thin: the physics lives in vbishm.passage)."""
 
-from vbishm.jobs import job_log, job_metadata
+from vbishm.jobs import job_log, passages
 
 with job_log(snakemake) as log:
     from vbishm import config, io
@@ -10,11 +10,8 @@ with job_log(snakemake) as log:
     physics = snakemake.params.physics
     state = State.from_dict(snakemake.params.damage)
     setup = config.passage_setup(physics)
-    passage_index = int(snakemake.wildcards.seed)  # the path's "seed" is the passage index
     role = snakemake.wildcards.role
-    passage = simulate(
-        setup, config.zones(state), study_seed=snakemake.params.study_seed, role=role, index=passage_index
-    )
+    zones = config.zones(state)
     requested = state.length * len(state.centres)
     if abs(state.damaged_length - requested) > 1e-6 * max(requested, 1.0):
         log.warning(
@@ -24,28 +21,33 @@ with job_log(snakemake) as log:
             state.damaged_length,
             setup.bridge.element_length,
         )
-    attrs = {
-        "case": state.case,
-        "severity": state.severity,
-        "role": role,
-        "seed": passage_index,
-        "observations.seed": int(snakemake.params.study_seed),
-        "damage": {
-            "centres": list(state.centres),
-            "length": state.length,
-            "damaged_length": state.damaged_length,
-        },
-        **physics,
-        **job_metadata(snakemake),
-    }
-    io.write_passage(snakemake.output[0], passage, attrs)
-    log.info(
-        "passage %s/%s/%s: %d samples, speed %.3f m/s, f1 %.4f Hz, damaged %.2f m",
-        state.label,
-        role,
-        passage_index,
-        passage.time.size,
-        passage.speed,
-        passage.natural_frequency[0],
-        state.damaged_length,
-    )
+    for _, output, meta in passages(snakemake):
+        passage_index = int(meta["wildcards.seed"])  # the path's "seed" is the passage index
+        passage = simulate(
+            setup, zones, study_seed=snakemake.params.study_seed, role=role, index=passage_index
+        )
+        attrs = {
+            "case": state.case,
+            "severity": state.severity,
+            "role": role,
+            "seed": passage_index,
+            "observations.seed": int(snakemake.params.study_seed),
+            "damage": {
+                "centres": list(state.centres),
+                "length": state.length,
+                "damaged_length": state.damaged_length,
+            },
+            **physics,
+            **meta,
+        }
+        io.write_passage(output, passage, attrs)
+        log.info(
+            "passage %s/%s/%s: %d samples, speed %.3f m/s, f1 %.4f Hz, damaged %.2f m",
+            state.label,
+            role,
+            passage_index,
+            passage.time.size,
+            passage.speed,
+            passage.natural_frequency[0],
+            state.damaged_length,
+        )

@@ -521,7 +521,11 @@ def validate(cfg: Mapping[str, Any]) -> tuple[StudySize, list[str]]:
     obs = cfg["observations"]
     n_states = 1 + len(cfg["damage"]["cases"]) * len(cfg["damage"]["severities"])
     passages = len(cells) * (obs["baseline"] + n_states * obs["test"])
-    jobs = 2 * passages + 2 * len(cells) + 10
+    # one job per passage and stage, or per bundle of passages_per_job passages
+    per_job = int(cfg.get("passages_per_job", 1))
+    bundles = len(cells) * (-(-obs["baseline"] // per_job) + n_states * -(-obs["test"] // per_job))
+    stages = 3 if cfg["features"].get("deflection", {}).get("enabled", False) else 2
+    jobs = stages * bundles + 2 * len(cells) + 10
     if jobs > MAX_JOBS:
         raise ParameterError(
             "observations.baseline / observations.test / grid",

@@ -44,17 +44,45 @@ def job_log(smk: Any) -> Iterator[logging.Logger]:
         logging.captureWarnings(False)
 
 
-def job_metadata(smk: Any) -> dict[str, Any]:
-    """Wildcards, rule name, the code's identity and the stage's code digest, for a file's attributes."""
+BUNDLE_MARK = "__"
+"""A bundled rule is named ``<stage rule>__<first>_<last>``; files record the stage rule."""
+
+
+def job_metadata(smk: Any, passage: str | None = None) -> dict[str, Any]:
+    """Wildcards, rule name, the code's identity and the stage's code digest, for a file's attributes.
+
+    ``passage`` is the passage label of one file of a bundled job, whose rule has no
+    ``seed`` wildcard: the metadata is then what a one-passage job would have written.
+    """
     from .provenance import code_identity
 
     meta = {f"wildcards.{k}": str(v) for k, v in dict(smk.wildcards.items()).items()}
-    meta["rule"] = str(getattr(smk, "rule", ""))
+    if passage is not None:
+        meta["wildcards.seed"] = passage
+    meta["rule"] = str(getattr(smk, "rule", "")).split(BUNDLE_MARK)[0]
     meta.update(code_identity())
     code = getattr(smk.params, "code", None) if hasattr(smk, "params") else None
     if code:
         meta["vbishm.stage_digest"] = str(code)
     return meta
+
+
+def passages(smk: Any) -> Iterator[tuple[str | None, str, dict[str, Any]]]:
+    """The passages of a job: ``(input file or None, output file, metadata)`` for each.
+
+    A job makes one passage's file, or ``passages_per_job`` of them (a
+    bundle). A bundle's files differ only in the passage label, which is the file's
+    name (``.../<role>/<label>.nc``), and each gets the metadata a one-passage job
+    would give it: bundling changes no stored byte.
+    """
+    from pathlib import Path
+
+    inputs = list(smk.input) if len(smk.input) else [None] * len(smk.output)
+    if len(inputs) != len(smk.output):
+        raise ValueError(f"rule {smk.rule}: {len(inputs)} inputs for {len(smk.output)} passage files")
+    bundled = "seed" not in dict(smk.wildcards.items())
+    for source, output in zip(inputs, smk.output, strict=True):
+        yield source, output, job_metadata(smk, Path(output).stem if bundled else None)
 
 
 @contextmanager

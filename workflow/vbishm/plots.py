@@ -240,10 +240,15 @@ def passage_overview(
     ax.legend(fontsize="small")
     ax = axes[1, 0]
     s = int(np.argmin(np.abs(healthy.sensor_x.values - sensor)))
-    ax.plot(healthy.time.values, healthy.acceleration.values[s], lw=0.8, label="healthy")
+    ax.plot(healthy.time.values, healthy.acceleration.values[s], lw=0.9, color="k", label="healthy")
+    passage, study_seed = int(healthy.attrs.get("seed", 0)), healthy.attrs.get("observations.seed")
+    title = f"Test passage {passage} (study seed {study_seed})"
     if damaged is not None:
-        label = f"{damaged.attrs.get('case')} at {float(damaged.attrs.get('severity', 0)):.0%}"
-        ax.plot(damaged.time.values, damaged.acceleration.values[s], lw=0.8, alpha=0.8, label=label)
+        severity = float(damaged.attrs.get("severity", 0))
+        label = f"{damaged.attrs.get('case')} at {severity:.0%}, same road and seed"
+        trace = damaged.acceleration.values[s]
+        ax.plot(damaged.time.values, trace, "--", lw=0.8, color="tab:red", label=label)
+        title += f": healthy (black) and {label} (red, dashed)"
     ax.set_xlabel("time since the front axle reached the bridge (s)")
     ax.set_ylabel(f"acceleration at x = {healthy.sensor_x.values[s]:g} m (m s$^{{-2}}$)")
     ax.legend(fontsize="small")
@@ -257,11 +262,14 @@ def passage_overview(
     ax.set_xlabel("position on the span (m; grey: sensors)")
     ax.set_ylabel("mode shape (normalised)")
     ax.legend(fontsize="small")
+    fig.suptitle(title, fontsize="small")
     _save(fig, path, style, healthy.attrs)
 
 
-def order_selection(table: Sequence[Mapping[str, Any]], chosen: Sequence[int], path, style: Style = Style()):
-    """Median AIC and BIC over the (p, q) grid for each d, the chosen order marked."""
+def order_selection(
+    table: Sequence[Mapping[str, Any]], chosen: Sequence[int], sensor: float, path, style: Style = Style()
+):
+    """Median AIC and BIC over the (p, q) grid for each d, the chosen order marked; blank cells say why."""
     ds = sorted({int(r["d"]) for r in table})
     ps = sorted({int(r["p"]) for r in table})
     qs = sorted({int(r["q"]) for r in table})
@@ -292,9 +300,23 @@ def order_selection(table: Sequence[Mapping[str, Any]], chosen: Sequence[int], p
                     label="configured",
                 )
             ax.set_title(f"median {crit.upper()}, d = {d}", fontsize="medium")
-            fig.colorbar(im, ax=ax)
+            fig.colorbar(im, ax=ax, label=f"median {crit.upper()} (lower is better)")
+            _mark_blank(ax, table, d, ps, qs)
     axes[0, 0].legend(fontsize="x-small", loc="upper right")
+    n = max(int(r["n_records"]) for r in table)
+    title = f"ARIMA order: median over {n} healthy baseline record(s) at x = {sensor:g} m"
+    fig.suptitle(title, fontsize="small")
     _save(fig, path, style)
+
+
+def _mark_blank(ax, table: Sequence[Mapping[str, Any]], d: int, ps: list[int], qs: list[int]) -> None:
+    """Say in each blank cell why it is blank: never fitted, or no record's fit converged."""
+    fitted = {(int(r["p"]), int(r["q"])): int(r["n_converged"]) for r in table if int(r["d"]) == d}
+    for i, p in enumerate(ps):
+        for j, q in enumerate(qs):
+            why = "not fitted" if (p, q) not in fitted else ("no fit\nconverged" if not fitted[p, q] else "")
+            if why:
+                ax.text(j, i, why, ha="center", va="center", fontsize="xx-small", color="0.3")
 
 
 def _cell_labels(ds) -> list[str]:

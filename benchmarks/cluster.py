@@ -1,0 +1,173 @@
+"""Bundling and cluster targets (issue 10), side by side in one run, each beside its target.
+
+    python benchmarks/run.py --only bundling cluster
+
+bundling  the default study with `snakemake -j2`, one job per passage (passages_per_job 1)
+          and bundled (passages_per_job 25), beside its summed in-job compute / 2 cores
+cluster   on the single-node SLURM of tests/cluster/slurm.sh: the tiny and the default study
+          through `--profile workflow/profiles/slurm` against the same study run locally
+          (`-j2`), the scheduler and plugin cost per passage, and a dry run of a
+          20,000-passage study with the profile
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+SLURM = REPO / "tests/cluster/slurm.sh"
+PROFILE = ("--profile", "workflow/profiles/slurm")
+PASSAGE_STAGES = ("simulate", "features", "deflection")
+
+
+def workdir(tmp: Path, cfg: dict) -> Path:
+    """A copy of the checkout with ``cfg`` as its config, run as a user runs it."""
+    shutil.copy2(REPO / "Snakefile", tmp / "Snakefile")
+    ignore = shutil.ignore_patterns("__pycache__")
+    for folder in ("profiles", "workflow"):
+        shutil.copytree(REPO / folder, tmp / folder, ignore=ignore)
+    (tmp / "config").mkdir()
+    (tmp / "config" / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
+    return tmp
+
+
+def run(wd: Path, *args: str) -> tuple[float, str]:
+    exe = str(Path(sys.executable).with_name("snakemake"))
+    t = time.perf_counter()
+    out = subprocess.run([exe, *args], cwd=wd, capture_output=True, text=True)
+    wall = time.perf_counter() - t
+    if out.returncode:
+        raise RuntimeError(f"snakemake {' '.join(args)} failed:\n{out.stderr[-3000:]}")
+    return wall, out.stdout + out.stderr
+
+
+def in_job_seconds(results: Path, stages=None) -> float:
+    """Summed wall time of the jobs' own work (Snakemake's benchmark files), s."""
+    total = 0.0
+    for f in results.rglob("benchmarks/**/*.tsv"):
+        stage = f.relative_to(next(results.glob("*/benchmarks"))).parts[0].split(".")[0]
+        if stages is None or stage in stages:
+            total += float(f.read_text().splitlines()[1].split("\t")[0])
+    return total
+
+
+def status(ok: bool) -> str:
+    return "met" if ok else "missed"
+
+
+def study(name: str, **changes) -> dict:
+    cfg = yaml.safe_load((REPO / name).read_text())
+    cfg.update(changes)
+    return cfg
+
+
+def bench_bundling() -> list[dict]:
+    rows = []
+    for per_job in (1, 25):
+        with tempfile.TemporaryDirectory() as tmp:
+            wd = workdir(Path(tmp), study("config/config.yaml", passages_per_job=per_job))
+            wall, _ = run(wd, "-j2")
+            compute = in_job_seconds(wd / "results") / 2
+        rows.append(
+            {
+                "section": "bundling",
+                "case": f"default study -j2, passages_per_job {per_job}",
+                "wall_s": wall,
+                "compute_per_core_s": compute,
+                "ratio": wall / compute,
+                "target": "bundled <= 2x compute/cores" if per_job > 1 else "(per-passage, reference)",
+                **({"status": status(wall <= 2 * compute)} if per_job > 1 else {}),
+            }
+        )
+    return rows
+
+
+def slurm_up() -> str:
+    up = subprocess.run(["bash", str(SLURM), "up"], capture_output=True, text=True)
+    if up.returncode:
+        raise RuntimeError(f"no SLURM: {up.stderr.strip()}")
+    return up.stdout.strip()
+
+
+def job_overhead(text: str, results: Path, passages: int) -> float:
+    """Core-seconds per passage that the passage stages' cluster jobs spent outside their
+    scripts: each job's run time (scontrol, which keeps a job MinJobAge s) minus its work."""
+    ids = re.findall(r"submitted with SLURM jobid (\d+)", text)
+    run_time = 0.0
+    for job in ids:
+        info = subprocess.run(["scontrol", "show", "job", job], capture_output=True, text=True).stdout
+        if not any(f"rule_{s}" in info for s in ("simulate_passage", "fit_features", "deflection_features")):
+            continue
+        h, m, s = (int(v) for v in re.search(r"RunTime=(\d+):(\d+):(\d+)", info).groups())
+        run_time += 3600 * h + 60 * m + s
+    return (run_time - in_job_seconds(results, PASSAGE_STAGES)) / passages
+
+
+def bench_cluster() -> list[dict]:
+    """The cluster section (see the module's docstring); starts SLURM if it does not answer."""
+    started = slurm_up()
+    rows = []
+    try:
+        full = {**study("tests/data/tiny.yaml"), "observations": {"baseline": 50, "test": 50, "seed": 7}}
+        for name, cfg, target in (
+            ("tiny", study("tests/data/tiny.yaml"), 3),
+            ("default", study("config/config.yaml"), 2),
+            # bundles of 25 filled (50 passages per state and role): the regime of big studies
+            ("tiny physics, 50 passages per state", full, None),
+        ):
+            passages = cfg["observations"]["baseline"] + cfg["observations"]["test"] * (
+                1 + len(cfg["damage"]["cases"]) * len(cfg["damage"]["severities"])
+            )
+            with tempfile.TemporaryDirectory() as a, tempfile.TemporaryDirectory() as b:
+                local, _ = run(workdir(Path(a), cfg), "-j2")
+                wd = workdir(Path(b), cfg)
+                cluster, text = run(wd, *PROFILE)
+                overhead = job_overhead(text, wd / "results", passages)
+            rows.append(
+                {
+                    "section": "cluster",
+                    "case": f"{name} study: SLURM profile vs local -j2",
+                    "local_s": local,
+                    "slurm_s": cluster,
+                    "ratio": cluster / local,
+                    **(
+                        {"target": f"<= {target}x", "status": status(cluster <= target * local)}
+                        if target
+                        else {}
+                    ),
+                }
+            )
+            rows.append(
+                {
+                    "section": "cluster",
+                    "case": f"{name} study: scheduler + plugin core-s per passage",
+                    "core_s": overhead,
+                    "target": "<= 1 core-s",
+                    "status": status(overhead <= 1),
+                }
+            )
+        big = study("config/config.yaml")
+        big["observations"] = {**big["observations"], "baseline": 100, "test": 1990}  # 20,000 passages
+        with tempfile.TemporaryDirectory() as tmp:
+            dry, _ = run(workdir(Path(tmp), big), *PROFILE, "-n")
+        rows.append(
+            {
+                "section": "cluster",
+                "case": "dry run, 20,000 passages, SLURM profile",
+                "wall_s": dry,
+                "target": "< 60 s",
+                "status": status(dry < 60),
+            }
+        )
+    finally:
+        if started == "started":
+            subprocess.run(["bash", str(SLURM), "down"], check=False)
+    return rows

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Headless Chromium for the report test: prints its path, installing Debian's chromium if absent.
+# Exits 3 with the reason on stderr where it cannot be installed (not root, no apt-get).
+set -euo pipefail
+for exe in chromium chromium-browser; do
+    if command -v "$exe" >/dev/null; then command -v "$exe"; exit 0; fi
+done
+[ "$(id -u)" = 0 ] || { echo "chromium is not installed and this is not root" >&2; exit 3; }
+command -v apt-get >/dev/null || { echo "chromium is not installed and there is no apt-get" >&2; exit 3; }
+echo "installing chromium from Debian" >&2
+apt-get update -qq >&2
+DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >&2
+command -v chromium

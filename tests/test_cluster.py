@@ -1,0 +1,146 @@
+"""The tiny study on a real single-node SLURM, through the shipped profile, as a user runs it.
+
+``tests/cluster/slurm.sh up`` installs (Debian), configures and starts SLURM on this machine;
+the tests are skipped, with its reason, only where that is impossible (not root, no apt-get).
+"""
+
+import filecmp
+import shutil
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+from test_workflow import REPO, TINY, flip_used_bytes, make_workdir, planned_jobs_of, snakemake
+
+pytestmark = [pytest.mark.workflow, pytest.mark.cluster]
+
+SLURM = REPO / "tests/cluster/slurm.sh"
+PROFILE = ("--profile", "workflow/profiles/slurm")
+# per-run files that are not results: logs, timings, the run record
+NOT_RESULTS = {"logs", "benchmarks", "study.yaml"}
+
+
+@pytest.fixture(scope="module")
+def slurm():
+    """A SLURM that answers; the daemons this fixture started are stopped, whatever happens."""
+    pytest.importorskip("snakemake_executor_plugin_slurm", reason="pip install -e '.[cluster]'")
+    up = subprocess.run(["bash", str(SLURM), "up"], capture_output=True, text=True, timeout=900)
+    if up.returncode == 3:
+        pytest.skip(up.stderr.strip())
+    assert up.returncode == 0, f"SLURM did not start:\n{up.stdout}\n{up.stderr}"
+    try:
+        yield up.stdout.strip()
+    finally:
+        if up.stdout.strip() == "started":
+            subprocess.run(["bash", str(SLURM), "down"], check=False)
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    """One copy of the checkout with the tiny study, run locally (``snakemake -j2``) first: its
+    results are the reference of every cluster run, which each start from no results in the
+    same folder (files record the checkout's path, so a run elsewhere differs in that)."""
+    wd = make_workdir(tmp_path_factory.mktemp("cluster"), TINY)
+    snakemake(wd, "-j2")
+    reference = tmp_path_factory.mktemp("local") / "tiny"
+    shutil.copytree(wd / "results" / "tiny", reference)
+    return wd, reference
+
+
+def result_files(root: Path) -> list[Path]:
+    return sorted(
+        p.relative_to(root)
+        for p in root.rglob("*")
+        if p.is_file() and p.relative_to(root).parts[0] not in NOT_RESULTS
+    )
+
+
+def assert_same_results(a: Path, b: Path) -> None:
+    """Every result file of ``a`` exists in ``b`` with the same bytes, and no other."""
+    files = result_files(a)
+    assert files and files == result_files(b)
+    differ = [str(f) for f in files if not filecmp.cmp(a / f, b / f, shallow=False)]
+    assert not differ, f"differ from the local run: {differ}"
+
+
+def no_results(study) -> tuple[Path, Path]:
+    wd, reference = study
+    shutil.rmtree(wd / "results" / "tiny", ignore_errors=True)
+    return wd, reference
+
+
+def test_slurm_run_equals_the_local_run_and_a_rerun_does_nothing(slurm, study):
+    wd, local = no_results(study)
+    out = snakemake(wd, *PROFILE)
+    text = out.stdout + out.stderr
+    assert "has been submitted with SLURM jobid" in text
+    # bundled: one job per state and role, not one per passage
+    assert "simulate_passage__000_003" in text and "rule simulate_passage:" not in text
+    assert_same_results(local, wd / "results" / "tiny")
+    again = snakemake(wd, *PROFILE)
+    assert "Nothing to be done" in again.stdout + again.stderr
+
+
+def running_job(rule: str, timeout: float = 300.0) -> str:
+    """The SLURM id of a running job of ``rule`` (the plugin puts the rule in the comment)."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        listing = subprocess.run(["squeue", "-h", "-o", "%i %T %k"], capture_output=True, text=True).stdout
+        for line in listing.splitlines():
+            job, state, comment = (line.split(None, 2) + ["", ""])[:3]
+            if state == "RUNNING" and rule in comment:
+                return job
+        time.sleep(0.2)
+    raise AssertionError(f"no running job of {rule} within {timeout} s")
+
+
+def test_cancelled_job_leaves_nothing_complete_and_is_redone(slurm, study):
+    wd, local = no_results(study)
+    run = subprocess.Popen(
+        [shutil.which("snakemake") or "snakemake", *PROFILE],
+        cwd=wd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    try:
+        job = running_job("simulate_passage__000_003")
+        cancelled = time.time()
+        subprocess.run(["scancel", job], check=True)
+        text, _ = run.communicate(timeout=900)
+    finally:
+        if run.poll() is None:
+            run.kill()
+    assert "CANCELLED" in text or "failed" in text, text[-3000:]
+    # the profile retries it; whatever survives of the cancelled job was made after the cancel
+    if run.returncode != 0:
+        snakemake(wd, *PROFILE)
+    res = wd / "results" / "tiny"
+    baseline = sorted((res / "passages/nominal/healthy/0/baseline").glob("*.nc"))
+    assert len(baseline) == 4 and all(p.stat().st_mtime > cancelled for p in baseline)
+    assert not list(res.rglob("*.tmp*"))
+    assert_same_results(local, res)
+    again = snakemake(wd, *PROFILE)
+    assert "Nothing to be done" in again.stdout + again.stderr
+
+
+def test_failed_job_is_retried_reported_and_resumed_after_the_fix(slurm, study):
+    wd, local = no_results(study)
+    snakemake(wd, "-j2", "passages")  # the passages locally, then a corrupt one on the cluster
+    res = wd / "results" / "tiny"
+    flip_used_bytes(res / "passages/nominal/healthy/0/baseline/002.nc")
+    out = snakemake(wd, *PROFILE, check=False)
+    text = out.stdout + out.stderr
+    assert out.returncode != 0
+    log = "results/tiny/logs/features/nominal/healthy/0/baseline/000-003.log"
+    assert log in text, text[-4000:]
+    assert "corrupt" in (wd / log).read_text()
+    assert "Trying to restart job" in text, "the profile's one retry"
+    # finished jobs are kept: the fix (a plain rerun) redoes only the corrupt passage's bundle
+    dry = snakemake(wd, *PROFILE, "-n")
+    plan = planned_jobs_of(dry.stdout + dry.stderr)
+    assert plan.get("simulate_passage__000_003") == 1 and "simulate_passage__000_001" not in plan
+    assert plan.get("fit_features__000_003") == 1 and "fit_features__000_001" not in plan
+    snakemake(wd, *PROFILE)
+    assert_same_results(local, res)

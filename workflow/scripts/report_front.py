@@ -1,0 +1,21 @@
+"""The report's first screen: what was studied, the summary table, the three questions' figures."""
+
+from vbishm.jobs import job_log
+
+with job_log(snakemake):
+    import csv
+    from pathlib import Path
+
+    from vbishm import io, report
+
+    ds = io.open_dataset(snakemake.input.detection)
+    figures = {Path(f).stem: Path(f).read_bytes() for f in snakemake.input.figures}
+    if snakemake.input.summary:  # a plain study: its summary table
+        with open(snakemake.input.summary) as fh:
+            rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
+        what = report.describe(ds, snakemake.params.baseline)
+    else:  # a grid study: the detectability file, one summary per cell
+        rows, what = None, report.describe_grid(ds, snakemake.params.baseline)
+    text = report.front_page(snakemake.params.study, what, rows, figures)
+    with io.atomic_path(snakemake.output[0]) as tmp:
+        tmp.write_text(text)

@@ -1,0 +1,287 @@
+"""The report's words: each figure's caption and the front page, written from the study's own numbers.
+
+Snakemake's report shows ``workflow/report/workflow.rst`` on its first screen and each figure
+with its caption; both only include the reStructuredText files written here, after the
+study ran, so that what a reader sees states this study's threshold, passages and results.
+"""
+
+from __future__ import annotations
+
+import base64
+import textwrap
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from .states import HEALTHY
+
+
+def _protocol(ds) -> str:
+    if ds.attrs["reference"] == "in_sample":
+        return "in-sample reference (the paper's protocol: the test passages are their own reference)"
+    return "held-out baseline reference (passages not in the test set)"
+
+
+def _threshold(ds, s: int) -> str:
+    method = {"f": "Hotelling T² (F)", "chi2": "chi-squared", "empirical": "empirical"}.get(
+        str(ds.attrs["threshold_method"]), str(ds.attrs["threshold_method"])
+    )
+    level, value = float(ds.attrs["threshold_level"]), float(ds.threshold.values[s])
+    return f"{method} threshold at level {level:g}, D² = {value:.4g}"
+
+
+def _states(ds, damaged_only: bool = True) -> list[int]:
+    return [k for k in range(ds.sizes["state"]) if not damaged_only or str(ds.case.values[k]) != HEALTHY]
+
+
+def _label(ds, k: int) -> str:
+    if str(ds.case.values[k]) == HEALTHY:
+        return "healthy"
+    return f"{ds.case.values[k]} {float(ds.severity.values[k]):.0%}"
+
+
+def _sensor(ds) -> int:
+    return int(np.argmin(np.abs(ds.sensor_x.values - float(ds.attrs["existence_sensor"]))))
+
+
+def _passages(ds) -> str:
+    n_ref = int(np.max(ds.n_reference.values))
+    return f"{ds.sizes['observation']} test passages per state; {_protocol(ds)}, {n_ref} passages"
+
+
+def _metres(value: float) -> str:
+    return "-" if not np.isfinite(value) else f"{value:.1f} m"
+
+
+def existence(ds) -> str:
+    s, h = _sensor(ds), [str(c) for c in ds.case.values].index(HEALTHY)
+    rates = "; ".join(f"{_label(ds, k)}: {float(ds.detection_rate.values[k, s]):.0%}" for k in _states(ds))
+    level = float(ds.attrs["threshold_level"])
+    return (
+        f"**Is there damage?** Squared Mahalanobis distance D² of the ARIMA coefficients of every "
+        f"test passage at the sensor at x = {ds.sensor_x.values[s]:g} m, one point per passage (they are "
+        f"independent), one panel per severity; the red line is the {_threshold(ds, s)}. "
+        f"{_passages(ds)}. Passages above the line: {rates}. Healthy test passages above it "
+        f"(false alarms): {float(ds.detection_rate.values[h, s]):.0%}, against {1 - level:.0%} nominal."
+    )
+
+
+def location(ds) -> str:
+    h = [str(c) for c in ds.case.values].index(HEALTHY)
+    outliers = [
+        f"{x:g} m"
+        for x, n in zip(ds.sensor_x.values, ds.arima_outlier_passages.values[h], strict=True)
+        if n > 0
+    ]
+    found = "; ".join(
+        f"{_label(ds, k)} at {ds.damage_centres.values[k]} m: "
+        f"{_metres(float(ds.estimated_location.values[k]))} "
+        f"(error {_metres(float(ds.location_error.values[k]))})"
+        for k in _states(ds)
+    )
+    return (
+        "**Where is it? (the paper's rule)** Damage index, the sum of D² over a state's "
+        f"{ds.sizes['observation']} test passages, at each of the {ds.sizes['sensor']} sensors; vertical "
+        f"lines are the true centres, and the estimate is the sensor with the largest index: {found}. "
+        + (
+            f"Red crosses mark sensors where one healthy passage carries over half the healthy index "
+            f"(an outlier fit, not a finding): {', '.join(outliers)}."
+            if outliers
+            else "No sensor's healthy index is carried by a single passage."
+        )
+    )
+
+
+def severity(ds) -> str:
+    x = ds.sensor_x.values
+    parts = []
+    for case in dict.fromkeys(str(ds.case.values[k]) for k in _states(ds)):
+        k = [j for j in _states(ds) if str(ds.case.values[j]) == case][0]
+        centre = float(str(ds.damage_centres.values[k]).split(",")[0])
+        s = int(np.argmin(np.abs(x - centre)))
+        rho = float(ds.severity_spearman.values[k, s])
+        rho_e = float(ds.severity_spearman.values[k, _sensor(ds)])
+        parts.append(
+            f"{case} ({centre:g} m): nearest sensor {x[s]:g} m, rho {rho:.2f}; "
+            f"existence sensor rho {rho_e:.2f}"
+        )
+    return (
+        "**How severe?** Damage index against severity for each case, at the sensor nearest its "
+        "damage (solid; of two equally near sensors the lower position) and at the existence sensor "
+        f"(dotted), with the healthy test set at severity 0. Spearman's rho of index against severity "
+        f"(+1: rises monotonically): {'; '.join(parts)}. {_passages(ds)}."
+    )
+
+
+def location_methods(ds) -> str:
+    rows = []
+    for k in _states(ds):
+        cells = [
+            f"{name} {_metres(float(ds[var].values[k]))}"
+            for var, name in (
+                ("location_arima_sum_m", "ARIMA sum"),
+                ("location_arima_robust_m", "ARIMA robust"),
+                ("location_deflection_m", "deflection"),
+            )
+            if var in ds
+        ]
+        rows.append(f"{_label(ds, k)} (true {ds.damage_centres.values[k]} m): {', '.join(cells)}")
+    return (
+        "**Where is it, by every method.** The paper's rule (largest summed D²), the robust ARIMA rule "
+        "(each sensor's median D² over its healthy median) and the quasi-static deflection template "
+        f"(Maxwell-Betti), pooled over {ds.sizes['observation']} passages (large markers) and per "
+        f"passage (dots): {'; '.join(rows)}."
+    )
+
+
+def deflection_change(ds) -> str:
+    locatable = [_label(ds, k) for k in _states(ds) if bool(ds.locatable_deflection.values[k])]
+    return (
+        "**The deflection family.** Mean change of the quasi-static deflection from the healthy "
+        "baseline against the front axle's position, per sensor (left), and the template fitted to it "
+        f"(right). The change is significant (statistic above {float(ds.deflection_threshold.values):.3g}, "
+        f"from 2,000 synthetic null draws) for: {', '.join(locatable) or 'no state'}."
+    )
+
+
+def _grid(name: str, what: str) -> Callable[[Any], str]:
+    def caption(ds) -> str:
+        s = _sensor(ds)
+        return (
+            f"**{name}.** {what}, over {ds.sizes['cell']} grid cells ({', '.join(map(str, ds.cell.values))}) "
+            f"and every damage case and severity, at the sensor at x = {ds.sensor_x.values[s]:g} m; "
+            f"{int(ds.attrs['observations.test'])} test passages per state, threshold level "
+            f"{float(ds.attrs['threshold_level']):g} ({ds.attrs['threshold_method']})."
+        )
+
+    return caption
+
+
+CAPTIONS: dict[str, Callable[[Any], str]] = {
+    "existence": existence,
+    "location": location,
+    "severity": severity,
+    "location_methods": location_methods,
+    "deflection_change": deflection_change,
+    "pod": _grid("Probability of detection", "The fraction of a state's passages above the threshold"),
+    "auc_map": _grid("AUC map", "ROC AUC of damaged against healthy test distances (0.5: chance)"),
+    "location_map": _grid(
+        "Location error, deflection family", "Error of the deflection template's location (m)"
+    ),
+    "location_map_arima": _grid(
+        "Location error, robust ARIMA rule", "Error of the robust ARIMA location (m)"
+    ),
+}
+"""Caption of each figure of plots.FIGURES, by name, from its detection file."""
+
+FRONT_FIGURES = {"plain": ("existence", "location", "severity"), "grid": ("pod", "auc_map", "location_map")}
+"""The figures of the paper's three questions, on the report's first screen."""
+
+SUMMARY_COLUMNS = (
+    ("state", "state"),
+    ("detection_rate", "ARIMA rate"),
+    ("auc", "ARIMA AUC"),
+    ("detection_rate_deflection", "defl. rate"),
+    ("auc_deflection", "defl. AUC"),
+    ("location_deflection_m", "where, defl. (m)"),
+    ("location_arima_robust_m", "where, ARIMA (m)"),
+    ("severity_spearman_rho", "trend ρ"),
+)
+"""summary.csv's main columns at the existence sensor, with short headings (the page is narrow)."""
+
+
+def _cell(value: str) -> str:
+    try:
+        number = float(value)
+    except ValueError:
+        return value or "-"
+    return "-" if not np.isfinite(number) else f"{number:.2f}"
+
+
+def summary_table(rows: Sequence[Mapping[str, str]]) -> str:
+    """The summary's main columns at the existence sensor, as an RST list-table."""
+    columns = [(k, title) for k, title in SUMMARY_COLUMNS if k == "state" or (rows and k in rows[0])]
+    lines = [".. list-table::", "   :header-rows: 1", ""]
+    lines += [f"   {'*' if i == 0 else ' '} - {title}" for i, (_, title) in enumerate(columns)]
+    for r in rows:
+        state = "healthy" if r["case"] == HEALTHY else f"{r['case']} {float(r['severity']):.0%}"
+        cells = [state] + [_cell(r.get(k, "")) for k, _ in columns[1:]]
+        lines += [f"   {'*' if i == 0 else ' '} - {c}" for i, c in enumerate(cells)]
+    return "\n".join(lines) + "\n"
+
+
+def _image_row(figures: Mapping[str, bytes]) -> str:
+    """The figures side by side, embedded (the report is one self-contained file)."""
+    lines = [".. list-table::", "   :widths: " + " ".join(["1"] * len(figures)), ""]
+    for i, (name, png) in enumerate(figures.items()):
+        data = "\n".join(textwrap.wrap(base64.b64encode(png).decode(), 76))
+        lines += [
+            f"   {'*' if i == 0 else ' '} - .. image:: data:image/png;base64,",
+            textwrap.indent(data, " " * 10),
+        ]
+        lines += [f"          :alt: {name}", "          :width: 100%", ""]
+    return "\n".join(lines)
+
+
+def front_page(
+    study: str, what: str, rows: Sequence[Mapping[str, str]] | None, figures: Mapping[str, bytes]
+) -> str:
+    """The report's first screen: what was studied, the summary table, the three questions' figures."""
+    heading = f"Study {study}: the answer"
+    return "\n".join(
+        [
+            heading,
+            "=" * len(heading),
+            "",
+            what,
+            "",
+            "Rate: the share of a state's test passages above the threshold (for healthy, the false-alarm "
+            "rate); AUC: 0.5 is chance, 1 perfect separation from healthy; where: the estimated damage "
+            "centre (robust ARIMA rule and deflection template); trend ρ: Spearman's rho of the damage "
+            "index against severity at the existence sensor.",
+            "",
+            summary_table(rows)
+            if rows is not None
+            else "A grid study: each cell's summary is results/<study>/cells/<cell>/summary.csv, "
+            "and detectability.nc gathers them.",
+            "Is there damage, where, how severe (" + ", ".join(figures) + "; each with its caption under "
+            "Results, Detection):",
+            "",
+            _image_row(figures),
+            "",
+        ]
+    )
+
+
+def describe(ds, n_baseline: int) -> str:
+    """A few lines on what was studied, from the detection file's attributes."""
+    a = ds.attrs
+    vehicle = str(a.get("physics.vehicle.model", "vehicle")).replace("_", "-")
+    speed, span = float(a.get("physics.vehicle.speed", np.nan)), float(a.get("physics.bridge.span", np.nan))
+    order = tuple(int(v) for v in a["features.arima.order"])
+    sensors = ", ".join(f"{x:g}" for x in ds.sensor_x.values)
+    cases = {str(ds.case.values[k]): str(ds.damage_centres.values[k]) for k in _states(ds)}
+    severities = sorted({float(ds.severity.values[k]) for k in _states(ds)})
+    states = ", ".join(f"{c} at {x} m" for c, x in cases.items())
+    states += " at severities " + ", ".join(f"{v:.0%}" for v in severities)
+    return (
+        f"A {vehicle} at {speed:g} m/s "
+        f"over a {span:g} m simply supported girder; "
+        f"sensors at {sensors} m; damage cases {states}; {n_baseline} healthy baseline passages, "
+        f"{ds.sizes['observation']} test passages per state; ARIMA{order} "
+        f"features; {_protocol(ds)}; the table is at the existence sensor, "
+        f"x = {float(a['existence_sensor']):g} m, with the {_threshold(ds, _sensor(ds))}."
+    )
+
+
+def describe_grid(ds, n_baseline: int) -> str:
+    """What a grid (detectability) study varied, from its detectability file."""
+    cells = ", ".join(str(c) for c in ds.cell.values)
+    return (
+        f"A detectability map over {ds.sizes['cell']} grid cells ({cells}) and {ds.sizes['state']} states; "
+        f"{n_baseline} healthy baseline and {int(ds.attrs['observations.test'])} test passages per state "
+        f"and cell; ARIMA{tuple(int(v) for v in ds.attrs['features.arima.order'])} features; "
+        f"{_protocol(ds)}; threshold level {float(ds.attrs['threshold_level']):g} "
+        f"({ds.attrs['threshold_method']}) at x = {float(ds.attrs['existence_sensor']):g} m."
+    )
