@@ -52,7 +52,8 @@ def result_files(root: Path) -> list[Path]:
     return sorted(
         p.relative_to(root)
         for p in root.rglob("*")
-        if p.is_file() and p.relative_to(root).parts[0] not in NOT_RESULTS
+        # a quarantined file (<name>.corrupt) is kept for inspection, not a result
+        if p.is_file() and p.relative_to(root).parts[0] not in NOT_RESULTS and p.suffix != ".corrupt"
     )
 
 
@@ -135,7 +136,8 @@ def test_failed_job_is_retried_reported_and_resumed_after_the_fix(slurm, study):
     assert out.returncode != 0
     log = "results/tiny/logs/features/nominal/healthy/0/baseline/000-003.log"
     assert log in text, text[-4000:]
-    assert "corrupt" in (wd / log).read_text()
+    # the first attempt's log, as the run printed it (the retry rewrites the file)
+    assert "is corrupt" in text and "moved to" in text
     assert "Trying to restart job" in text, "the profile's one retry"
     # finished jobs are kept: the fix (a plain rerun) redoes only the corrupt passage's bundle
     dry = snakemake(wd, *PROFILE, "-n")
@@ -143,4 +145,5 @@ def test_failed_job_is_retried_reported_and_resumed_after_the_fix(slurm, study):
     assert plan.get("simulate_passage__000_003") == 1 and "simulate_passage__000_001" not in plan
     assert plan.get("fit_features__000_003") == 1 and "fit_features__000_001" not in plan
     snakemake(wd, *PROFILE)
+    assert (res / "passages/nominal/healthy/0/baseline/002.nc.corrupt").exists()
     assert_same_results(local, res)

@@ -41,7 +41,8 @@ def no_compiler(tmp_path_factory):
     # CC names a compiler that does not exist, and PATH holds no gcc/cc/clang
     bare = root / "bin"
     bare.mkdir()
-    for tool in ("git", "sh", "env"):
+    # which: the SLURM executor plugin, which Snakemake imports at start, runs `which sacct`
+    for tool in ("git", "sh", "env", "which"):
         if shutil.which(tool):
             (bare / tool).symlink_to(shutil.which(tool))
     path = os.pathsep.join([str(env_dir / "bin"), str(bare)])

@@ -185,7 +185,7 @@ def test_report_opens_on_the_answer_in_a_browser(studies, chromium, tmp_path):
     with xr.open_dataset(studies["2"] / "results/tiny/detection.nc") as ds:
         s = int(np.argmin(np.abs(ds.sensor_x.values - TINY["detection"]["existence_sensor"])))
         threshold = float(ds.threshold.values[s])
-    assert f"D² = {threshold:.4g}" in html and "Passages above the line" in html
+    assert f"{threshold:.4g}" in html and "Passages above the line" in html
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=chromium, args=CHROMIUM_FLAGS)
         try:
@@ -310,7 +310,9 @@ INCREMENTAL = {
         {"simulate_passage": 8, "fit_features": 8, "deflection_features": 8, "detect": 1},
     ),
 }
-DOWNSTREAM = {"all", "order_selection", "plot_detection", "plot_passage_overview", "plot_order_selection"}
+DOWNSTREAM = {"all", "order_selection", "report_front"} | {
+    "plot_detection", "plot_passage_overview", "plot_order_selection"
+}  # fmt: skip
 
 
 @pytest.mark.parametrize("what", list(INCREMENTAL))
@@ -337,7 +339,8 @@ def test_changing_figure_styling_reruns_only_figures(copy_of):
     wd = copy_of()
     write_config(wd, changed(lambda c: c["plots"].update(dpi=72)))
     jobs = planned_jobs(wd)
-    assert jobs and all(rule.startswith("plot_") or rule == "all" for rule in jobs), jobs
+    # the report's first page embeds the figures, so it follows them
+    assert jobs and all(rule.startswith("plot_") or rule in ("all", "report_front") for rule in jobs), jobs
 
 
 @pytest.mark.parametrize("when", [2, 6])

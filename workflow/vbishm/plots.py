@@ -248,6 +248,9 @@ def passage_overview(
         label = f"{damaged.attrs.get('case')} at {severity:.0%}, same road and seed"
         trace = damaged.acceleration.values[s]
         ax.plot(damaged.time.values, trace, "--", lw=0.8, color="tab:red", label=label)
+        n = min(trace.size, healthy.time.size)  # the damage's own effect, hard to see by eye above
+        diff = trace[:n] - healthy.acceleration.values[s][:n]
+        ax.plot(healthy.time.values[:n], diff, lw=0.7, color="tab:blue", label="damaged minus healthy")
         title += f": healthy (black) and {label} (red, dashed)"
     ax.set_xlabel("time since the front axle reached the bridge (s)")
     ax.set_ylabel(f"acceleration at x = {healthy.sensor_x.values[s]:g} m (m s$^{{-2}}$)")
