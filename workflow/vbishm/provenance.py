@@ -40,7 +40,7 @@ STAGES: dict[str, tuple[str, ...]] = {
     ),
     "deflection": ("features/deflection.py", "io.py"),
     "detect": ("detection/*.py", "states.py", "io.py"),
-    "plots": ("plots.py",),
+    "plots": ("plots.py", "report.py"),
 }
 """Library files each stage's results depend on (globs relative to the package)."""
 

@@ -227,8 +227,18 @@ def _image_row(figures: Mapping[str, bytes]) -> str:
 def front_page(
     study: str, what: str, rows: Sequence[Mapping[str, str]] | None, figures: Mapping[str, bytes]
 ) -> str:
-    """The report's first screen: what was studied, the summary table, the three questions' figures."""
+    """The report's first screen: what was studied, the three questions' figures, the summary table.
+
+    The figures come before the table so that both fit on one screen for a study of ten
+    states; the columns' meaning follows the table.
+    """
     heading = f"Study {study}: the answer"
+    table = (
+        summary_table(rows)
+        if rows is not None
+        else "A grid study: each cell's summary is results/<study>/cells/<cell>/summary.csv, "
+        "and detectability.nc gathers them."
+    )
     return "\n".join(
         [
             heading,
@@ -236,19 +246,15 @@ def front_page(
             "",
             what,
             "",
-            "Rate: the share of a state's test passages above the threshold (for healthy, the false-alarm "
-            "rate); AUC: 0.5 is chance, 1 perfect separation from healthy; where: the estimated damage "
-            "centre (robust ARIMA rule and deflection template); trend ρ: Spearman's rho of the damage "
-            "index against severity at the existence sensor.",
-            "",
-            summary_table(rows)
-            if rows is not None
-            else "A grid study: each cell's summary is results/<study>/cells/<cell>/summary.csv, "
-            "and detectability.nc gathers them.",
-            "Is there damage, where, how severe (" + ", ".join(figures) + "; each with its caption under "
-            "Results, Detection):",
-            "",
             _image_row(figures),
+            "",
+            table,
+            "",
+            "Is there damage, where, how severe: " + ", ".join(figures) + " above, each with its caption "
+            "under Results, Detection. Rate: the share of a state's test passages above the threshold "
+            "(healthy: the false-alarm rate); AUC: 0.5 is chance, 1 perfect separation from healthy; "
+            "where: the estimated damage centre (deflection template, robust ARIMA rule); trend ρ: "
+            "Spearman's rho of the damage index against severity at the existence sensor.",
             "",
         ]
     )
@@ -269,9 +275,9 @@ def describe(ds, n_baseline: int) -> str:
         f"A {vehicle} at {speed:g} m/s "
         f"over a {span:g} m simply supported girder; "
         f"sensors at {sensors} m; damage cases {states}; {n_baseline} healthy baseline passages, "
-        f"{ds.sizes['observation']} test passages per state; ARIMA{order} "
-        f"features; {_protocol(ds)}; the table is at the existence sensor, "
-        f"x = {float(a['existence_sensor']):g} m, with the {_threshold(ds, _sensor(ds))}."
+        f"{ds.sizes['observation']} test passages per state; ARIMA{order} features, "
+        f"{_protocol(ds).split(' (')[0]}; the table is at x = {float(a['existence_sensor']):g} m, "
+        f"{_threshold(ds, _sensor(ds))}."
     )
 
 
