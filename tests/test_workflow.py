@@ -199,7 +199,9 @@ def test_report_opens_on_the_answer_in_a_browser(studies, chromium, tmp_path):
                 box = locator.bounding_box()
                 return bool(box) and box["y"] >= 0 and box["y"] + box["height"] <= screen["height"]
 
-            table = page.locator("table", has_text="ARIMA AUC")
+            # Snakemake's report centres this page: one taller than the screen loses its top
+            assert on_first_screen(page.get_by_text("Study tiny: the answer"))
+            table = page.locator("table", has_text="ARIMA rate")
             assert table.count() == 1 and table.is_visible() and on_first_screen(table)
             assert table.get_by_text("healthy").count() >= 1
             for name in ("existence", "location", "severity"):

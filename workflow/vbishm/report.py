@@ -181,12 +181,12 @@ FRONT_FIGURES = {"plain": ("existence", "location", "severity"), "grid": ("pod",
 SUMMARY_COLUMNS = (
     ("state", "state"),
     ("detection_rate", "ARIMA rate"),
-    ("auc", "ARIMA AUC"),
+    ("auc", "AUC"),
     ("detection_rate_deflection", "defl. rate"),
-    ("auc_deflection", "defl. AUC"),
-    ("location_deflection_m", "where, defl. (m)"),
-    ("location_arima_robust_m", "where, ARIMA (m)"),
-    ("severity_spearman_rho", "trend ρ"),
+    ("auc_deflection", "AUC"),
+    ("location_deflection_m", "defl. x"),
+    ("location_arima_robust_m", "ARIMA x"),
+    ("severity_spearman_rho", "ρ"),
 )
 """summary.csv's main columns at the existence sensor, with short headings (the page is narrow)."""
 
@@ -229,8 +229,8 @@ def front_page(
 ) -> str:
     """The report's first screen: what was studied, the three questions' figures, the summary table.
 
-    The figures come before the table so that both fit on one screen for a study of ten
-    states; the columns' meaning follows the table.
+    The figures come before the table and every line is short: Snakemake's report centres
+    this page vertically, so a page taller than the screen loses its top, out of reach.
     """
     heading = f"Study {study}: the answer"
     table = (
@@ -250,11 +250,8 @@ def front_page(
             "",
             table,
             "",
-            "Is there damage, where, how severe: " + ", ".join(figures) + " above, each with its caption "
-            "under Results, Detection. Rate: the share of a state's test passages above the threshold "
-            "(healthy: the false-alarm rate); AUC: 0.5 is chance, 1 perfect separation from healthy; "
-            "where: the estimated damage centre (deflection template, robust ARIMA rule); trend ρ: "
-            "Spearman's rho of the damage index against severity at the existence sensor.",
+            "Rate: passages above the threshold (healthy: false alarms); AUC 0.5: chance; x: estimated "
+            "centre (m); ρ: index vs severity. Figures and captions: Results, Detection.",
             "",
         ]
     )
@@ -263,7 +260,7 @@ def front_page(
 def describe(ds, n_baseline: int) -> str:
     """A few lines on what was studied, from the detection file's attributes."""
     a = ds.attrs
-    vehicle = str(a.get("physics.vehicle.model", "vehicle")).replace("_", "-")
+    vehicle = str(a.get("physics.vehicle.model", "vehicle")).replace("_", "-").capitalize()
     speed, span = float(a.get("physics.vehicle.speed", np.nan)), float(a.get("physics.bridge.span", np.nan))
     order = tuple(int(v) for v in a["features.arima.order"])
     sensors = ", ".join(f"{x:g}" for x in ds.sensor_x.values)
@@ -272,11 +269,9 @@ def describe(ds, n_baseline: int) -> str:
     states = ", ".join(f"{c} at {x} m" for c, x in cases.items())
     states += " at severities " + ", ".join(f"{v:.0%}" for v in severities)
     return (
-        f"A {vehicle} at {speed:g} m/s "
-        f"over a {span:g} m simply supported girder; "
-        f"sensors at {sensors} m; damage cases {states}; {n_baseline} healthy baseline passages, "
-        f"{ds.sizes['observation']} test passages per state; ARIMA{order} features, "
-        f"{_protocol(ds).split(' (')[0]}; the table is at x = {float(a['existence_sensor']):g} m, "
+        f"{vehicle} at {speed:g} m/s, {span:g} m span, sensors at {sensors} m; {states}; "
+        f"{n_baseline} baseline and {ds.sizes['observation']} test passages per state; ARIMA{order}, "
+        f"{_protocol(ds).split(' (')[0]}; table at x = {float(a['existence_sensor']):g} m, "
         f"{_threshold(ds, _sensor(ds))}."
     )
 
