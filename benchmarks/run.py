@@ -39,6 +39,11 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 
+def judged(row: dict, target: str, ok: bool) -> dict:
+    """``row`` with its target beside it and whether this run met it."""
+    return {**row, "target": target, "status": "met" if ok else "missed"}
+
+
 def median_time(fn, repeat: int) -> float:
     times = []
     for _ in range(repeat):
@@ -70,7 +75,8 @@ def bench_passage(repeat: int) -> list[dict]:
     for name, setup in cases.items():
         simulate(setup)
         warm = median_time(lambda s=setup: simulate(s), repeat)
-        rows.append({"section": "passage", "case": name, "warm_s": warm})
+        row = {"section": "passage", "case": name, "warm_s": warm}
+        rows.append(judged(row, "< 0.1 s", warm < 0.1) if name.startswith("default") else row)
     code = "from vbishm.passage import PassageSetup, simulate; simulate(PassageSetup())"
     empty = fresh_process("pass", max(3, repeat // 2))
     fresh = fresh_process(code, max(3, repeat // 2))
@@ -151,11 +157,11 @@ def bench_arima(repeat: int) -> list[dict]:
                     "loglik_diff_min": float(np.min(dll)),
                     "loglik_diff_median": float(np.median(dll)),
                     "records_worse_by_0.01": int(np.sum(np.array(dll) < -0.01)),
-                    "target": ">= 50x median, never worse by 0.01"
-                    if "record" in name and "on" in name
-                    else "",
                 }
             )
+            if "on the record" in name:  # the target's reference: statsmodels' own fit
+                ok = statistics.median(ratio) >= 50 and not np.any(np.array(dll) < -0.01)
+                rows[-1] = judged(rows[-1], ">= 50x median, never worse by 0.01", ok)
     return rows
 
 
@@ -219,15 +225,14 @@ def bench_jobs(repeat: int) -> list[dict]:
     rows = []
     for rule, compute in (("simulate", t_sim), ("features", t_fit)):
         wall = float(np.median(walls[rule]))
-        rows.append(
-            {
-                "section": "jobs",
-                "case": f"{rule} job (tiny input)",
-                "job_wall_s": wall,
-                "compute_s": compute,
-                "fixed_cost_s": wall - compute,
-            }
-        )
+        row = {
+            "section": "jobs",
+            "case": f"{rule} job (tiny input)",
+            "job_wall_s": wall,
+            "compute_s": compute,
+            "fixed_cost_s": wall - compute,
+        }
+        rows.append(judged(row, "fixed cost <= 0.5 s", wall - compute <= 0.5))
     for rule in ("detect", "plots", "order_selection"):
         if rule in walls:
             rows.append(
@@ -284,7 +289,8 @@ def bench_scaling() -> list[dict]:
         with tempfile.TemporaryDirectory() as tmp:
             wd = study_dir(Path(tmp), c)
             t = snakemake(wd, "-n")
-        rows.append({"section": "scaling", "case": f"dry run, ~{n_jobs} jobs", "wall_s": t})
+        row = {"section": "scaling", "case": f"dry run, ~{n_jobs} jobs", "wall_s": t}
+        rows.append(judged(row, "< 60 s", t < 60) if n_jobs > 15_000 else row)
     script = str(REPO / "benchmarks" / "synthetic_features.py")
     with tempfile.TemporaryDirectory() as tmp:
         subprocess.run([sys.executable, script, "write", tmp, "10000"], check=True, capture_output=True)
@@ -292,14 +298,13 @@ def bench_scaling() -> list[dict]:
             [sys.executable, script, "detect", tmp, "10000"], check=True, capture_output=True, text=True
         )
     elapsed, peak_mb = (float(v) for v in out.stdout.split()[-2:])
-    rows.append(
-        {
-            "section": "scaling",
-            "case": "detection over 10,000 feature files (read + detect + write)",
-            "wall_s": elapsed,
-            "peak_rss_mb": peak_mb,
-        }
-    )
+    row = {
+        "section": "scaling",
+        "case": "detection over 10,000 feature files (read + detect + write)",
+        "wall_s": elapsed,
+        "peak_rss_mb": peak_mb,
+    }
+    rows.append(judged(row, "< 30 s, < 1 GB", elapsed < 30 and peak_mb < 1000))
     return rows
 
 
