@@ -3,16 +3,15 @@
 from vbishm.jobs import job_log
 
 with job_log(snakemake):
-    import csv
     from pathlib import Path
 
     from vbishm import io, report
+    from vbishm.detection.study import read_summary
 
     ds = io.open_dataset(snakemake.input.detection)
     figures = {Path(f).stem: Path(f).read_bytes() for f in snakemake.input.figures}
     if snakemake.input.summary:  # a plain study: its summary table
-        with open(snakemake.input.summary) as fh:
-            rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
+        rows = read_summary(snakemake.input.summary)
         what = report.describe(ds, snakemake.params.baseline)
     else:  # a grid study: the detectability file, one summary per cell
         rows, what = None, report.describe_grid(ds, snakemake.params.baseline)

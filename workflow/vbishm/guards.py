@@ -182,15 +182,14 @@ def remove_stale_locks() -> None:
 
 def headline(results: str) -> str:
     """What a finished run tells the user: where the results are, and the answer per state."""
-    import csv
+    from .detection.study import read_summary
 
     summary = Path(results) / "summary.csv"
     lines = [f"Results in {results}/: summary.csv, detection.nc, figures/*.png"]
     lines.append(f"  report: snakemake --report {results}/report.html")
     if not summary.exists():
         return "\n".join(lines)
-    with open(summary) as fh:
-        rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
+    rows = read_summary(summary)
     lines.append(
         "  state        ARIMA rate/AUC   deflection rate/AUC   location (m): deflection / ARIMA robust"
     )

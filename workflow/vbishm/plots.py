@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from .io import atomic_path
-from .states import HEALTHY
+from .states import HEALTHY, damaged_rows, existence_sensor, healthy_row, sensor_nearest_damage
 
 
 @dataclass(frozen=True)
@@ -84,17 +84,8 @@ def _case_colours(cases: Sequence[str]) -> dict[str, Any]:
     return {c: cmap(i % 10) for i, c in enumerate(cases)}
 
 
-def _healthy(ds) -> int:
-    """Row of the healthy test set, by its case name."""
-    return [str(c) for c in ds.case.values].index(HEALTHY)
-
-
-def _damaged_states(ds) -> list[int]:
-    return [k for k in range(ds.sizes["state"]) if str(ds.case.values[k]) != HEALTHY]
-
-
 def _severities(ds) -> list[float]:
-    return sorted({float(ds.severity.values[k]) for k in _damaged_states(ds)})
+    return sorted({float(ds.severity.values[k]) for k in damaged_rows(ds)})
 
 
 def _damaged_cases(ds) -> list[str]:
@@ -133,8 +124,8 @@ def _finish(fig, axes, title: str, path, style: Style, attrs) -> None:
 
 def existence(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     """D^2 vs observation at the existence sensor, one panel per severity (paper Fig. 7)."""
-    s = int(np.argmin(np.abs(ds.sensor_x.values - ds.attrs["existence_sensor"])))
-    h = _healthy(ds)
+    s = existence_sensor(ds)
+    h = healthy_row(ds)
     severities = _severities(ds)
     fig, axes = _figure(style, 1, max(1, len(severities)), sharey=True)
     colours = _case_colours(_damaged_cases(ds))
@@ -145,7 +136,7 @@ def existence(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     for ax, sev in zip(axes[0], severities or [0.0], strict=False):
         # independent passages: points, not a line
         ax.semilogy(obs, d2[h, :, s], "o", color="k", label="healthy (test)", ms=4)
-        for k in _damaged_states(ds):
+        for k in damaged_rows(ds):
             if float(ds.severity.values[k]) == sev:
                 case = str(ds.case.values[k])
                 ax.semilogy(
@@ -163,7 +154,7 @@ def existence(ds, path: str | os.PathLike, style: Style = Style()) -> None:
 
 def location(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     """Damage index vs sensor position per case, one panel per severity (paper Fig. 8)."""
-    h = _healthy(ds)
+    h = healthy_row(ds)
     severities = _severities(ds)
     fig, axes = _figure(style, 1, max(1, len(severities)), sharey=True)
     colours = _case_colours(_damaged_cases(ds))
@@ -176,7 +167,7 @@ def location(ds, path: str | os.PathLike, style: Style = Style()) -> None:
         if outliers.any():
             ax.semilogy(x[outliers], di[h, outliers], "x", color="r", ms=10, mew=2,
                         label="one healthy passage carries > 50 % (outlier fit)")  # fmt: skip
-        for k in _damaged_states(ds):
+        for k in damaged_rows(ds):
             if float(ds.severity.values[k]) != sev:
                 continue
             case = str(ds.case.values[k])
@@ -197,13 +188,12 @@ def severity(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     ax = axes[0, 0]
     colours = _case_colours(_damaged_cases(ds))
     x = ds.sensor_x.values
-    e = int(np.argmin(np.abs(x - ds.attrs["existence_sensor"])))
-    h = _healthy(ds)
+    e = existence_sensor(ds)
+    h = healthy_row(ds)
     for case in _damaged_cases(ds):
         idx = [k for k in range(ds.sizes["state"]) if str(ds.case.values[k]) == case]
         centres = [float(c) for c in str(ds.damage_centres.values[idx[0]]).split(",") if c]
-        # the sensor nearest the (first) centre; of two equally near, the lower position (argmin's first)
-        s = int(np.argmin(np.abs(x - centres[0]))) if centres else e
+        s = sensor_nearest_damage(ds, idx[0])
         sev = np.array([0.0] + [float(ds.severity.values[k]) for k in idx]) * 100
         for sensor, line in ((s, "o-"), (e, "s:")):
             if sensor == e and line == "o-" and s == e:
@@ -326,13 +316,9 @@ def _cell_labels(ds) -> list[str]:
     return [str(c) for c in ds.cell.values]
 
 
-def _existence_index(ds) -> int:
-    return int(np.argmin(np.abs(ds.sensor_x.values - ds.attrs["existence_sensor"])))
-
-
 def pod(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     """Probability of detection vs severity per damage case (length), one panel per grid cell."""
-    s = _existence_index(ds)
+    s = existence_sensor(ds)
     cells = _cell_labels(ds)
     ncols = min(3, len(cells))
     nrows = int(np.ceil(len(cells) / ncols))
@@ -342,7 +328,7 @@ def pod(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     rate = ds.detection_rate.values  # (cell, state, sensor)
     for i, cell in enumerate(cells):
         ax = axes.flat[i]
-        fa = float(rate[i, _healthy(ds), s])
+        fa = float(rate[i, healthy_row(ds), s])
         for case in cases:
             idx = [k for k in range(ds.sizes["state"]) if str(ds.case.values[k]) == case]
             sev = [0.0] + [float(ds.severity.values[k]) * 100 for k in idx]
@@ -397,7 +383,7 @@ def _cell_map(ds, values: np.ndarray, fmt: str, colour_range, cmap: str, label: 
 
 def auc_map(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     """ROC AUC at the existence sensor over grid cell x severity, one panel per damage case."""
-    s = _existence_index(ds)
+    s = existence_sensor(ds)
     x = ds.sensor_x.values[s]
     title = f"AUC of damaged vs healthy test passages at x = {x:g} m"
     _cell_map(
@@ -444,7 +430,7 @@ METHODS = (
 
 def location_methods(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     """Every location method's estimate against the true centre per damaged state; single passages as dots."""
-    states = _damaged_states(ds)
+    states = damaged_rows(ds)
     fig, axes = _figure(style, 1, 1, height_factor=max(1.0, 0.22 * len(states)))
     ax = axes[0, 0]
     colours = _case_colours([m[0] for m in METHODS])
@@ -476,14 +462,14 @@ def deflection_change(ds, path: str | os.PathLike, style: Style = Style()) -> No
     """One damaged state's mean deflection change across positions and sensors, beside the fitted template."""
     from .detection.deflection import Vehicle, templates
 
-    states = [k for k in _damaged_states(ds) if np.isfinite(ds.location_deflection_m.values[k])]
+    states = [k for k in damaged_rows(ds) if np.isfinite(ds.location_deflection_m.values[k])]
     span = float(ds.attrs.get("deflection.span", 50.0))
 
     def off_midspan(i):  # an off-midspan case shows what the ARIMA features cannot
         centres = [float(c) for c in str(ds.damage_centres.values[i]).split(",") if c]
         return (max(abs(c - span / 2) for c in centres) if centres else 0.0, float(ds.severity.values[i]))
 
-    k = max(states or _damaged_states(ds), key=off_midspan)
+    k = max(states or damaged_rows(ds), key=off_midspan)
     fig, axes = _figure(style, 1, 2, sharey=True)
     change = ds.deflection_change.values[k] * 1e3
     x, pos = ds.sensor_x.values, ds.position.values

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from .states import HEALTHY
+from .states import HEALTHY, damaged_rows, existence_sensor, healthy_row, sensor_nearest_damage
 
 
 def _protocol(ds) -> str:
@@ -31,18 +31,10 @@ def _threshold(ds, s: int) -> str:
     return f"{method} threshold at level {level:g}, D² = {value:.4g}"
 
 
-def _states(ds, damaged_only: bool = True) -> list[int]:
-    return [k for k in range(ds.sizes["state"]) if not damaged_only or str(ds.case.values[k]) != HEALTHY]
-
-
 def _label(ds, k: int) -> str:
     if str(ds.case.values[k]) == HEALTHY:
         return "healthy"
     return f"{ds.case.values[k]} {float(ds.severity.values[k]):.0%}"
-
-
-def _sensor(ds) -> int:
-    return int(np.argmin(np.abs(ds.sensor_x.values - float(ds.attrs["existence_sensor"]))))
 
 
 def _passages(ds) -> str:
@@ -55,8 +47,10 @@ def _metres(value: float) -> str:
 
 
 def existence(ds) -> str:
-    s, h = _sensor(ds), [str(c) for c in ds.case.values].index(HEALTHY)
-    rates = "; ".join(f"{_label(ds, k)}: {float(ds.detection_rate.values[k, s]):.0%}" for k in _states(ds))
+    s, h = existence_sensor(ds), healthy_row(ds)
+    rates = "; ".join(
+        f"{_label(ds, k)}: {float(ds.detection_rate.values[k, s]):.0%}" for k in damaged_rows(ds)
+    )
     level = float(ds.attrs["threshold_level"])
     return (
         f"**Is there damage?** Squared Mahalanobis distance D² of the ARIMA coefficients of every "
@@ -68,7 +62,7 @@ def existence(ds) -> str:
 
 
 def location(ds) -> str:
-    h = [str(c) for c in ds.case.values].index(HEALTHY)
+    h = healthy_row(ds)
     outliers = [
         f"{x:g} m"
         for x, n in zip(ds.sensor_x.values, ds.arima_outlier_passages.values[h], strict=True)
@@ -78,7 +72,7 @@ def location(ds) -> str:
         f"{_label(ds, k)} at {ds.damage_centres.values[k]} m: "
         f"{_metres(float(ds.estimated_location.values[k]))} "
         f"(error {_metres(float(ds.location_error.values[k]))})"
-        for k in _states(ds)
+        for k in damaged_rows(ds)
     )
     return (
         "**Where is it? (the paper's rule)** Damage index, the sum of D² over a state's "
@@ -94,14 +88,16 @@ def location(ds) -> str:
 
 
 def severity(ds) -> str:
-    x = ds.sensor_x.values
+    x, e = ds.sensor_x.values, existence_sensor(ds)
+    first = {}  # each case's first state: its centres, and rho over all its severities
+    for k in damaged_rows(ds):
+        first.setdefault(str(ds.case.values[k]), k)
     parts = []
-    for case in dict.fromkeys(str(ds.case.values[k]) for k in _states(ds)):
-        k = [j for j in _states(ds) if str(ds.case.values[j]) == case][0]
+    for case, k in first.items():
         centre = float(str(ds.damage_centres.values[k]).split(",")[0])
-        s = int(np.argmin(np.abs(x - centre)))
+        s = sensor_nearest_damage(ds, k)  # the sensor the figure draws
         rho = float(ds.severity_spearman.values[k, s])
-        rho_e = float(ds.severity_spearman.values[k, _sensor(ds)])
+        rho_e = float(ds.severity_spearman.values[k, e])
         parts.append(
             f"{case} ({centre:g} m): nearest sensor {x[s]:g} m, rho {rho:.2f}; "
             f"existence sensor rho {rho_e:.2f}"
@@ -116,7 +112,7 @@ def severity(ds) -> str:
 
 def location_methods(ds) -> str:
     rows = []
-    for k in _states(ds):
+    for k in damaged_rows(ds):
         cells = [
             f"{name} {_metres(float(ds[var].values[k]))}"
             for var, name in (
@@ -136,7 +132,7 @@ def location_methods(ds) -> str:
 
 
 def deflection_change(ds) -> str:
-    locatable = [_label(ds, k) for k in _states(ds) if bool(ds.locatable_deflection.values[k])]
+    locatable = [_label(ds, k) for k in damaged_rows(ds) if bool(ds.locatable_deflection.values[k])]
     return (
         "**The deflection family.** Mean change of the quasi-static deflection from the healthy "
         "baseline against the front axle's position, per sensor (left), and the template fitted to it "
@@ -147,7 +143,7 @@ def deflection_change(ds) -> str:
 
 def _grid(name: str, what: str) -> Callable[[Any], str]:
     def caption(ds) -> str:
-        s = _sensor(ds)
+        s = existence_sensor(ds)
         return (
             f"**{name}.** {what}, over {ds.sizes['cell']} grid cells ({', '.join(map(str, ds.cell.values))}) "
             f"and every damage case and severity, at the sensor at x = {ds.sensor_x.values[s]:g} m; "
@@ -264,15 +260,15 @@ def describe(ds, n_baseline: int) -> str:
     speed, span = float(a.get("physics.vehicle.speed", np.nan)), float(a.get("physics.bridge.span", np.nan))
     order = tuple(int(v) for v in a["features.arima.order"])
     sensors = ", ".join(f"{x:g}" for x in ds.sensor_x.values)
-    cases = {str(ds.case.values[k]): str(ds.damage_centres.values[k]) for k in _states(ds)}
-    severities = sorted({float(ds.severity.values[k]) for k in _states(ds)})
+    cases = {str(ds.case.values[k]): str(ds.damage_centres.values[k]) for k in damaged_rows(ds)}
+    severities = sorted({float(ds.severity.values[k]) for k in damaged_rows(ds)})
     states = ", ".join(f"{c} at {x} m" for c, x in cases.items())
     states += " at severities " + ", ".join(f"{v:.0%}" for v in severities)
     return (
         f"{vehicle} at {speed:g} m/s, {span:g} m span, sensors at {sensors} m; {states}; "
         f"{n_baseline} baseline and {ds.sizes['observation']} test passages per state; ARIMA{order}, "
         f"{_protocol(ds).split(' (')[0]}; table at x = {float(a['existence_sensor']):g} m, "
-        f"{_threshold(ds, _sensor(ds))}."
+        f"{_threshold(ds, existence_sensor(ds))}."
     )
 
 

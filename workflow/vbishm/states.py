@@ -69,3 +69,35 @@ class State:
 
 
 HEALTHY_STATE = State(HEALTHY, 0.0)
+
+
+# A detection dataset's rows and sensors, found by name and position, never by place in order.
+
+
+def healthy_row(ds) -> int:
+    """Row of the healthy test set in a detection dataset, by its case name."""
+    cases = [str(c) for c in ds.case.values]
+    if HEALTHY not in cases:
+        raise ValueError(f"no {HEALTHY!r} state in the detection dataset (states: {cases})")
+    return cases.index(HEALTHY)
+
+
+def damaged_rows(ds) -> list[int]:
+    """Rows of a detection dataset's damaged states, in its order."""
+    return [k for k in range(ds.sizes["state"]) if str(ds.case.values[k]) != HEALTHY]
+
+
+def existence_sensor(ds) -> int:
+    """Index of the existence sensor (``detection.existence_sensor``) in a detection dataset."""
+    import numpy as np
+
+    return int(np.argmin(np.abs(ds.sensor_x.values - float(ds.attrs["existence_sensor"]))))
+
+
+def sensor_nearest_damage(ds, k: int) -> int:
+    """Index of the sensor nearest state ``k``'s (first) damage centre; of two equally near
+    sensors the lower position (argmin's first); the existence sensor where ``k`` has none."""
+    import numpy as np
+
+    centres = [float(c) for c in str(ds.damage_centres.values[k]).split(",") if c]
+    return int(np.argmin(np.abs(ds.sensor_x.values - centres[0]))) if centres else existence_sensor(ds)

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..io import atomic_path, detection_dataset, open_dataset, read_deflection, read_features
-from ..states import HEALTHY, State, severity_label
+from ..states import HEALTHY, State, existence_sensor, healthy_row, severity_label
 from . import deflection as dfl
 from .location import (
     locate_states,
@@ -424,19 +424,11 @@ PER_STATE = [
 ]
 
 
-def healthy_index(ds) -> int:
-    """Row of the healthy test set in a detection dataset, by its case name."""
-    cases = [str(c) for c in ds.case.values]
-    if HEALTHY not in cases:
-        raise ValueError(f"no {HEALTHY!r} state in the detection dataset (states: {cases})")
-    return cases.index(HEALTHY)
-
-
 def summary_rows(ds) -> list[dict[str, Any]]:
     """One row per state at the existence sensor (plus its best sensor by AUC)."""
-    s = int(np.argmin(np.abs(ds.sensor_x.values - ds.attrs["existence_sensor"])))
+    s = existence_sensor(ds)
     rows = []
-    h = healthy_index(ds)
+    h = healthy_row(ds)
     healthy_rate = float(ds.detection_rate.values[h, s])
     for k in range(ds.sizes["state"]):
         auc = ds.auc.values[k]
@@ -517,6 +509,12 @@ def write_summary(ds, path: str | os.PathLike) -> None:
             writer.writeheader()
             for row in rows:
                 writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+
+
+def read_summary(path: str | os.PathLike) -> list[dict[str, str]]:
+    """The rows of a summary CSV written by :func:`write_summary`, its '#' comment lines skipped."""
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(line for line in fh if not line.startswith("#")))
 
 
 CELL_METHOD_VARIABLES = (
