@@ -25,14 +25,24 @@ include: "workflow/rules/common.smk"
 wildcard_constraints:
     cell=r"[A-Za-z0-9_.=,+-]+",
     case=r"[A-Za-z][A-Za-z0-9_-]*",
-    severity=r"[0-9.]+",
+    severity=r"[0-9.]+|nan",
     role="baseline|test",
     seed=r"[0-9]+",
 
 
-include: "workflow/rules/simulate.smk"
+# a study's passages are simulated, or ingested from measured records (source: measured)
+if MEASURED:
+
+    include: "workflow/rules/ingest.smk"
+
+else:
+
+    include: "workflow/rules/simulate.smk"
+
+
 include: "workflow/rules/features.smk"
 include: "workflow/rules/detection.smk"
+include: "workflow/rules/monitoring.smk"
 include: "workflow/rules/plots.smk"
 
 
@@ -43,3 +53,4 @@ rule all:
         FIGURES,
         IN_SAMPLE_OUTPUTS,
         f"{RESULTS}/report.rst",
+        MONITORING,

@@ -114,6 +114,8 @@ def test_config_readme_states_the_schemas_defaults():
         ("roughness", "vbishm.roughness:Roughness"),
         ("features.arima", "vbishm.features:ArimaSpec"),
         ("plots", "vbishm.plots:Style"),
+        ("monitoring", "vbishm.measured.monitoring:AlarmRule"),
+        ("measured", "vbishm.measured.manifest:MeasuredSpec"),
     ],
 )
 def test_library_defaults_are_the_schemas(section, cls):

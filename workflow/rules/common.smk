@@ -30,20 +30,31 @@ from vbishm import config as study_config
 from vbishm import plots, provenance
 from vbishm import report as report_text
 from vbishm.states import HEALTHY, severity_label
+from vbishm.measured import manifest as measured_plan
+from vbishm.measured import study as measured_study
 
 for _path in getattr(workflow, "configfiles", []) or []:
     guards.check_config_file(_path)
 
+guards.prepare_config(config)
 validate(config, "../schemas/config.schema.yaml", set_default=True)
 
 STUDY = config["study"]
 RESULTS = f"results/{STUDY}"
 SIZE = guards.check_study(config, RESULTS, workflow)
 
+# a measured study's records come from its manifest (checked above, before any job), and
+# its states from the records' labels; a simulated study's from damage cases x severities
+MEASURED = measured_study.is_measured(config)
+PLAN = measured_study.plan(config) if MEASURED else None
 N_BASELINE = config["observations"]["baseline"]
 N_TEST = config["observations"]["test"]
 # every tested state by name, the healthy one first; paths carry (case, severity label)
-STATES = study_config.states(config)
+STATES = (
+    measured_plan.states(PLAN, measured_study.state_of(config))
+    if MEASURED
+    else study_config.states(config)
+)
 CASES = list(config["damage"]["cases"])
 SEVERITIES = [severity_label(s) for s in config["damage"]["severities"]]
 CELLS = study_config.grid_cells(config)
@@ -129,18 +140,29 @@ def job_runtime(labels, minutes):
 
 
 def baseline_keys():
+    if MEASURED:
+        return [r.key for r in PLAN.of(HEALTHY, "0", "baseline")]
     return [(HEALTHY, "0", "baseline", passage_label(i)) for i in range(N_BASELINE)]
 
 
 def test_keys(case, severity):
+    if MEASURED:
+        return [r.key for r in PLAN.of(case, severity, "test")]
     return [(case, severity, "test", passage_label(i)) for i in range(N_TEST)]
+
+
+def unknown_keys():
+    """A measured study's monitoring records, in order (none in a simulated study)."""
+    return [r.key for r in PLAN.unknown] if MEASURED else []
 
 
 def passage_keys():
     """(case, severity label, role, passage label) of every passage of a cell."""
-    return baseline_keys() + [
-        k for st in STATES for k in test_keys(st.case, severity_label(st.severity))
-    ]
+    return (
+        baseline_keys()
+        + [k for st in STATES for k in test_keys(st.case, severity_label(st.severity))]
+        + unknown_keys()
+    )
 
 
 def expand_keys(pattern, keys, cell):
@@ -178,7 +200,12 @@ def _cell_physics(cell):
 
 @functools.cache
 def _state_params(case, severity):
-    return canonical(study_config.state(config, case, float(severity)).as_dict())
+    make = (
+        measured_study.state_of(config)
+        if MEASURED
+        else functools.partial(study_config.state, config)
+    )
+    return canonical(make(case, float(severity)).as_dict())
 
 
 def physics_params(wildcards):
@@ -222,11 +249,25 @@ def cell_provenance(wildcards):
 
 @functools.cache
 def _cell_provenance(cell):
+    if MEASURED:
+        # a measured study's records are counted in its manifest, not in observations
+        observations = {
+            "seed": config["observations"]["seed"],
+            "baseline": len(baseline_keys()),
+            "test": len(passage_keys()) - len(baseline_keys()) - len(unknown_keys()),
+            "unknown": len(unknown_keys()),
+        }
+        physics = {k: config[k] for k in ("bridge", "vehicle", "sensors")}
+        measured = {"source": "measured", "measured": config["measured"]}
+    else:
+        observations, measured = config["observations"], {}
+        physics = study_config.physics(config, CELLS[cell])
     return canonical(
         {
-            "physics": study_config.physics(config, CELLS[cell]),
+            "physics": physics,
             "features": config["features"],
-            "observations": config["observations"],
+            "observations": observations,
+            **measured,
         }
     )
 
@@ -234,21 +275,57 @@ def _cell_provenance(cell):
 # figures come from the library's registries; the wildcard constraints are their keys
 DETECTION_FIGURE_NAMES = list(plots.DETECTION_FIGURES)
 DETECTABILITY_FIGURE_NAMES = list(plots.DETECTABILITY_FIGURES)
+# a measured study without damaged records answers only the first question (and monitors)
+DAMAGED = any(not st.is_healthy for st in STATES)
 DETECTION_FIGURES = (
     DETECTABILITY_FIGURE_NAMES
     if GRID
     else [
         f
         for f in DETECTION_FIGURE_NAMES
-        if DEFLECTION_ON or f not in ("location_methods", "deflection_change")
+        if (DEFLECTION_ON or f not in ("location_methods", "deflection_change"))
+        and (DAMAGED or f == "existence")
     ]
 )
+# the passage overview shows a simulation (its road, its modes): measured studies have none
 FIGURES = [
     f"{RESULTS}/figures/{name}.png"
-    for name in [*DETECTION_FIGURES, "passage_overview", "order_selection"]
+    for name in [
+        *DETECTION_FIGURES,
+        *([] if MEASURED else ["passage_overview"]),
+        "order_selection",
+    ]
 ]
+# a measured study's monitoring view: the control chart of its unknown records
+MONITORING = (
+    [
+        f"{RESULTS}/monitoring.nc",
+        f"{RESULTS}/monitoring.csv",
+        f"{RESULTS}/figures/monitoring.png",
+    ]
+    if unknown_keys()
+    else []
+)
+
+
+def monitor_input(wildcards):
+    """Feature files of the healthy baseline and of the unknown records, in order."""
+    files = {
+        "baseline": expand_keys(FEATURE, baseline_keys(), NOMINAL),
+        "unknown": expand_keys(FEATURE, unknown_keys(), NOMINAL),
+    }
+    if DEFLECTION_ON:
+        files["deflection_baseline"] = expand_keys(DEFLECTION, baseline_keys(), NOMINAL)
+        files["deflection_unknown"] = expand_keys(DEFLECTION, unknown_keys(), NOMINAL)
+    return files
+
+
 # the paper's three questions on the report's first screen
-FRONT_FIGURES = report_text.FRONT_FIGURES["grid" if GRID else "plain"]
+FRONT_FIGURES = [
+    f
+    for f in report_text.FRONT_FIGURES["grid" if GRID else "plain"]
+    if f in DETECTION_FIGURES
+]
 # the paper's in-sample protocol beside the held-out one (plain studies only)
 IN_SAMPLE = bool(config["detection"]["also_in_sample"]) and not GRID
 IN_SAMPLE_OUTPUTS = (

@@ -22,6 +22,9 @@ rule detect:
         states=[st.as_dict() for st in STATES],
         detection=canonical(config["detection"]),
         upstream=cell_provenance,
+        # measured states have as many records as were measured: shorter ones are padded
+        pad=MEASURED,
+        excluded=PLAN.excluded_text() if MEASURED else [],
         code=CODE["detect"],
     script:
         "../scripts/detect.py"
@@ -49,6 +52,8 @@ use rule detect as detect_in_sample with:
         states=[st.as_dict() for st in STATES],
         detection=canonical(study_config.in_sample(config["detection"])),
         upstream=cell_provenance,
+        pad=MEASURED,
+        excluded=PLAN.excluded_text() if MEASURED else [],
         code=CODE["detect"],
 
 

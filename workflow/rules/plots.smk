@@ -6,6 +6,7 @@ localrules:
     plot_detection,
     plot_passage_overview,
     plot_order_selection,
+    plot_monitoring,
     report_front,
 
 
@@ -135,6 +136,8 @@ rule report_front:
         summary=[] if GRID else SUMMARY,
         detection=f"{RESULTS}/detectability.nc" if GRID else DETECTION,
         figures=[f"{RESULTS}/figures/{name}.png" for name in FRONT_FIGURES],
+        # a measured study's control chart, when it has unknown records
+        monitoring=MONITORING[1:],
     output:
         # the first screen of `snakemake --report` (workflow/report/workflow.rst includes it)
         f"{RESULTS}/report.rst",
@@ -148,7 +151,21 @@ rule report_front:
         runtime=5,
     params:
         study=STUDY,
-        baseline=N_BASELINE,
+        baseline=len(baseline_keys()),
+        # a measured study's records, by role (the description says what was measured)
+        measured=(
+            {
+                "baseline": len(baseline_keys()),
+                "test": len(passage_keys())
+                - len(baseline_keys())
+                - len(unknown_keys()),
+                "unknown": len(unknown_keys()),
+                "excluded": len(PLAN.excluded),
+                "manifest": PLAN.manifest,
+            }
+            if MEASURED
+            else {}
+        ),
         code=CODE["plots"],
     script:
         "../scripts/report_front.py"

@@ -205,6 +205,58 @@ properties:
       items: {type: number}
       minItems: 1
       uniqueItems: true
+  source:
+    type: string
+    enum: [simulated, measured]
+    default: simulated
+    description: >-
+      where the passages come from. simulated: the simulation stage; measured: one ingest job
+      per record of measured.manifest, the rest of the workflow unchanged
+  measured:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: records of a measured study (source measured); see config/README.md
+    properties:
+      manifest:
+        type: string
+        description: CSV or YAML, one row per record (file, state, role, order, speed, weight)
+      time_column: {type: string, default: time}
+      sampling_rate:
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        default: null
+        description: Hz, for files without a time column; checked against files with one
+      channels:
+        type: array
+        default: []
+        items:
+          type: object
+          additionalProperties: false
+          required: [column, x, units]
+          properties:
+            column: {type: string}
+            x: {type: number, exclusiveMinimum: 0}
+            quantity: {type: string, enum: [acceleration, displacement], default: acceleration}
+            units: {type: string}
+      select:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: records outside these ranges are excluded, and listed in the summary
+        properties:
+          speed: {$ref: "#/$defs/pair_nonnegative"}
+          weight: {$ref: "#/$defs/pair_nonnegative"}
+  monitoring:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >-
+      the control chart of unknown records (measured studies): an alarm when at least
+      exceedances of the last window records exceed the detection threshold
+    properties:
+      window: {type: integer, minimum: 1, maximum: 1000, default: 5}
+      exceedances: {type: integer, minimum: 1, default: 3}
   passages_per_job:
     type: integer
     minimum: 1

@@ -12,15 +12,23 @@ with job_log(snakemake) as log:
     settings = config.detection_settings(det)
     states = [State.from_dict(s) for s in snakemake.params.states]
     files = snakemake.input
+    pad = bool(snakemake.params.pad)
     with regenerate_if_corrupt(log):
-        mats = study.load_matrices(list(files.baseline), list(files.test), states)
+        mats = study.load_matrices(list(files.baseline), list(files.test), states, pad=pad)
         deflection = (
-            study.load_deflection(list(files.deflection_baseline), list(files.deflection_test), states)
+            study.load_deflection(
+                list(files.deflection_baseline), list(files.deflection_test), states, pad=pad
+            )
             if hasattr(files, "deflection_baseline")
             else None
         )
     provenance = flatten({**snakemake.params.upstream, "detection": det})
     attrs = {**provenance, **job_metadata(snakemake)}
+    if snakemake.params.excluded:
+        # records a measured study's select rules left out: listed with the results
+        attrs["excluded_records"] = list(snakemake.params.excluded)
+        for text in snakemake.params.excluded:
+            log.warning("excluded by measured.select: %s", text)
     ds = study.build_dataset(mats, settings, det["existence_sensor"], attrs, deflection)
     if ds.attrs["failed_test_fits"] or ds.attrs["failed_baseline_fits"]:
         log.warning(

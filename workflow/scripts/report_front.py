@@ -10,7 +10,14 @@ with job_log(snakemake):
 
     ds = io.open_dataset(snakemake.input.detection)
     figures = {Path(f).stem: Path(f).read_bytes() for f in snakemake.input.figures}
-    if snakemake.input.summary:  # a plain study: its summary table
+    if snakemake.input.monitoring:  # a measured study's control chart and its verdicts
+        table, chart = snakemake.input.monitoring  # monitoring.csv, figures/monitoring.png
+        figures["monitoring"] = Path(chart).read_bytes()
+    if snakemake.params.measured:
+        rows = read_summary(snakemake.input.summary)
+        monitoring = read_summary(table) if snakemake.input.monitoring else None
+        what = report.describe_measured(ds, snakemake.params.measured, monitoring)
+    elif snakemake.input.summary:  # a plain study: its summary table
         rows = read_summary(snakemake.input.summary)
         what = report.describe(ds, snakemake.params.baseline)
     else:  # a grid study: the detectability file, one summary per cell

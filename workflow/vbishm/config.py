@@ -241,7 +241,7 @@ class StudySize:
         return (
             f"study {name}: {self.cells} cell(s) x {self.states} states, {self.passages} passages, "
             f"{self.jobs} jobs; records of >= {self.samples} samples; "
-            f"simulation jobs need <= {self.job_memory_mb:.0f} MB; about {self.disk_mb:.0f} MB on disk"
+            f"passage jobs need <= {self.job_memory_mb:.0f} MB; about {self.disk_mb:.0f} MB on disk"
         )
 
 
@@ -500,6 +500,12 @@ def validate(cfg: Mapping[str, Any]) -> tuple[StudySize, list[str]]:
     ParameterError
         Naming the key and the allowed values.
     """
+    from .measured.study import is_measured
+
+    if is_measured(cfg):
+        from .measured.study import validate as validate_measured
+
+        return validate_measured(cfg)
     spec = arima_spec(cfg["features"]["arima"])
     settings = detection_settings(cfg["detection"])
     _check_names(cfg)

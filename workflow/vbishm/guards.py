@@ -47,6 +47,16 @@ def check_config_file(path: str) -> None:
         raise StudyError(f"Invalid config: {exc}") from None
 
 
+def prepare_config(cfg: dict[str, Any]) -> None:
+    """What a config implies before the schema fills its defaults (a measured study's sensors)."""
+    from .measured.study import prepare
+
+    try:
+        prepare(cfg)
+    except ParameterError as exc:
+        raise StudyError(f"Invalid config: {exc}") from None
+
+
 def check_study(cfg: Mapping[str, Any], results: str, workflow) -> Any:
     """Validate a schema-checked config and guard its results folder.
 
@@ -197,7 +207,17 @@ def headline(results: str) -> str:
         lines += [_headline_row(r) for r in rows]
     except (KeyError, ValueError):  # a summary written by an older version
         lines.append("  (summary.csv has no per-method columns: rerun the detection)")
+    monitoring = Path(results) / "monitoring.csv"
+    if monitoring.exists():  # a measured study's unknown records
+        lines.append("  monitoring (monitoring.csv, figures/monitoring.png):")
+        lines += [f"    {_chart_name(r):<28} {r['verdict']}" for r in read_summary(monitoring)]
     return "\n".join(lines)
+
+
+def _chart_name(r: Mapping[str, str]) -> str:
+    if r["family"] == "deflection":
+        return "deflection (all sensors)"
+    return f"{r['family']} at x = {float(r['sensor_x']):g} m"
 
 
 def _headline_row(r: Mapping[str, str]) -> str:

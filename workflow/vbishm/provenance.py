@@ -38,9 +38,19 @@ STAGES: dict[str, tuple[str, ...]] = {
         "features/selection.py",
         "io.py",
     ),
+    "ingest": (
+        "measured/units.py",
+        "measured/readers.py",
+        "measured/manifest.py",
+        "measured/ingest.py",
+        "passage.py",
+        "states.py",
+        "io.py",
+    ),
     "deflection": ("features/deflection.py", "io.py"),
     "detect": ("detection/*.py", "states.py", "io.py"),
-    "plots": ("plots.py", "report.py"),
+    "monitor": ("measured/monitoring.py", "detection/*.py", "states.py", "io.py"),
+    "plots": ("plots.py", "report.py", "measured/figure.py"),
 }
 """Library files each stage's results depend on (globs relative to the package)."""
 

@@ -272,6 +272,29 @@ def describe(ds, n_baseline: int) -> str:
     )
 
 
+def describe_measured(ds, counts: Mapping[str, Any], monitoring: Sequence[Mapping[str, str]] | None) -> str:
+    """What a measured study holds (records by role, exclusions) and, with unknown records, the
+    monitoring verdict of each family and sensor."""
+    a = ds.attrs
+    sensors = ", ".join(f"{x:g}" for x in ds.sensor_x.values)
+    order = tuple(int(v) for v in a["features.arima.order"])
+    damaged = ", ".join(str(ds.state_label.values[k]) for k in damaged_rows(ds)) or "no damaged state"
+    text = (
+        f"Measured records of {counts['manifest']}: {counts['baseline']} healthy baseline, {counts['test']} "
+        f"test ({damaged}), {counts['unknown']} unknown (monitored); {counts['excluded']} excluded by "
+        f"measured.select. Sensors at {sensors} m; ARIMA{order}, held-out baseline; table at x = "
+        f"{float(a['existence_sensor']):g} m, {_threshold(ds, existence_sensor(ds))}."
+    )
+    if monitoring:
+        alarms = [
+            "deflection family" if r["family"] == "deflection" else f"ARIMA x = {float(r['sensor_x']):g} m"
+            for r in monitoring
+            if r["verdict"].startswith("ALARM")
+        ]
+        text += " Monitoring: " + (f"ALARM at {', '.join(alarms)}." if alarms else "no alarm.")
+    return text
+
+
 def describe_grid(ds, n_baseline: int) -> str:
     """What a grid (detectability) study varied, from its detectability file."""
     cells = ", ".join(str(c) for c in ds.cell.values)

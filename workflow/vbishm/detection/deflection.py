@@ -243,11 +243,21 @@ def assess(
     loo = fit_template(leave_one_out_changes(baseline), reference, g, x_d, scatter)
     threshold = null_threshold(baseline, reference, g, x_d, scatter, level, rng)
     passages = fit_template(test - reference, reference, g, x_d, scatter)
-    change = np.nanmean(test, axis=1) - reference
+    # a passage with no record at all (a measured state's padding) has no statistic
+    recorded = np.any(np.isfinite(test), axis=(2, 3))
+    passages = TemplateFit(
+        np.where(recorded, passages.location, np.nan),
+        np.where(recorded, passages.amplitude, np.nan),
+        np.where(recorded, passages.statistic, np.nan),
+        np.where(recorded, passages.goodness, np.nan),
+    )
+    with np.errstate(invalid="ignore"):
+        change = np.nanmean(test, axis=1) - reference
     pooled = fit_template(change, reference, g, x_d, scatter)
     n = np.sum(np.all(np.isfinite(test), axis=(2, 3)), axis=1)
     pooled = TemplateFit(pooled.location, pooled.amplitude, pooled.statistic * n, pooled.goodness)
-    rate = np.mean(passages.statistic > threshold, axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rate = np.sum(passages.statistic > threshold, axis=1) / np.sum(recorded, axis=1)
     auc = np.array(
         [roc_auc(passages.statistic[healthy], passages.statistic[k]) for k in range(test.shape[0])]
     )

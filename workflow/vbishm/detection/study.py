@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -82,14 +83,19 @@ def _passage(f: Mapping[str, Any]) -> int:
     return int(f["attrs"]["seed"])
 
 
-def group_by_state(features: Sequence[Mapping[str, Any]], states: Sequence[State]) -> dict[str, list]:
+def group_by_state(
+    features: Sequence[Mapping[str, Any]], states: Sequence[State], pad: bool = False
+) -> dict[str, list]:
     """State label -> its test feature files' contents in passage order, from each file's attributes.
+
+    ``pad``: states may have different numbers of passages (a measured study's
+    records); otherwise every state must have the same passages.
 
     Raises
     ------
     ValueError
-        A file whose (case, severity) is no state of the study, or states that
-        do not share the same passages (naming the state).
+        A file whose (case, severity) is no state of the study, a state without
+        passages, or (unless ``pad``) states that do not share the same passages.
     """
     groups: dict[str, list] = {st.label: [] for st in states}
     for f in features:
@@ -100,6 +106,10 @@ def group_by_state(features: Sequence[Mapping[str, Any]], states: Sequence[State
         groups[label].append(f)
     for label in groups:
         groups[label].sort(key=_passage)
+        if not groups[label]:
+            raise ValueError(f"state {label} has no test passages")
+    if pad:
+        return groups
     first = next(iter(groups))
     passages = [_passage(f) for f in groups[first]]
     for label, files in groups.items():
@@ -111,10 +121,24 @@ def group_by_state(features: Sequence[Mapping[str, Any]], states: Sequence[State
     return groups
 
 
+def _padded(groups: Sequence[Sequence[Mapping[str, Any]]], key: str, fill) -> np.ndarray:
+    """(state, observation, ...) of ``key``; a state with fewer observations is filled with
+    ``fill`` (NaN coefficients, not-converged flags), which every statistic excludes."""
+    n = max(len(g) for g in groups)
+    shape = np.shape(groups[0][0][key])
+    out = np.full((len(groups), n, *shape), fill, dtype=np.result_type(groups[0][0][key], type(fill)))
+    for k, g in enumerate(groups):
+        out[k, : len(g)] = [f[key] for f in g]
+    return out
+
+
 def load_matrices(
-    baseline_files: Sequence[str], test_files: Sequence[str], states: Sequence[State]
+    baseline_files: Sequence[str], test_files: Sequence[str], states: Sequence[State], pad: bool = False
 ) -> ParameterMatrices:
     """Read a study's feature files and group the test files by the state their attributes name.
+
+    ``pad``: states may have different numbers of test passages; observation k is
+    each state's k-th passage, and a shorter state's missing ones are not-converged.
 
     Raises
     ------
@@ -124,21 +148,22 @@ def load_matrices(
     """
     read = _Reader()
     base = sorted((read(p) | {"path": p} for p in baseline_files), key=_passage)
-    groups = group_by_state([read(p) | {"path": p} for p in test_files], states)
+    groups = group_by_state([read(p) | {"path": p} for p in test_files], states, pad)
     test = [groups[st.label] for st in states]
 
     def stack(feats, key):
         return np.array([f[key] for f in feats])
 
+    longest = max(test, key=len)
     return ParameterMatrices(
         states=tuple(states),
-        test=np.array([stack(s, "coefficient") for s in test]),
-        test_ok=np.array([stack(s, "converged") for s in test]).astype(bool),
+        test=_padded(test, "coefficient", np.nan),
+        test_ok=_padded(test, "converged", 0).astype(bool),
         baseline=stack(base, "coefficient"),
         baseline_ok=stack(base, "converged").astype(bool),
         sensor_x=np.asarray(read.sensor_x, dtype=float),
         terms=list(read.terms),
-        test_passages=[_passage(f) for f in test[0]],
+        test_passages=[_passage(f) for f in longest],
         baseline_passages=[_passage(f) for f in base],
     )
 
@@ -159,18 +184,19 @@ class DeflectionMatrices:
 
 
 def load_deflection(
-    baseline_files: Sequence[str], test_files: Sequence[str], states: Sequence[State]
+    baseline_files: Sequence[str], test_files: Sequence[str], states: Sequence[State], pad: bool = False
 ) -> DeflectionMatrices:
-    """Read a study's deflection feature files, grouped by the state their attributes name."""
+    """Read a study's deflection feature files, grouped by the state their attributes name
+    (``pad``: as in :func:`load_matrices`, a shorter state's missing passages are NaN)."""
     base = sorted((read_deflection(p) | {"path": p} for p in baseline_files), key=_passage)
-    groups = group_by_state([read_deflection(p) | {"path": p} for p in test_files], states)
+    groups = group_by_state([read_deflection(p) | {"path": p} for p in test_files], states, pad)
     a = base[0]["attrs"]
     vehicle = dfl.Vehicle(
         tuple(float(v) for v in np.atleast_1d(a["axle_offsets"])),
         tuple(float(v) for v in np.atleast_1d(a["axle_loads"])),
     )
     return DeflectionMatrices(
-        test=np.array([[f["deflection"] for f in groups[st.label]] for st in states]),
+        test=_padded([groups[st.label] for st in states], "deflection", np.nan),
         baseline=np.array([f["deflection"] for f in base]),
         sensor_x=np.asarray(base[0]["sensor_x"], float),
         positions=np.asarray(base[0]["position"], float),
@@ -492,6 +518,9 @@ def write_summary(ds, path: str | os.PathLike) -> None:
             )
             if ds.attrs.get("notes", "none") != "none":
                 fh.write(f"# notes: {ds.attrs['notes']}\n".replace(",", ";"))
+            excluded = ds.attrs.get("excluded_records", [])
+            for text in json.loads(excluded) if isinstance(excluded, str) else excluded:
+                fh.write(f"# excluded record: {text}\n".replace(",", ";"))
             for group in ("physics", "features", "observations", "detection"):
                 items = [
                     f"{k.removeprefix(group + '.')}={_text(v)}"

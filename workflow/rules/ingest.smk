@@ -1,0 +1,55 @@
+# Stage 1 of a measured study: one job per manifest record, read, checked and written as a passage
+# file of the contract's schema (the simulation stage's paths), so that features and detection
+# run unchanged. The records were checked when the workflow was planned (common.smk).
+
+
+# a record's manifest row, by the path it is written to
+@functools.cache
+def _records():
+    return {r.key: r for r in PLAN.records}
+
+
+def record(wildcards):
+    return _records()[
+        (wildcards.case, wildcards.severity, wildcards.role, wildcards.seed)
+    ]
+
+
+rule ingest_record:
+    input:
+        lambda wildcards: record(wildcards).path,
+    output:
+        PASSAGE,
+    log:
+        f"{LOGS}/ingest/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.log",
+    benchmark:
+        f"{BENCH}/ingest/{{cell}}/{{case}}/{{severity}}/{{role}}/{{seed}}.tsv"
+    conda:
+        "../envs/vbishm.yaml"
+    threads: 1
+    resources:
+        mem_mb=int(SIZE.job_memory_mb),
+        runtime=5,
+    params:
+        # the record's row, not its place in the manifest: adding a record reruns only its jobs
+        record=lambda wildcards: record(wildcards).as_dict(),
+        state=damage_params,
+        measured=canonical(
+            {
+                k: v
+                for k, v in config["measured"].items()
+                if k not in ("manifest", "select")
+            }
+        ),
+        # what describes the measured bridge and its sensors (roughness and simulation do not)
+        physics=canonical({k: config[k] for k in ("bridge", "vehicle", "sensors")}),
+        arima_order=config["features"]["arima"]["order"],
+        study_seed=config["observations"]["seed"],
+        code=CODE["ingest"],
+    script:
+        "../scripts/ingest_record.py"
+
+
+rule passages:
+    input:
+        all_cells(PASSAGE),

@@ -1,0 +1,38 @@
+"""Ingest one measured record as a passage file (thin: see vbishm.measured.ingest)."""
+
+from vbishm.jobs import job_log, job_metadata
+
+with job_log(snakemake) as log:
+    from vbishm import io
+    from vbishm.features.arima import minimum_samples
+    from vbishm.measured import ingest, manifest
+    from vbishm.states import State
+
+    spec = manifest.spec({**snakemake.params.measured, "manifest": ""})
+    record = snakemake.params.record
+    state = State.from_dict(snakemake.params.state)
+    passage, provenance = ingest.passage(
+        snakemake.input[0], spec, record, minimum_samples(tuple(snakemake.params.arima_order))
+    )
+    meta = job_metadata(snakemake)
+    attrs = {
+        "case": state.case,
+        "severity": state.severity,
+        "role": record["role"],
+        "seed": int(meta["wildcards.seed"]),  # the record's place in its state's records, in order
+        "observations.seed": int(snakemake.params.study_seed),
+        "damage": {
+            "centres": list(state.centres),
+            "length": state.length,
+            "damaged_length": state.damaged_length,
+        },
+        **snakemake.params.physics,
+        **provenance,
+        **meta,
+    }
+    io.write_passage(snakemake.output[0], passage, attrs)
+    log.info(
+        "record %s (manifest row %d, %s): %d sensors x %d samples at %g Hz, sha256 %s",
+        snakemake.input[0], record["row"], record["state"], passage.sensor_x.size, passage.time.size,
+        provenance["sampling_rate"], provenance["source_sha256"][:16],
+    )  # fmt: skip

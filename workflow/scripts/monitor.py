@@ -1,0 +1,44 @@
+"""The control chart of a measured study's unknown records (thin: see vbishm.measured.monitoring)."""
+
+from vbishm.jobs import job_log, job_metadata, regenerate_if_corrupt
+
+with job_log(snakemake) as log:
+    import math
+
+    from vbishm import config, io
+    from vbishm.detection import study
+    from vbishm.measured import monitoring
+    from vbishm.states import State
+
+    files = snakemake.input
+    settings = config.detection_settings(snakemake.params.detection)
+    rule = monitoring.AlarmRule(**snakemake.params.monitoring)
+    unknown = [State("unknown", math.nan)]  # one "state": the records in order
+    with regenerate_if_corrupt(log):
+        mats = study.load_matrices(list(files.baseline), list(files.unknown), unknown, pad=True)
+        dm = (
+            study.load_deflection(
+                list(files.deflection_baseline), list(files.deflection_unknown), unknown, pad=True
+            )
+            if hasattr(files, "deflection_baseline")
+            else None
+        )
+    charts = {
+        "arima": (
+            monitoring.arima_chart(
+                mats.baseline, mats.baseline_ok, mats.test[0], mats.test_ok[0], settings, rule
+            ),
+            mats.sensor_x,
+        )
+    }
+    if dm is not None:
+        chart = monitoring.deflection_chart(dm, dm.test[0], settings.level, dm.seed, rule)
+        charts["deflection"] = (chart, [float("nan")])
+    records = snakemake.params.records
+    rows = monitoring.summary_rows(charts, [r["order"] for r in records])
+    attrs = {**io.flatten({"detection": snakemake.params.detection}), **job_metadata(snakemake)}
+    io.write_dataset(monitoring.dataset(charts, records, attrs), snakemake.output.monitoring)
+    monitoring.write_summary(rows, settings.level, rule, snakemake.output.summary)
+    for row in rows:
+        log.info("%s at %s m: %s (%d of %d records exceed)", row["family"], row["sensor_x"], row["verdict"],
+                 row["exceedances"], row["records"])  # fmt: skip

@@ -1,0 +1,12 @@
+"""Draw the monitoring control chart and write its caption (thin: see vbishm.measured.figure)."""
+
+from vbishm.jobs import job_log
+
+with job_log(snakemake):
+    from vbishm import io, plots
+    from vbishm.measured import figure
+
+    ds = io.open_dataset(snakemake.input[0])
+    figure.control_chart(ds, snakemake.output[0], plots.Style.from_config(snakemake.params.style))
+    with io.atomic_path(snakemake.output[1]) as tmp:
+        tmp.write_text(figure.caption(ds) + "\n")

@@ -1,0 +1,90 @@
+"""One measured record -> the arrays and attributes of a passage file (the contract's schema).
+
+Values are converted to the passage file's units (m s-2, m); a factor of 1 leaves
+every bit as read. A record keeps its own time axis when it has one (so a record
+that starts when the front axle reaches the bridge, as an axle-detector trigger
+gives it, maps time to position as the deflection family assumes); otherwise
+time is sample / rate from 0. What the record cannot say (the road profile, the
+bridge's natural frequencies) is stored as empty variables, and displacement as
+NaN where no displacement channel is declared.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from ..passage import Passage
+from .manifest import MeasuredSpec, check_record, columns, file_sha256
+from .readers import read
+
+
+def passage(
+    path: str, s: MeasuredSpec, record: Mapping[str, Any], need: int
+) -> tuple[Passage, dict[str, Any]]:
+    """Read, check and convert one record.
+
+    Parameters
+    ----------
+    path : str
+        The record file.
+    s : MeasuredSpec
+    record : mapping
+        :meth:`Record.as_dict` of the manifest row.
+    need : int
+        Samples the ARIMA order needs.
+
+    Returns
+    -------
+    passage : Passage
+    attrs : dict
+        The record's provenance: ``source_file``, ``source_sha256``, ``source_row``,
+        ``source_format`` and the manifest's ``order``, ``speed`` and ``weight``.
+    """
+    raw = read(path, s.time_column)
+    checked = check_record(raw, s, need)
+    values = columns(raw, s)
+    x = np.array(s.sensor_x)
+    time = raw.time if raw.time is not None else np.arange(checked.samples) / checked.sampling_rate
+    speed = record.get("speed")
+    p = Passage(
+        time=np.asarray(time, dtype=float),
+        sensor_x=x,
+        acceleration=_stack(values, s, "acceleration", checked.samples),
+        displacement=_stack(values, s, "displacement", checked.samples),
+        x_road=np.zeros(0),
+        roughness=np.zeros(0),
+        natural_frequency=np.zeros(0),
+        speed=math.nan if speed is None else float(speed),
+        mass_factor=math.nan,
+    )
+    attrs = {
+        "source_file": str(path),
+        "source_sha256": file_sha256(path),
+        "source_row": int(record["row"]),
+        "source_format": path.rsplit(".", 1)[-1].lower(),
+        "sampling_rate": checked.sampling_rate,
+        "measured": {
+            "manifest_file": str(record["file"]),
+            "order": str(record["order"]),
+            "speed": speed,
+            "weight": record.get("weight"),
+            "channels": json.dumps({c.alias: f"{c.column} [{c.units}]" for c in s.channels}),
+        },
+    }
+    return p, attrs
+
+
+def _stack(values: Mapping, s: MeasuredSpec, quantity: str, n: int) -> np.ndarray:
+    """(sensor, time) of one quantity in SI units; NaN at sensors without such a channel."""
+    out = np.full((len(s.sensor_x), n), np.nan)
+    for i, xi in enumerate(s.sensor_x):
+        c = s.channel(quantity, float(xi))
+        if c is not None:
+            # a factor of 1 leaves the values as read, to the bit
+            out[i] = values[c] if c.factor == 1.0 else values[c] * c.factor
+    return out

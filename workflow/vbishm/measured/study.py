@@ -1,0 +1,169 @@
+"""A measured study's config, checked as a whole before any job runs.
+
+The declaration, the manifest, every record, and what the workflow's features
+and detection need of them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from ..errors import ParameterError
+from ..states import HEALTHY, State
+from . import manifest
+from .manifest import Plan
+
+INGEST_MEMORY_MB = 400.0
+"""A record of 10 sensors x 100,000 samples is 16 MB as doubles: an ingest job stays well below."""
+
+
+def is_measured(cfg: Mapping[str, Any]) -> bool:
+    return cfg.get("source", "simulated") == "measured"
+
+
+def prepare(cfg: dict[str, Any]) -> None:
+    """Before the schema fills defaults: a measured study's sensors are its acceleration
+    channels' positions (``sensors`` may repeat them, not contradict them)."""
+    if not is_measured(cfg):
+        return
+    section = cfg.get("measured") or {}
+    if "manifest" not in section:
+        raise ParameterError("measured.manifest", None, "the path of the study's manifest (source: measured)")
+    x = list(manifest.spec(section).sensor_x)
+    if "sensors" in cfg and sorted(float(v) for v in cfg["sensors"]) != x:
+        raise ParameterError(
+            "sensors", cfg["sensors"], f"the acceleration channels' positions {x}, or left out"
+        )
+    cfg["sensors"] = x
+
+
+def plan(cfg: Mapping[str, Any]) -> Plan:
+    """The manifest's records, checked row by row (:func:`vbishm.measured.manifest.plan`)."""
+    return manifest.plan(cfg["measured"])
+
+
+def state_of(cfg: Mapping[str, Any]):
+    """(case, severity) -> State: a case of ``damage.cases`` with its zones, any other without."""
+    from ..config import state
+
+    def make(case: str, severity: float) -> State:
+        if case in cfg["damage"]["cases"]:
+            return state(cfg, case, severity)
+        return State(case, float(severity))
+
+    return make
+
+
+def validate(cfg: Mapping[str, Any]):
+    """Check a measured study; returns (StudySize, warnings).
+
+    Raises
+    ------
+    ParameterError
+        Naming the key, or the manifest's row and file (:class:`ManifestError`).
+    """
+    from ..config import StudySize, arima_spec, deflection_spec, detection_settings, passage_setup
+    from ..features.arima import minimum_samples
+
+    if cfg.get("grid"):
+        raise ParameterError("grid", dict(cfg["grid"]), "empty in a measured study (one bridge was measured)")
+    if int(cfg.get("passages_per_job", 1)) != 1:
+        raise ParameterError(
+            "passages_per_job",
+            cfg["passages_per_job"],
+            "1 in a measured study (one ingest job per record; on a cluster: --config passages_per_job=1)",
+        )
+    spec = arima_spec(cfg["features"]["arima"])
+    s = manifest.spec(cfg["measured"])
+    p = plan(cfg)
+    checks = manifest.check_all(p, s, minimum_samples(spec.order))
+    states = manifest.states(p, state_of(cfg))
+    _check_counts(cfg, p, len(spec.terms), detection_settings(cfg["detection"]).reference)
+    deflection = deflection_spec(cfg["features"]["deflection"])
+    _check_sensors(cfg, s, p, deflection)
+    span = passage_setup(cfg).bridge.span
+    for st in states:
+        if st.centres and any(not 0 < c < span for c in st.centres):
+            raise ParameterError(
+                f"damage.cases.{st.case}", list(st.centres), f"inside the span (0, {span:g}) m"
+            )
+    stages = 3 if deflection.enabled else 2
+    samples = min(c.samples for c in checks.values())
+    n = len(p.records)
+    disk = sum(c.samples for c in checks.values()) * len(s.sensor_x) * 8 * 2 / 2 / 1e6
+    size = StudySize(1, len(states), n, stages * n + 10, samples, INGEST_MEMORY_MB, disk)
+    warnings = (
+        [f"{len(p.excluded)} record(s) excluded by measured.select (listed in summary.csv):"]
+        if p.excluded
+        else []
+    )
+    warnings += [f"  {t}" for t in p.excluded_text()]
+    return size, warnings
+
+
+def _check_counts(cfg: Mapping[str, Any], p: Plan, n_coef: int, reference: str) -> None:
+    """Enough healthy baseline records for a covariance, and held-out healthy test records."""
+    baseline, healthy_test = p.of(HEALTHY, "0", "baseline"), p.of(HEALTHY, "0", "test")
+    if len(baseline) <= n_coef:
+        raise ParameterError(
+            p.manifest,
+            f"{len(baseline)} healthy baseline records",
+            f"more than the {n_coef} ARIMA coefficients",
+        )
+    if len(healthy_test) < 2:
+        raise ParameterError(
+            p.manifest,
+            f"{len(healthy_test)} healthy test records",
+            "at least 2: held-out healthy records estimate the false-alarm rate every other "
+            "state is judged against (mark some healthy records role test)",
+        )
+    in_sample = reference == "in_sample" or cfg["detection"].get("also_in_sample")
+    if in_sample and len(healthy_test) <= n_coef:
+        raise ParameterError(
+            p.manifest,
+            f"{len(healthy_test)} healthy test records",
+            f"more than {n_coef} for the in-sample reference",
+        )
+    records = cfg["features"]["order_selection"]["records"]
+    if records > len(baseline):
+        raise ParameterError(
+            "features.order_selection.records",
+            records,
+            f"at most the {len(baseline)} healthy baseline records",
+        )
+
+
+def _check_sensors(cfg: Mapping[str, Any], s, p: Plan, deflection) -> None:
+    """The existence sensor is a channel's; the deflection family has what it needs."""
+    if float(cfg["detection"]["existence_sensor"]) not in s.sensor_x:
+        raise ParameterError(
+            "detection.existence_sensor",
+            cfg["detection"]["existence_sensor"],
+            f"one of sensors {list(s.sensor_x)}",
+        )
+    if not deflection.enabled:
+        return
+    if deflection.source == "displacement" and not s.has_displacement:
+        raise ParameterError(
+            "features.deflection.source",
+            "displacement",
+            "acceleration, or displacement channels in measured.channels (or enabled: false)",
+        )
+    if deflection.speed_error:
+        raise ParameterError(
+            "features.deflection.speed_error",
+            deflection.speed_error,
+            "0 in a measured study (speeds are measured)",
+        )
+    if len(s.sensor_x) < 3:
+        raise ParameterError(
+            "measured.channels", list(s.sensor_x), "at least 3 positions for features.deflection"
+        )
+    for r in p.records:
+        if r.speed is None:
+            raise manifest.ManifestError(
+                f"{p.manifest} row {r.row} ({r.file})",
+                "no speed: the deflection family maps time to position with it "
+                "(or features.deflection.enabled: false)",
+            )

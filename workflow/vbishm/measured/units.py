@@ -1,0 +1,31 @@
+"""The units a measured channel may be declared in, and the factor that takes each to SI."""
+
+from __future__ import annotations
+
+G = 9.80665
+"""m s-2 per g (standard gravity, CGPM 1901)."""
+
+FACTORS: dict[str, dict[str, float]] = {
+    "acceleration": {
+        "m s-2": 1.0, "m/s2": 1.0, "m/s^2": 1.0, "m s^-2": 1.0,
+        "cm s-2": 1e-2, "cm/s2": 1e-2, "cm/s^2": 1e-2, "gal": 1e-2, "Gal": 1e-2,
+        "mm s-2": 1e-3, "mm/s2": 1e-3, "mm/s^2": 1e-3,
+        "g": G, "mg": 1e-3 * G,
+    },
+    "displacement": {
+        "m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "micron": 1e-6,
+    },
+}  # fmt: skip
+"""Quantity -> unit -> factor to the passage file's unit (m s-2, m)."""
+
+SI = {"acceleration": "m s-2", "displacement": "m"}
+
+
+def factor(quantity: str, unit: str) -> float | None:
+    """The factor taking ``unit`` to the SI unit of ``quantity``; None if it cannot."""
+    return FACTORS.get(quantity, {}).get(str(unit).strip())
+
+
+def known(quantity: str) -> list[str]:
+    """The units a ``quantity`` channel may be declared in."""
+    return sorted(FACTORS.get(quantity, {}))
