@@ -254,8 +254,8 @@ def _cell_provenance(cell):
         observations = {
             "seed": config["observations"]["seed"],
             "baseline": len(baseline_keys()),
+            # not the unknown records: adding one must not rerun the detection
             "test": len(passage_keys()) - len(baseline_keys()) - len(unknown_keys()),
-            "unknown": len(unknown_keys()),
         }
         physics = {k: config[k] for k in ("bridge", "vehicle", "sensors")}
         measured = {"source": "measured", "measured": config["measured"]}

@@ -32,7 +32,7 @@ with job_log(snakemake) as log:
     }
     io.write_passage(snakemake.output[0], passage, attrs)
     log.info(
-        "record %s (manifest row %d, %s): %d sensors x %d samples at %g Hz, sha256 %s",
-        snakemake.input[0], record["row"], record["state"], passage.sensor_x.size, passage.time.size,
+        "record %s (%s, %s): %d sensors x %d samples at %g Hz, sha256 %s",
+        snakemake.input[0], record["state"], record["role"], passage.sensor_x.size, passage.time.size,
         provenance["sampling_rate"], provenance["source_sha256"][:16],
     )  # fmt: skip

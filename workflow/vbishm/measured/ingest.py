@@ -42,7 +42,7 @@ def passage(
     -------
     passage : Passage
     attrs : dict
-        The record's provenance: ``source_file``, ``source_sha256``, ``source_row``,
+        The record's provenance: ``source_file``, ``source_sha256``,
         ``source_format`` and the manifest's ``order``, ``speed`` and ``weight``.
     """
     raw = read(path, s.time_column)
@@ -65,7 +65,6 @@ def passage(
     attrs = {
         "source_file": str(path),
         "source_sha256": file_sha256(path),
-        "source_row": int(record["row"]),
         "source_format": path.rsplit(".", 1)[-1].lower(),
         "sampling_rate": checked.sampling_rate,
         "measured": {

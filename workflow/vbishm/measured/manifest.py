@@ -217,8 +217,9 @@ class Record:
         return (self.case, severity_label(self.severity), self.role, self.label)
 
     def as_dict(self) -> dict[str, Any]:
+        """What an ingest job needs of the row; not the row's number, so that inserting a row
+        above it changes nothing of this record."""
         return {
-            "row": self.row,
             "file": self.file,
             "path": self.path,
             "state": self.state_label,

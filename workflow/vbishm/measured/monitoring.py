@@ -198,7 +198,6 @@ def dataset(charts: dict[str, tuple[Chart, Sequence[float]]], records: Sequence[
         ),
         "order": ("record", [str(r["order"]) for r in records], {"long_name": "the manifest's order (time)"}),
         "source_file": ("record", [str(r["path"]) for r in records]),
-        "manifest_row": ("record", [int(r["row"]) for r in records]),
     }
     variables = {}
     rule = None

@@ -52,13 +52,15 @@ def read_csv(path: str | Path, time_column: str) -> Raw:
     """A CSV file with a header row, one column per channel, and optionally a time column (s).
 
     Lines starting with ``#`` are comments. Values are parsed with correct
-    rounding (``float_precision="round_trip"``): a value written with 17
-    significant digits reads back to the same double.
+    rounding: a value written with 17 significant digits reads back to the same double.
     """
     import pandas as pd
 
+    # pandas 3 parses with correct rounding by default (and deprecates the option); before, only
+    # "round_trip" did
+    exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
     try:
-        table = pd.read_csv(path, comment="#", float_precision="round_trip", skipinitialspace=True)
+        table = pd.read_csv(path, comment="#", skipinitialspace=True, **exact)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
         raise FormatError(f"not a readable CSV file ({exc})") from None
     columns = {}
@@ -98,6 +100,8 @@ def read_netcdf(path: str | Path, time_column: str) -> Raw:
                 continue
             var = ds[quantity]
             values = np.asarray(var[:], dtype=float)
+            if values.size and np.all(np.isnan(values)):
+                continue  # the schema stores a quantity no sensor measured as NaN
             for i, xi in enumerate(x):
                 name = channel_name(quantity, xi)
                 columns[name] = values[i]

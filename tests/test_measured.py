@@ -1,0 +1,439 @@
+"""Measured records as a study's source: readers, checks before any job, ingest, monitoring."""
+
+import csv
+import hashlib
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from scipy.signal import lfilter
+
+from vbishm.measured import manifest, monitoring, readers, units
+from vbishm.measured.export import write_record
+
+RATE = 100.0
+SENSORS = (12.5, 25.0, 37.5)
+CHANNELS = [{"column": f"a{x:g}", "x": x, "quantity": "acceleration", "units": "m s-2"} for x in SENSORS]
+
+
+def ar_record(rng, phi, n=300):
+    """Three sensors of AR(1) 'acceleration', m s-2: a stand-in for a measured passage."""
+    return 0.01 * lfilter([1.0], [1.0, -phi], rng.standard_normal((len(SENSORS), n)), axis=1)
+
+
+def write_csv(path: Path, values: np.ndarray, rate: float = RATE, names=None) -> None:
+    names = names or [c["column"] for c in CHANNELS]
+    time = np.arange(values.shape[1]) / rate
+    write_record(path, time, dict(zip(names, values, strict=True)))
+
+
+# a campaign: healthy baseline and test records, a damaged state, then unknown records in which
+# damage appears (the AR coefficient jumps), and one record too fast for the speed rule
+CAMPAIGN = (
+    [("healthy", "baseline", 0.3)] * 8
+    + [("healthy", "test", 0.3)] * 4
+    + [("D1/0.3", "test", 0.6)] * 3
+    + [("unknown", "test", 0.3)] * 6
+    + [("unknown", "test", 0.6)] * 6
+)
+FAST = len(CAMPAIGN)  # the index of the record the speed rule excludes
+
+
+def write_campaign(folder: Path, seed: int = 3) -> Path:
+    rng = np.random.default_rng(seed)
+    rows = []
+    for i, (state, role, phi) in enumerate([*CAMPAIGN, ("healthy", "test", 0.3)]):
+        name = f"records/{i:03d}.csv"
+        write_csv(folder / name, ar_record(rng, phi))
+        speed = 40.0 if i == FAST else 24.0 + 0.1 * i
+        rows.append({"file": name, "state": state, "role": role, "order": f"2026-03-01T08:{i:02d}:00", "speed": speed})
+    manifest_path = folder / "manifest.csv"
+    with open(manifest_path, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=["file", "state", "role", "order", "speed", "weight"])
+        writer.writeheader()
+        writer.writerows(rows)
+    return manifest_path
+
+
+def measured_config(manifest_path: str = "data/manifest.csv") -> dict:
+    return {
+        "study": "field",
+        "source": "measured",
+        "measured": {"manifest": manifest_path, "channels": CHANNELS, "select": {"speed": [0.0, 30.0]}},
+        "damage": {"cases": {"D1": 25.0}},
+        "features": {
+            "arima": {"order": [1, 0, 1]},
+            "order_selection": {"records": 1, "max_p": 1, "max_q": 1, "d": [0]},
+            "deflection": {"enabled": False},
+        },
+        "detection": {"existence_sensor": 25.0},
+        "plots": {"dpi": 60, "width": 4.0, "height": 3.0},
+    }
+
+
+def section(folder: Path, **changes) -> dict:
+    return {"manifest": str(folder / "manifest.csv"), "channels": CHANNELS, **changes}
+
+
+# -- readers and units ---------------------------------------------------------------------------
+
+
+def test_csv_records_round_trip_to_the_bit(tmp_path):
+    rng = np.random.default_rng(0)
+    values = rng.standard_normal((3, 500)) * 10.0 ** rng.integers(-12, 3, (3, 500))
+    write_csv(tmp_path / "r.csv", values)
+    raw = readers.read(tmp_path / "r.csv")
+    for c, v in zip(CHANNELS, values, strict=True):
+        assert raw.columns[c["column"]].tobytes() == v.tobytes()
+    assert raw.time.tobytes() == (np.arange(500) / RATE).tobytes()
+
+
+def test_the_three_formats_ingest_to_the_same_passage(tmp_path):
+    from scipy.io import savemat
+
+    from vbishm import io
+    from vbishm.measured import ingest
+    from vbishm.passage import Passage
+
+    values = ar_record(np.random.default_rng(1), 0.3)
+    time = np.arange(values.shape[1]) / RATE
+    write_csv(tmp_path / "r.csv", values)
+    savemat(tmp_path / "r.mat", {"fs": RATE, **{c["column"]: v for c, v in zip(CHANNELS, values, strict=True)}})
+    empty = np.zeros(0)
+    own = Passage(time, np.array(SENSORS), values, np.full_like(values, np.nan), empty, empty, empty, 25.0, 1.0)
+    io.write_passage(tmp_path / "r.nc", own, {"case": "healthy", "severity": 0.0, "role": "test", "seed": 0})
+    s = manifest.spec(section(tmp_path))
+    record = {"file": "r", "order": "0", "speed": 25.0, "weight": None}
+    passages = {f: ingest.passage(str(tmp_path / f"r.{f}"), s, record, 50)[0] for f in ("csv", "mat", "nc")}
+    for p in passages.values():
+        assert p.acceleration.tobytes() == values.tobytes()
+        np.testing.assert_allclose(p.time, time, rtol=0, atol=1e-12)
+
+
+def test_units_are_converted_to_si():
+    assert units.factor("acceleration", "g") == 9.80665  # CGPM 1901
+    assert units.factor("acceleration", "gal") == 0.01
+    assert units.factor("displacement", "mm") == 1e-3
+    assert units.factor("displacement", "furlong") is None
+    assert units.factor("acceleration", "mm") is None  # a length is no acceleration
+
+
+def test_a_record_in_g_and_mm_is_stored_in_si(tmp_path):
+    from vbishm.measured import ingest
+
+    values = ar_record(np.random.default_rng(2), 0.3)
+    names = ["ag", *[f"d{x:g}" for x in SENSORS], "a25", "a37.5"]
+    table = np.vstack([values[0] / 9.80665, values * 1e3, values[1:]])
+    write_csv(tmp_path / "r.csv", table, names=names)
+    channels = [
+        {"column": "ag", "x": 12.5, "quantity": "acceleration", "units": "g"},
+        *[{"column": f"d{x:g}", "x": x, "quantity": "displacement", "units": "mm"} for x in SENSORS],
+        *CHANNELS[1:],
+    ]
+    s = manifest.spec(section(tmp_path, channels=channels))
+    p, _ = ingest.passage(str(tmp_path / "r.csv"), s, {"file": "r", "order": "0"}, 50)
+    # converted values agree to a few ulp: the division and multiplication each round once
+    np.testing.assert_allclose(p.acceleration, values, rtol=4e-16 * 4, atol=0)
+    np.testing.assert_allclose(p.displacement, values, rtol=4e-16 * 4, atol=0)
+
+
+# -- checks before any job, by the library -------------------------------------------------------
+
+
+def break_campaign(folder: Path, case: str) -> tuple[int, str]:
+    """Spoil one record (or the manifest) of a written campaign; returns (row, file) to be named."""
+    rows = list(csv.DictReader(open(folder / "manifest.csv")))
+    k = 5  # the sixth record: line 7 of the manifest
+    target = folder / rows[k]["file"]
+    values = ar_record(np.random.default_rng(9), 0.3)
+    if case == "missing file":
+        target.unlink()
+    elif case == "unequal sampling rates":
+        write_csv(target, values, rate=50.0)
+    elif case == "too short":
+        write_csv(target, values[:, :4])
+    elif case == "NaN":
+        values[1, 17] = np.nan
+        write_csv(target, values)
+    elif case == "gap":
+        time = np.arange(values.shape[1]) / RATE
+        time[100:] += 0.5
+        write_record(target, time, dict(zip([c["column"] for c in CHANNELS], values, strict=True)))
+    elif case == "sensor count":
+        write_csv(target, np.vstack([values, values[:1]]), names=[*(c["column"] for c in CHANNELS), "a50"])
+    elif case == "duplicate row":
+        rows[k + 1]["file"] = rows[k]["file"]
+        with open(folder / "manifest.csv", "w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+        return k + 3, rows[k]["file"]
+    return k + 2, rows[k]["file"]
+
+
+CASES = {
+    "missing file": "does not exist",
+    "unequal sampling rates": "unequal sampling rates",
+    "too short": "too short",
+    "NaN": "NaN",
+    "gap": "gap",
+    "sensor count": "not declared",
+    "duplicate row": "duplicate row",
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_a_bad_record_is_refused_naming_its_row_and_file(tmp_path, case):
+    write_campaign(tmp_path)
+    row, file = break_campaign(tmp_path, case)
+    with pytest.raises(manifest.ManifestError) as err:
+        s = manifest.spec(section(tmp_path))
+        manifest.check_all(manifest.plan(section(tmp_path)), s, 50, cache=None)
+    text = str(err.value)
+    assert f"row {row} " in text and file in text and CASES[case] in text
+
+
+def test_a_file_stating_a_unit_that_cannot_be_converted_is_refused(tmp_path):
+    import netCDF4
+
+    from vbishm import io
+    from vbishm.passage import Passage
+
+    write_campaign(tmp_path)
+    values, e = ar_record(np.random.default_rng(4), 0.3), np.zeros(0)
+    no_displacement = np.full_like(values, np.nan)
+    own = Passage(np.arange(300) / RATE, np.array(SENSORS), values, no_displacement, e, e, e, 25.0, 1.0)
+    io.write_passage(tmp_path / "records/own.nc", own, {"case": "healthy"})
+    with netCDF4.Dataset(tmp_path / "records/own.nc", "a") as ds:
+        ds["acceleration"].units = "furlong fortnight-2"
+    text = (tmp_path / "manifest.csv").read_text().replace("records/002.csv", "records/own.nc")
+    (tmp_path / "manifest.csv").write_text(text)
+    with pytest.raises(manifest.ManifestError, match=r"row 4 \(records/own.nc\).*furlong"):
+        manifest.check_all(manifest.plan(section(tmp_path)), manifest.spec(section(tmp_path)), 50, cache=None)
+
+
+def test_a_declared_unit_that_cannot_be_converted_names_the_key(tmp_path):
+    bad = [{**CHANNELS[0], "units": "furlong"}, *CHANNELS[1:]]
+    with pytest.raises(ValueError, match=r"measured\.channels\[0\]\.units"):
+        manifest.spec(section(tmp_path, channels=bad))
+
+
+def test_records_outside_a_select_rule_are_excluded_and_listed(tmp_path):
+    write_campaign(tmp_path)
+    plan = manifest.plan(section(tmp_path, select={"speed": [0.0, 30.0]}))
+    assert [r.file for r, _ in plan.excluded] == [f"records/{FAST:03d}.csv"]
+    assert "speed 40 m/s outside measured.select.speed [0, 30]" in plan.excluded_text()[0]
+    assert len(plan.records) == len(CAMPAIGN)
+
+
+def test_records_are_labelled_in_order_within_their_state(tmp_path):
+    write_campaign(tmp_path)
+    plan = manifest.plan(section(tmp_path, select={"speed": [0.0, 30.0]}))
+    unknown = plan.unknown
+    assert [r.label for r in unknown] == [f"{i:03d}" for i in range(12)]
+    assert [r.order_key for r in unknown] == sorted(r.order_key for r in unknown)
+    assert {r.key[:3] for r in plan.records} == {
+        ("healthy", "0", "baseline"), ("healthy", "0", "test"), ("D1", "0.3", "test"), ("unknown", "nan", "test"),
+    }  # fmt: skip
+
+
+# -- detection on states of unequal size, and the control chart -----------------------------------
+
+
+def test_padding_a_shorter_state_changes_none_of_its_distances():
+    """Detection of padded states equals detection of each state alone: a record's D^2
+    depends only on the baseline, and padding is excluded from every count."""
+    from vbishm.detection import detect
+    from vbishm.detection.study import _padded
+
+    rng = np.random.default_rng(5)
+    baseline = rng.standard_normal((30, 2, 3))
+    sizes = (7, 4, 2)
+    states = [rng.standard_normal((n, 2, 3)) + k for k, n in enumerate(sizes)]
+    groups = [[{"c": x, "ok": np.ones(2, bool)} for x in s] for s in states]
+    test, ok = _padded(groups, "c", np.nan), _padded(groups, "ok", False)
+    padded = detect(test, ok, baseline, np.ones((30, 2), bool))
+    for k, s in enumerate(states):
+        alone = detect(s[None], np.ones((1, len(s), 2), bool), baseline, np.ones((30, 2), bool))
+        np.testing.assert_array_equal(padded.mahalanobis_sq[k, : len(s)], alone.mahalanobis_sq[0])
+        np.testing.assert_array_equal(padded.detection_rate[k], alone.detection_rate[0])
+        np.testing.assert_array_equal(padded.n_valid[k], len(s))
+    assert np.all(np.isnan(padded.mahalanobis_sq[2, 2:]))
+
+
+@pytest.mark.parametrize("level", [0.95, 0.99])
+def test_control_chart_false_alarm_rate_matches_the_threshold_level(level):
+    """Monte Carlo: healthy unknown records (Gaussian coefficients, as the F threshold assumes)
+    exceed the chart's threshold at 1 - level, over many baselines."""
+    from vbishm.detection.mahalanobis import DetectionSettings
+
+    rng = np.random.default_rng(np.random.SeedSequence(20261215))
+    n_base, n_new, p, reps = 20, 25, 3, 800
+    mean, a = rng.standard_normal(p), rng.standard_normal((p, p))
+    rates = []
+    for _ in range(reps):
+        base = mean + rng.standard_normal((n_base, 1, p)) @ a
+        new = mean + rng.standard_normal((n_new, 1, p)) @ a
+        chart = monitoring.arima_chart(
+            base, np.ones((n_base, 1), bool), new, np.ones((n_new, 1), bool),
+            DetectionSettings(level=level), monitoring.AlarmRule(),
+        )  # fmt: skip
+        rates.append(chart.exceeds.mean())
+    rates = np.array(rates)
+    se = rates.std(ddof=1) / np.sqrt(reps)  # records share a baseline: the spread of replications
+    assert abs(rates.mean() - (1 - level)) < 4 * se, (rates.mean(), se)
+
+
+def test_the_run_rule_counts_exceedances_in_its_window():
+    rng = np.random.default_rng(6)
+    rule = monitoring.AlarmRule(window=5, exceedances=3)
+    e = rng.random((400, 2)) < 0.3
+    naive = np.array([[e[max(0, i - 4) : i + 1, s].sum() >= 3 for s in range(2)] for i in range(400)])
+    np.testing.assert_array_equal(monitoring.alarms(e, rule), naive)
+
+
+def test_the_run_rules_false_alarm_probability_is_the_binomial_tail():
+    """Monte Carlo over independent healthy records: full windows that raise an alarm."""
+    rng = np.random.default_rng(7)
+    rule, p = monitoring.AlarmRule(window=5, exceedances=2), 0.05
+    e = rng.random((400_000, 1)) < p
+    alarm = monitoring.alarms(e, rule)[rule.window - 1 :, 0]
+    expected = monitoring.alarm_probability(p, rule)
+    exact = sum(
+        __import__("math").comb(5, k) * p**k * (1 - p) ** (5 - k) for k in range(2, 6)
+    )  # independent of scipy
+    assert expected == pytest.approx(exact, rel=1e-12)
+    se = np.sqrt(expected * (1 - expected) / alarm.size) * 3  # windows overlap: generous
+    assert abs(alarm.mean() - expected) < 4 * se
+
+
+# -- the workflow, as a user runs it --------------------------------------------------------------
+
+workflow = pytest.mark.workflow
+
+
+@pytest.fixture(scope="module")
+def field(tmp_path_factory):
+    from test_workflow import make_workdir, snakemake
+
+    wd = make_workdir(tmp_path_factory.mktemp("field"), measured_config())
+    write_campaign(wd / "data")
+    out = snakemake(wd, "-j2")
+    return wd, out.stdout + out.stderr
+
+
+@workflow
+def test_a_measured_study_runs_features_detection_and_monitoring(field):
+    import xarray as xr
+
+    wd, printed = field
+    res = wd / "results/field"
+    with xr.open_dataset(res / "passages/nominal/healthy/0/baseline/000.nc") as ds:
+        source = Path(ds.attrs["source_file"])
+        assert ds.attrs["source_sha256"] == hashlib.sha256((wd / source).read_bytes()).hexdigest()
+        assert ds.attrs["sampling_rate"] == pytest.approx(RATE)
+        assert list(ds.sensor_x.values) == list(SENSORS)
+    with xr.open_dataset(res / "detection.nc") as ds:
+        assert list(ds.state_label.values) == ["healthy/0", "D1/0.3"]
+        assert ds.sizes["observation"] == 4  # the healthy test set; D1 has 3, padded
+        assert list(ds.n_valid.values[:, 1]) == [4, 3]
+    summary = (res / "summary.csv").read_text()
+    assert f"# excluded record: row {FAST + 2} (records/{FAST:03d}.csv): speed 40 m/s outside" in summary
+    chart = list(csv.DictReader(line for line in open(res / "monitoring.csv") if not line.startswith("#")))
+    assert [r["family"] for r in chart] == ["arima"] * 3
+    for r in chart:
+        # damage appears at unknown record 6: the alarm follows within the window, not before
+        assert 6 <= int(r["first_alarm"]) <= 10 and r["verdict"].startswith("ALARM"), r
+    assert (res / "figures/monitoring.png").stat().st_size > 5000
+    assert "ALARM" in (res / "report.rst").read_text()
+    assert "monitoring" in printed and "ALARM" in printed
+
+
+def append_record(wd: Path, state: str, order: str, at: int | None = None) -> None:
+    rng = np.random.default_rng(11)
+    name = f"records/new-{state.replace('/', '-')}.csv"
+    write_csv(wd / "data" / name, ar_record(rng, 0.3))
+    lines = (wd / "data/manifest.csv").read_text().splitlines()
+    row = f"{name},{state},test,{order},25.0,"
+    lines.insert(len(lines) if at is None else at, row)
+    (wd / "data/manifest.csv").write_text("\n".join(lines) + "\n")
+
+
+@workflow
+@pytest.mark.parametrize(
+    "state, at, reruns",
+    [
+        ("unknown", None, {"monitor", "plot_monitoring"}),
+        # inserted above other rows: their row numbers change, their jobs do not
+        ("healthy", 3, {"detect", "plot_detection"}),
+    ],
+)
+def test_adding_a_record_runs_only_its_jobs(field, tmp_path, state, at, reruns):
+    from test_workflow import planned_jobs
+
+    wd = tmp_path / "copy"
+    shutil.copytree(field[0], wd, symlinks=True)
+    assert planned_jobs(wd) == {}
+    append_record(wd, state, "2026-03-02T09:00:00", at)
+    planned = planned_jobs(wd)
+    assert planned.pop("ingest_record") == 1 and planned.pop("fit_features") == 1
+    assert set(planned) == reruns | {"report_front", "all"}, planned
+
+
+def bad_workdir(tmp_path: Path, case: str) -> tuple[Path, int, str]:
+    from test_workflow import make_workdir
+
+    wd = make_workdir(tmp_path / "bad", measured_config())
+    write_campaign(wd / "data")
+    row, file = break_campaign(wd / "data", case)
+    return wd, row, file
+
+
+@workflow
+@pytest.mark.parametrize("case", list(CASES))
+def test_a_bad_record_fails_the_run_before_any_job(tmp_path, case):
+    from test_workflow import snakemake
+
+    wd, row, file = bad_workdir(tmp_path, case)
+    out = snakemake(wd, "-j1", check=False)
+    text = out.stdout + out.stderr
+    assert out.returncode != 0
+    assert f"row {row} " in text and file in text and CASES[case] in text, text[-2000:]
+    assert not (wd / "results").exists()
+
+
+@workflow
+def test_an_exported_simulated_study_gives_the_same_features_and_detection(tmp_path):
+    """The tiny study, exported to CSV records (17 digits, SI units) and run as a measured study:
+    every coefficient, deflection and detection variable equal to the bit."""
+    import netCDF4
+    import xarray as xr
+    from test_workflow import TINY, make_workdir, snakemake
+
+    from vbishm.measured.export import export
+
+    wd = make_workdir(tmp_path / "tiny", TINY)
+    snakemake(wd, "-j2")
+    export(wd / "results/tiny", wd / "exported", TINY, displacement_units="m")
+    cfg = yaml.safe_load((wd / "exported/config.yaml").read_text())
+    cfg["measured"]["manifest"] = "exported/manifest.csv"
+    (wd / "exported/config.yaml").write_text(yaml.safe_dump(cfg))
+    snakemake(wd, "-j2", "--configfile", "exported/config.yaml")
+
+    def arrays(path, name):
+        with netCDF4.Dataset(path) as ds:
+            ds.set_auto_mask(False)
+            return ds[name][:]
+
+    sim, meas = wd / "results/tiny", wd / "results/tiny-measured"
+    for family, name in (("features", "coefficient"), ("deflection", "deflection")):
+        files = sorted((sim / family).rglob("*.nc"))
+        assert len(files) == 8
+        for f in files:
+            other = meas / f.relative_to(sim)
+            np.testing.assert_array_equal(arrays(f, name), arrays(other, name), err_msg=str(f))
+    with xr.open_dataset(sim / "detection.nc") as a, xr.open_dataset(meas / "detection.nc") as b:
+        for name in a.data_vars:
+            np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
