@@ -48,7 +48,9 @@ def write_campaign(folder: Path, seed: int = 3) -> Path:
         name = f"records/{i:03d}.csv"
         write_csv(folder / name, ar_record(rng, phi))
         speed = 40.0 if i == FAST else 24.0 + 0.1 * i
-        rows.append({"file": name, "state": state, "role": role, "order": f"2026-03-01T08:{i:02d}:00", "speed": speed})
+        rows.append(
+            {"file": name, "state": state, "role": role, "order": f"2026-03-01T08:{i:02d}:00", "speed": speed}
+        )
     manifest_path = folder / "manifest.csv"
     with open(manifest_path, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=["file", "state", "role", "order", "speed", "weight"])
@@ -100,9 +102,13 @@ def test_the_three_formats_ingest_to_the_same_passage(tmp_path):
     values = ar_record(np.random.default_rng(1), 0.3)
     time = np.arange(values.shape[1]) / RATE
     write_csv(tmp_path / "r.csv", values)
-    savemat(tmp_path / "r.mat", {"fs": RATE, **{c["column"]: v for c, v in zip(CHANNELS, values, strict=True)}})
+    savemat(
+        tmp_path / "r.mat", {"fs": RATE, **{c["column"]: v for c, v in zip(CHANNELS, values, strict=True)}}
+    )
     empty = np.zeros(0)
-    own = Passage(time, np.array(SENSORS), values, np.full_like(values, np.nan), empty, empty, empty, 25.0, 1.0)
+    own = Passage(
+        time, np.array(SENSORS), values, np.full_like(values, np.nan), empty, empty, empty, 25.0, 1.0
+    )
     io.write_passage(tmp_path / "r.nc", own, {"case": "healthy", "severity": 0.0, "role": "test", "seed": 0})
     s = manifest.spec(section(tmp_path))
     record = {"file": "r", "order": "0", "speed": 25.0, "weight": None}
