@@ -241,8 +241,11 @@ def test_records_are_labelled_in_order_within_their_state(tmp_path):
     assert [r.label for r in unknown] == [f"{i:03d}" for i in range(12)]
     assert [r.order_key for r in unknown] == sorted(r.order_key for r in unknown)
     assert {r.key[:3] for r in plan.records} == {
-        ("healthy", "0", "baseline"), ("healthy", "0", "test"), ("D1", "0.3", "test"), ("unknown", "nan", "test"),
-    }  # fmt: skip
+        ("healthy", "0", "baseline"),
+        ("healthy", "0", "test"),
+        ("D1", "0.3", "test"),
+        ("unknown", "nan", "test"),
+    }
 
 
 # -- detection on states of unequal size, and the control chart -----------------------------------
