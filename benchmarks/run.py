@@ -14,6 +14,7 @@ Prints a table and writes benchmarks/results/latest.json. Sections:
 6. location  the deflection family's location at the default study's settings (benchmarks/location.py)
 7. bundling  the default study -j2, per passage and bundled, beside its compute (benchmarks/cluster.py)
 8. cluster   tiny and default study on a single-node SLURM vs locally; 20,000-passage dry run
+9. measured  ingest per record; ingest vs simulate job fixed cost; planning per job (benchmarks/measured.py)
 
 Timings are medians; the machine is shared, so read ratios measured in the same run.
 """
@@ -329,6 +330,13 @@ def bench_cluster() -> list[dict]:
     return cluster.bench_cluster()
 
 
+def bench_measured() -> list[dict]:
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    import measured
+
+    return measured.run_all()
+
+
 def print_table(rows: list[dict]) -> None:
     for row in rows:
         items = [
@@ -339,12 +347,15 @@ def print_table(rows: list[dict]) -> None:
         print(f"[{row['section']:>8}] {row['case']:<62} " + "  ".join(items))
 
 
+SECTIONS = ["passage", "arima", "jobs", "study", "scaling", "location", "bundling", "cluster", "measured"]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
         "--only",
         nargs="*",
-        choices=["passage", "arima", "jobs", "study", "scaling", "location", "bundling", "cluster"],
+        choices=SECTIONS,
     )
     parser.add_argument("--quick", action="store_true", help="fewer repeats, skip the end-to-end study")
     args = parser.parse_args()
@@ -352,7 +363,7 @@ def main() -> None:
     chosen = args.only or (
         ["passage", "arima", "jobs", "scaling"]
         if args.quick
-        else ["passage", "arima", "jobs", "study", "scaling", "location", "bundling", "cluster"]
+        else SECTIONS
     )
     rows: list[dict] = []
     for name in chosen:
@@ -366,6 +377,7 @@ def main() -> None:
             "location": bench_location,
             "bundling": bench_bundling,
             "cluster": bench_cluster,
+            "measured": bench_measured,
         }[name]()
         print_table(section)
         print(f"           ({name}: {time.perf_counter() - t:.0f} s)", flush=True)

@@ -29,6 +29,7 @@ import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from datetime import datetime
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -211,7 +212,7 @@ class Record:
     def state_label(self) -> str:
         return UNKNOWN if self.case == UNKNOWN else f"{self.case}/{severity_label(self.severity)}"
 
-    @property
+    @cached_property  # asked for thousands of times while the workflow is planned
     def key(self) -> tuple[str, str, str, str]:
         """(case, severity label, role, passage label): the record's place in the results paths."""
         return (self.case, severity_label(self.severity), self.role, self.label)
@@ -337,7 +338,7 @@ def plan(section: Mapping[str, Any]) -> Plan:
         kinds.setdefault(kind, row)
         where = f"{path} row {row} ({r.file})"
         for index, value, what in zip(
-            seen, (os.path.realpath(r.path), r.order_key), ("file", "order"), strict=True
+            seen, (os.path.abspath(r.path), r.order_key), ("file", "order"), strict=True
         ):
             if value in index:
                 raise ManifestError(where, f"duplicate row: the same {what} as row {index[value]}")
@@ -553,7 +554,7 @@ def check_all(plan: Plan, s: MeasuredSpec, need: int, cache: Path | None = CACHE
     first: tuple[Record, float] | None = None
     for r in plan.records:
         st = os.stat(r.path)
-        ident = f"{os.path.realpath(r.path)}|{st.st_size}|{st.st_mtime_ns}|{tag}"
+        ident = f"{os.path.abspath(r.path)}|{st.st_size}|{st.st_mtime_ns}|{tag}"
         if ident in stored:
             checked = Checked(*stored[ident])
         else:

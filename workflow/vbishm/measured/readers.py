@@ -52,27 +52,26 @@ def read_csv(path: str | Path, time_column: str) -> Raw:
     """A CSV file with a header row, one column per channel, and optionally a time column (s).
 
     Lines starting with ``#`` are comments. Values are parsed with correct
-    rounding: a value written with 17 significant digits reads back to the same double.
+    rounding (numpy's parser): a value written with 17 significant digits reads
+    back to the same double. numpy, not pandas: an ingest job is a fresh process,
+    and pandas' import alone costs a quarter of a second.
     """
-    import pandas as pd
-
-    # pandas 3 parses with correct rounding by default (and deprecates the option); before, only
-    # "round_trip" did
-    exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
     try:
-        table = pd.read_csv(path, comment="#", skipinitialspace=True, **exact)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise FormatError(f"not a readable CSV file ({exc})") from None
-    columns = {}
-    for name in table.columns:
-        values = pd.to_numeric(table[name], errors="coerce").to_numpy(dtype=float)
-        bad = np.flatnonzero(~np.isfinite(values) & table[name].notna().to_numpy())
-        if bad.size:
-            # header is line 1, so sample i is on line i + 2 (comment lines aside)
-            raise FormatError(
-                f"column {name!r}: {table[name].iloc[bad[0]]!r} at data row {bad[0] + 1} is not a number"
-            )
-        columns[str(name).strip()] = values
+        with open(path, newline="") as fh:
+            lines = (line for line in fh if line.strip() and not line.lstrip().startswith("#"))
+            header = next(lines, None)
+            if header is None:
+                raise FormatError("an empty CSV file (no header row)")
+            names = [n.strip() for n in header.split(",")]
+            table = np.loadtxt(lines, delimiter=",", ndmin=2)
+    except UnicodeDecodeError as exc:
+        raise FormatError(f"not a text CSV file ({exc})") from None
+    except ValueError as exc:
+        text = str(exc).replace("string ''", "an empty field (a missing value)")
+        raise FormatError(f"unreadable values: {text} (data rows counted from 0 after the header)") from None
+    if table.shape[1] != len(names):
+        raise FormatError(f"{table.shape[1]} columns of values under a header of {len(names)} names {names}")
+    columns = {name: table[:, i].copy() for i, name in enumerate(names)}
     time = columns.pop(time_column, None)
     return Raw(columns, time=time)
 

@@ -39,8 +39,23 @@ def prepare(cfg: dict[str, Any]) -> None:
 
 
 def plan(cfg: Mapping[str, Any]) -> Plan:
-    """The manifest's records, checked row by row (:func:`vbishm.measured.manifest.plan`)."""
-    return manifest.plan(cfg["measured"])
+    """The manifest's records, checked row by row (:func:`vbishm.measured.manifest.plan`);
+    read once per process while neither the manifest nor the section changes."""
+    import json
+    import os
+
+    section = cfg["measured"]
+    try:
+        st = os.stat(section["manifest"])
+        key = (json.dumps(section, sort_keys=True, default=str), st.st_mtime_ns, st.st_size)
+    except OSError:  # no manifest: plan() says so
+        return manifest.plan(section)
+    if key not in _PLANS:
+        _PLANS[key] = manifest.plan(section)
+    return _PLANS[key]
+
+
+_PLANS: dict[tuple, Plan] = {}
 
 
 def state_of(cfg: Mapping[str, Any]):
