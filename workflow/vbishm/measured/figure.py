@@ -60,10 +60,10 @@ def control_chart(ds, path: str | os.PathLike, style: Style) -> None:
     )
     axes[-1, 0].set_xlabel("unknown record (manifest order)")
     axes[0, 0].set_title(
-        f"Monitoring {n} unknown records against the healthy baseline\nalarm (red band): "
-        f"{ds.attrs['monitoring.exceedances']} of the last {ds.attrs['monitoring.window']} above the "
-        f"threshold; noise does so with P = {ds.attrs['alarm_probability_per_window']:.2g} per window",
-        fontsize="small",
+        f"{n} unknown records against the healthy baseline\nalarm (red band): "
+        f"{ds.attrs['monitoring.exceedances']} of the last {ds.attrs['monitoring.window']} above; "
+        f"noise: P = {ds.attrs['alarm_probability_per_window']:.2g} per window",
+        fontsize="x-small",
     )
     _save(fig, path, style, ds.attrs)
 
@@ -82,7 +82,7 @@ def caption(ds) -> str:
             else f"ARIMA D² at x = {ds[f'sensor_{family}'].values[s]:g} m"
         )
         first = (
-            f"first alarm at record {ds.order.values[int(np.argmax(alarm))]}" if alarm.any() else "no alarm"
+            f"first alarm at order {ds.order.values[int(np.argmax(alarm))]}" if alarm.any() else "no alarm"
         )
         parts.append(
             f"{where}: {int(exceeds.sum())} of {n} records exceed ({n * p:.1f} expected from noise); {first}"

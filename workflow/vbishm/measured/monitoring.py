@@ -162,7 +162,7 @@ noise, alarm rule met or not (too few records may not fill a window)."""
 def verdict(row: dict[str, Any]) -> str:
     """An alarm, exceedances beyond what noise gives, exceedances as noise gives, or none."""
     if row["first_alarm"] >= 0:
-        return f"ALARM from record {row['first_alarm_order']}"
+        return f"ALARM from order {row['first_alarm_order']} (unknown record {row['first_alarm']})"
     if row["exceedances"] and row["noise_p_value"] < SURPRISE:
         return f"no alarm yet, but more exceedances than noise gives (P = {row['noise_p_value']:.2g})"
     if row["exceedances"]:
