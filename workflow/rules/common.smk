@@ -151,6 +151,18 @@ def test_keys(case, severity):
     return [(case, severity, "test", passage_label(i)) for i in range(N_TEST)]
 
 
+# a record's manifest row, by the path it is written to
+@functools.cache
+def _records():
+    return {r.key: r for r in PLAN.records}
+
+
+def record(wildcards):
+    return _records()[
+        (wildcards.case, wildcards.severity, wildcards.role, wildcards.seed)
+    ]
+
+
 def unknown_keys():
     """A measured study's monitoring records, in order (none in a simulated study)."""
     return [r.key for r in PLAN.unknown] if MEASURED else []

@@ -3,18 +3,6 @@
 # run unchanged. The records were checked when the workflow was planned (common.smk).
 
 
-# a record's manifest row, by the path it is written to
-@functools.cache
-def _records():
-    return {r.key: r for r in PLAN.records}
-
-
-def record(wildcards):
-    return _records()[
-        (wildcards.case, wildcards.severity, wildcards.role, wildcards.seed)
-    ]
-
-
 rule ingest_record:
     input:
         lambda wildcards: record(wildcards).path,
