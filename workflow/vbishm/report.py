@@ -286,12 +286,19 @@ def describe_measured(ds, counts: Mapping[str, Any], monitoring: Sequence[Mappin
         f"{float(a['existence_sensor']):g} m, {_threshold(ds, existence_sensor(ds))}."
     )
     if monitoring:
-        alarms = [
-            "deflection family" if r["family"] == "deflection" else f"ARIMA x = {float(r['sensor_x']):g} m"
-            for r in monitoring
-            if r["verdict"].startswith("ALARM")
-        ]
-        text += " Monitoring: " + (f"ALARM at {', '.join(alarms)}." if alarms else "no alarm.")
+
+        def charts(prefix: str) -> list[str]:
+            return [
+                "deflection family"
+                if r["family"] == "deflection"
+                else f"ARIMA x = {float(r['sensor_x']):g} m"
+                for r in monitoring
+                if r["verdict"].startswith(prefix)
+            ]
+
+        alarms, beyond = charts("ALARM"), charts("no alarm yet")
+        text += " Monitoring: " + (f"ALARM ({', '.join(alarms)})" if alarms else "no alarm")
+        text += f"; exceedances beyond noise, no alarm yet ({', '.join(beyond)})." if beyond else "."
     return text
 
 
