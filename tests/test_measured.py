@@ -446,3 +446,15 @@ def test_an_exported_simulated_study_gives_the_same_features_and_detection(tmp_p
     with xr.open_dataset(sim / "detection.nc") as a, xr.open_dataset(meas / "detection.nc") as b:
         for name in a.data_vars:
             np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+    # the command line's --monitor: the last N test records of a state become unknown, at the end
+    from vbishm.measured.export import main
+
+    config_file = wd / "tiny.yaml"
+    config_file.write_text(yaml.safe_dump(TINY))
+    out = wd / "monitored"
+    main([str(sim), str(out), "--config", str(config_file), "--monitor", "healthy/0:1", "D1/0.4"])
+    rows = list(csv.DictReader(open(out / "manifest.csv")))
+    assert [r["state"] for r in rows] == ["healthy"] * 5 + ["unknown"] * 3
+    assert [r["role"] for r in rows] == ["baseline"] * 4 + ["test"] * 4
+    assert [int(r["order"]) for r in rows] == list(range(8))
+    assert yaml.safe_load((out / "config.yaml").read_text())["source"] == "measured"
