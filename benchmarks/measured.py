@@ -17,7 +17,6 @@ import csv
 import statistics
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +25,7 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "benchmarks"))
 from cluster import run, workdir  # noqa: E402
+from run import median_time  # noqa: E402
 
 N_SENSOR, N_SAMPLE, RATE = 10, 1000, 100.0
 SENSORS = [5.0 + 4.0 * i for i in range(N_SENSOR)]
@@ -88,15 +88,6 @@ def fresh(tmp: str, name: str, cfg: dict) -> Path:
     return workdir(folder, cfg)
 
 
-def median(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
-
-
 def bench_ingest(repeat: int = 15) -> list[dict]:
     from run import judged
 
@@ -124,7 +115,7 @@ def bench_ingest(repeat: int = 15) -> list[dict]:
                 io.write_passage(tmp / "out.nc", passage, {"case": "healthy", **attrs})
 
             once()
-            t = median(once, repeat)
+            t = median_time(once, repeat)
             row = {
                 "section": "measured",
                 "case": f"ingest one {fmt} record, 10 sensors x 1000",
@@ -150,19 +141,19 @@ def fixed_costs() -> list[dict]:
         walls["simulated"] = benchmark_tables(sim / "results")
         setup = vcfg.passage_setup(TINY)
         simulate(setup)
-        compute = {"simulate": median(lambda: simulate(setup, study_seed=7), 5)}
+        compute = {"simulate": median_time(lambda: simulate(setup, study_seed=7), 5)}
         meas = fresh(tmp, "meas", measured_config("data/manifest.csv"))
         write_records(meas / "data", 12)
         run(meas, "-j1")
         walls["measured"] = benchmark_tables(meas / "results")
         s = manifest.spec({"manifest": "", "channels": CHANNELS})
         path = str(meas / "data/records/0000.csv")
-        compute["ingest"] = median(lambda: ingest.passage(path, s, {"file": "", "order": "0"}, 50), 5)
+        compute["ingest"] = median_time(lambda: ingest.passage(path, s, {"file": "", "order": "0"}, 50), 5)
         spec = features.ArimaSpec(order=(1, 0, 1))
         for source, results in (("simulated", sim), ("measured", meas)):
             passage = next((results / "results").rglob("passages/**/baseline/000.nc"))
             _, acc, _ = io.read_acceleration(passage)
-            compute[f"features {source}"] = median(
+            compute[f"features {source}"] = median_time(
                 lambda acc=acc: [(features.fit(a, spec), features.adf_pvalue(a)) for a in acc], 3
             )
     for source, rule in (("simulated", "simulate"), ("measured", "ingest")):

@@ -168,6 +168,21 @@ def unknown_keys():
     return [r.key for r in PLAN.unknown] if MEASURED else []
 
 
+def record_counts():
+    """A measured study's records by role: healthy baseline, test (every state), unknown."""
+    unknown = len(PLAN.unknown)
+    baseline = len(PLAN.of(HEALTHY, "0", "baseline"))
+    return {
+        "baseline": baseline,
+        "test": len(PLAN.records) - baseline - unknown,
+        "unknown": unknown,
+    }
+
+
+# what describes a measured bridge and its sensors (its roughness and simulation keys do not)
+MEASURED_PHYSICS = ("bridge", "vehicle", "sensors")
+
+
 def passage_keys():
     """(case, severity label, role, passage label) of every passage of a cell."""
     return (
@@ -263,13 +278,14 @@ def cell_provenance(wildcards):
 def _cell_provenance(cell):
     if MEASURED:
         # a measured study's records are counted in its manifest, not in observations
+        counts = record_counts()
         observations = {
             "seed": config["observations"]["seed"],
-            "baseline": len(baseline_keys()),
+            "baseline": counts["baseline"],
             # not the unknown records: adding one must not rerun the detection
-            "test": len(passage_keys()) - len(baseline_keys()) - len(unknown_keys()),
+            "test": counts["test"],
         }
-        physics = {k: config[k] for k in ("bridge", "vehicle", "sensors")}
+        physics = {k: config[k] for k in MEASURED_PHYSICS}
         measured = {"source": "measured", "measured": config["measured"]}
     else:
         observations, measured = config["observations"], {}

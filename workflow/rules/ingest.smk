@@ -29,8 +29,7 @@ rule ingest_record:
                 if k not in ("manifest", "select")
             }
         ),
-        # what describes the measured bridge and its sensors (roughness and simulation do not)
-        physics=canonical({k: config[k] for k in ("bridge", "vehicle", "sensors")}),
+        physics=canonical({k: config[k] for k in MEASURED_PHYSICS}),
         arima_order=config["features"]["arima"]["order"],
         study_seed=config["observations"]["seed"],
         code=CODE["ingest"],

@@ -155,11 +155,7 @@ rule report_front:
         # a measured study's records, by role (the description says what was measured)
         measured=(
             {
-                "baseline": len(baseline_keys()),
-                "test": len(passage_keys())
-                - len(baseline_keys())
-                - len(unknown_keys()),
-                "unknown": len(unknown_keys()),
+                **record_counts(),
                 "excluded": len(PLAN.excluded),
                 "manifest": PLAN.manifest,
             }

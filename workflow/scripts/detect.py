@@ -12,16 +12,8 @@ with job_log(snakemake) as log:
     settings = config.detection_settings(det)
     states = [State.from_dict(s) for s in snakemake.params.states]
     files = snakemake.input
-    pad = bool(snakemake.params.pad)
     with regenerate_if_corrupt(log):
-        mats = study.load_matrices(list(files.baseline), list(files.test), states, pad=pad)
-        deflection = (
-            study.load_deflection(
-                list(files.deflection_baseline), list(files.deflection_test), states, pad=pad
-            )
-            if hasattr(files, "deflection_baseline")
-            else None
-        )
+        mats, deflection = study.load_families(files, "test", states, pad=bool(snakemake.params.pad))
     provenance = flatten({**snakemake.params.upstream, "detection": det})
     attrs = {**provenance, **job_metadata(snakemake)}
     if snakemake.params.excluded:

@@ -15,14 +15,7 @@ with job_log(snakemake) as log:
     rule = monitoring.AlarmRule(**snakemake.params.monitoring)
     unknown = [State("unknown", math.nan)]  # one "state": the records in order
     with regenerate_if_corrupt(log):
-        mats = study.load_matrices(list(files.baseline), list(files.unknown), unknown, pad=True)
-        dm = (
-            study.load_deflection(
-                list(files.deflection_baseline), list(files.deflection_unknown), unknown, pad=True
-            )
-            if hasattr(files, "deflection_baseline")
-            else None
-        )
+        mats, dm = study.load_families(files, "unknown", unknown, pad=True)
     charts = {
         "arima": (
             monitoring.arima_chart(

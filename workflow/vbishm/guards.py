@@ -210,14 +210,11 @@ def headline(results: str) -> str:
     monitoring = Path(results) / "monitoring.csv"
     if monitoring.exists():  # a measured study's unknown records
         lines.append("  monitoring (monitoring.csv, figures/monitoring.png):")
-        lines += [f"    {_chart_name(r):<28} {r['verdict']}" for r in read_summary(monitoring)]
+        from .measured.monitoring import chart_name
+
+        for r in read_summary(monitoring):
+            lines.append(f"    {chart_name(r['family'], r['sensor_x']):<32} {r['verdict']}")
     return "\n".join(lines)
-
-
-def _chart_name(r: Mapping[str, str]) -> str:
-    if r["family"] == "deflection":
-        return "deflection (all sensors)"
-    return f"{r['family']} at x = {float(r['sensor_x']):g} m"
 
 
 def _headline_row(r: Mapping[str, str]) -> str:

@@ -286,14 +286,11 @@ def describe_measured(ds, counts: Mapping[str, Any], monitoring: Sequence[Mappin
         f"{float(a['existence_sensor']):g} m, {_threshold(ds, existence_sensor(ds))}."
     )
     if monitoring:
+        from .measured.monitoring import chart_name
 
         def charts(prefix: str) -> list[str]:
             return [
-                "deflection family"
-                if r["family"] == "deflection"
-                else f"ARIMA x = {float(r['sensor_x']):g} m"
-                for r in monitoring
-                if r["verdict"].startswith(prefix)
+                chart_name(r["family"], r["sensor_x"]) for r in monitoring if r["verdict"].startswith(prefix)
             ]
 
         alarms, beyond = charts("ALARM"), charts("no alarm yet")

@@ -207,6 +207,21 @@ def load_deflection(
     )
 
 
+def load_families(files: Any, test: str, states: Sequence[State], pad: bool = False):
+    """Both feature families of a job's inputs: ``(ParameterMatrices, DeflectionMatrices or None)``.
+
+    ``files`` has ``baseline`` and ``<test>`` feature files, and, where the deflection
+    family runs, ``deflection_baseline`` and ``deflection_<test>`` (Snakemake's named input).
+    """
+    mats = load_matrices(list(files.baseline), list(getattr(files, test)), states, pad)
+    if not hasattr(files, "deflection_baseline"):
+        return mats, None
+    deflection = load_deflection(
+        list(files.deflection_baseline), list(getattr(files, f"deflection_{test}")), states, pad
+    )
+    return mats, deflection
+
+
 METHOD_VARIABLES = {
     # name: (units, long_name); method and unit are in the name
     "location_arima_sum_m": ("m", "sensor of the largest summed D^2 (the paper's rule)"),

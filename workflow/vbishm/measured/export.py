@@ -53,6 +53,16 @@ def _monitored(spec: Sequence[str], passages) -> list[tuple]:
     return chosen
 
 
+def _channels(sensor_x, displacement_units: str) -> list[dict]:
+    """The exported study's channel declaration: ``acc_<x>`` (m s-2), then ``disp_<x>``."""
+    quantities = (("acc", "acceleration", "m s-2"), ("disp", "displacement", displacement_units))
+    return [
+        {"column": f"{prefix}_{x:g}", "x": float(x), "quantity": quantity, "units": unit}
+        for prefix, quantity, unit in quantities
+        for x in sensor_x
+    ]
+
+
 def write_record(path: Path, time: np.ndarray, columns: dict[str, np.ndarray]) -> None:
     """One record as CSV: ``time`` and each column, every value with :data:`DIGITS` digits."""
     names = ["time", *columns]
@@ -75,13 +85,14 @@ def export(
         raise SystemExit(f"{results}: no passages under passages/nominal (run the simulated study first)")
     unknown = _monitored(monitor, passages)
     ordered = [p for p in passages if p not in unknown] + unknown
-    scale = 1 / factor("displacement", displacement_units)
+    # the factor that takes each quantity from the passage file's SI unit to the exported one
+    scale = {"acceleration": 1.0, "displacement": 1 / factor("displacement", displacement_units)}
     rows, channels = [], None
     for i, (case, severity, role, label, path) in enumerate(ordered):
         p = io.read_passage(path, ("acceleration", "displacement"))
-        x = p["sensor_x"]
-        columns = {f"acc_{xi:g}": p["acceleration"][k] for k, xi in enumerate(x)}
-        columns |= {f"disp_{xi:g}": p["displacement"][k] * scale for k, xi in enumerate(x)}
+        channels = channels or _channels(p["sensor_x"], displacement_units)
+        sensor = {float(xi): k for k, xi in enumerate(p["sensor_x"])}
+        columns = {c["column"]: p[c["quantity"]][sensor[c["x"]]] * scale[c["quantity"]] for c in channels}
         name = f"records/{i:04d}.csv"
         write_record(out / name, p["time"], columns)
         state = (
@@ -93,19 +104,6 @@ def export(
         rows.append(
             {"file": name, "state": state, "role": role, "order": i, "speed": repr(speed), "weight": ""}
         )
-        channels = [
-            {"column": f"acc_{xi:g}", "x": float(xi), "quantity": "acceleration", "units": "m s-2"}
-            for xi in x
-        ]
-        channels += [
-            {
-                "column": f"disp_{xi:g}",
-                "x": float(xi),
-                "quantity": "displacement",
-                "units": displacement_units,
-            }
-            for xi in x
-        ]
     with open(out / "manifest.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=["file", "state", "role", "order", "speed", "weight"])
         writer.writeheader()

@@ -11,6 +11,7 @@ import os
 import numpy as np
 
 from ..plots import Style, _figure, _save
+from .monitoring import chart_name
 
 
 def _families(ds) -> list[tuple[str, int]]:
@@ -76,11 +77,7 @@ def caption(ds) -> str:
     for family, s in _families(ds):
         exceeds = ds[f"exceeds_{family}"].values[:, s].astype(bool)
         alarm = ds[f"alarm_{family}"].values[:, s].astype(bool)
-        where = (
-            "deflection family"
-            if family == "deflection"
-            else f"ARIMA D² at x = {ds[f'sensor_{family}'].values[s]:g} m"
-        )
+        where = chart_name(family, ds[f"sensor_{family}"].values[s])
         first = (
             f"first alarm at order {ds.order.values[int(np.argmax(alarm))]}" if alarm.any() else "no alarm"
         )

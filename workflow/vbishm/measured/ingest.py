@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from ..passage import Passage
-from .manifest import MeasuredSpec, check_record, columns, file_sha256
+from .manifest import MeasuredSpec, check_record, file_sha256
 from .readers import read
 
 
@@ -46,8 +46,7 @@ def passage(
         ``source_format`` and the manifest's ``order``, ``speed`` and ``weight``.
     """
     raw = read(path, s.time_column)
-    checked = check_record(raw, s, need)
-    values = columns(raw, s)
+    values, checked = check_record(raw, s, need)
     x = np.array(s.sensor_x)
     time = raw.time if raw.time is not None else np.arange(checked.samples) / checked.sampling_rate
     speed = record.get("speed")

@@ -498,8 +498,10 @@ def sampling(raw: Raw, s: MeasuredSpec, n: int) -> float:
     return values[0]
 
 
-def check_record(raw: Raw, s: MeasuredSpec, need: int) -> Checked:
+def check_record(raw: Raw, s: MeasuredSpec, need: int) -> tuple[dict[Channel, np.ndarray], Checked]:
     """Check a record as read: channels, units, lengths, finite values and sampling.
+
+    Returns each declared channel's values (:func:`columns`) and what was found.
 
     Raises
     ------
@@ -527,7 +529,7 @@ def check_record(raw: Raw, s: MeasuredSpec, need: int) -> Checked:
             )
     if n < need:
         raise ValueError(f"too short: {n} samples, where the ARIMA order needs at least {need}")
-    return Checked(n, sampling(raw, s, n))
+    return values, Checked(n, sampling(raw, s, n))
 
 
 CACHE = Path(".snakemake") / "vbishm-measured-checks.json"
@@ -559,7 +561,7 @@ def check_all(plan: Plan, s: MeasuredSpec, need: int, cache: Path | None = CACHE
             checked = Checked(*stored[ident])
         else:
             try:
-                checked = check_record(read(r.path, s.time_column), s, need)
+                _, checked = check_record(read(r.path, s.time_column), s, need)
             except (FormatError, ValueError) as exc:
                 raise ManifestError(_where(plan, r), str(exc)) from None
         fresh[ident] = [checked.samples, checked.sampling_rate]

@@ -154,6 +154,15 @@ SUMMARY_COLUMNS = (
 )
 
 
+def chart_name(family: str, sensor_x: float) -> str:
+    """How a chart is named in the summary's readers (headline, report page, caption)."""
+    return (
+        "deflection family (all sensors)"
+        if family == "deflection"
+        else f"ARIMA D² at x = {float(sensor_x):g} m"
+    )
+
+
 SURPRISE = 1e-3
 """A count of exceedances that noise gives with probability below this is said to be beyond
 noise, alarm rule met or not (too few records may not fill a window)."""
