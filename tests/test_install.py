@@ -16,8 +16,8 @@ TINY = yaml.safe_load((REPO / "tests/data/tiny.yaml").read_text())
 pytestmark = pytest.mark.workflow
 
 IGNORE = shutil.ignore_patterns(
-    ".git", "results", ".snakemake", "__pycache__", "*.so", "*.pyd", "*.egg-info", "build", ".venv", ".v",
-    "benchmarks", "docs", ".pytest_cache", ".ruff_cache",
+    ".git", "results", ".snakemake", "__pycache__", "*.so", "*.pyd", "*.egg-info", "build",
+    ".venv", ".v", ".ci-venv", "benchmarks", "docs", ".pytest_cache", ".ruff_cache",
 )  # fmt: skip
 
 
@@ -26,27 +26,34 @@ def checkout_without_kernel(path: Path) -> Path:
     return path
 
 
-def run(cmd, cwd, **env):
-    return subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, env={**os.environ, **env})
+def run(cmd, cwd, timeout=600, **env):
+    try:
+        return subprocess.run(
+            cmd, cwd=cwd, capture_output=True, text=True, env={**os.environ, **env}, timeout=timeout
+        )
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"{' '.join(map(str, cmd))} did not finish within {timeout} s (in {cwd})")
 
 
 @pytest.fixture(scope="module")
 def no_compiler(tmp_path_factory):
-    """This project installed by pip where no C compiler can be found."""
+    """This project installed as the README says (``pip install -e .``), into a fresh venv of its
+    own, where no C compiler can be found: what a user's machine gives, whatever the running
+    environment or the base interpreter happens to hold (the venv sees neither)."""
     root = tmp_path_factory.mktemp("nocc")
     src = checkout_without_kernel(root / "src")
     env_dir = root / "venv"
-    venv.create(env_dir, system_site_packages=True, with_pip=True)
+    venv.create(env_dir, with_pip=True)
     python = env_dir / "bin" / "python"
     # CC names a compiler that does not exist, and PATH holds no gcc/cc/clang
     bare = root / "bin"
     bare.mkdir()
-    # which: the SLURM executor plugin, which Snakemake imports at start, runs `which sacct`
     for tool in ("git", "sh", "env", "which"):
         if shutil.which(tool):
             (bare / tool).symlink_to(shutil.which(tool))
     path = os.pathsep.join([str(env_dir / "bin"), str(bare)])
-    out = run([str(python), "-m", "pip", "install", "--no-deps", str(src)], root, CC="no-such-cc", PATH=path)
+    # the dependencies come from PyPI (or pip's cache of them) as wheels; none needs a compiler
+    out = run([str(python), "-m", "pip", "install", "-e", str(src)], root, 900, CC="no-such-cc", PATH=path)
     return {"src": src, "python": python, "install": out, "path": path}
 
 
@@ -67,11 +74,28 @@ def study(src: Path, engine: str) -> Path:
     return src
 
 
-def test_tiny_study_runs_with_statsmodels_where_the_kernel_is_not_built(no_compiler):
+@pytest.fixture(scope="module")
+def no_compiler_study(no_compiler):
+    """The tiny study run in that venv: ``snakemake -j2``, as the README's first command."""
+    assert no_compiler["install"].returncode == 0, no_compiler["install"].stderr[-2000:]
     src = study(no_compiler["src"], "statsmodels")
-    out = run([str(no_compiler["python"]), "-m", "snakemake", "-j2"], src, PATH=no_compiler["path"])
+    snakemake = [str(no_compiler["python"]), "-m", "snakemake"]
+    return src, snakemake, run([*snakemake, "-j2"], src, PATH=no_compiler["path"])
+
+
+def test_tiny_study_runs_with_statsmodels_where_the_kernel_is_not_built(no_compiler_study):
+    src, _, out = no_compiler_study
     assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-3000:]
     assert (src / "results/tiny/detection.nc").exists()
+
+
+def test_the_report_builds_with_the_first_commands_install_alone(no_compiler_study, no_compiler):
+    """``snakemake --report`` right after ``pip install -e .``: nothing more to install."""
+    src, snakemake, ran = no_compiler_study
+    assert ran.returncode == 0, ran.stderr[-2000:]
+    out = run([*snakemake, "--report", "results/tiny/report.html"], src, PATH=no_compiler["path"])
+    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-3000:]
+    assert "Study tiny: the answer" in (src / "results/tiny/report.html").read_text()
 
 
 def test_kalman_without_its_kernel_fails_before_any_job(tmp_path):

@@ -49,7 +49,9 @@ def test_same_seed_same_bits_in_another_process():
         " study_seed=5, role='test', index=3);"
         "print(hashlib.sha256(p.acceleration.tobytes() + p.roughness.tobytes()).hexdigest())"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120
+    )
     assert out.stdout.strip() == digest
 
 

@@ -11,7 +11,10 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def run(*cmd):
-    return subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
+    try:
+        return subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=300)
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"{' '.join(cmd)} did not finish within 300 s")
 
 
 def test_snakemake_lint_is_clean():

@@ -43,8 +43,33 @@ def snakemake_command(workdir: Path, *args: str) -> list[str]:
     return [SNAKEMAKE, *args]
 
 
-def snakemake(workdir: Path, *args: str, check: bool = True) -> subprocess.CompletedProcess:
-    out = subprocess.run(snakemake_command(workdir, *args), cwd=workdir, capture_output=True, text=True)
+# s: the longest a test's Snakemake may take (the tiny study runs in about 20 s, a SLURM run of
+# it in a few minutes); a run that hangs (a status query that never answers) fails with this
+SNAKEMAKE_TIMEOUT = 600.0
+
+
+def run_bounded(cmd: list[str], what: str, timeout: float, **kw) -> subprocess.CompletedProcess:
+    """``subprocess.run`` in a session of its own: past ``timeout`` the whole process group
+    (Snakemake and its jobs) is killed and the test fails, saying what it waited for."""
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True, **kw
+    )
+    try:
+        stdout, stderr = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        stdout, stderr = proc.communicate()
+        raise AssertionError(
+            f"{what} did not finish within {timeout:g} s and was killed:\n{stdout[-3000:]}\n{stderr[-5000:]}"
+        ) from None
+    return subprocess.CompletedProcess(cmd, proc.returncode, stdout, stderr)
+
+
+def snakemake(
+    workdir: Path, *args: str, check: bool = True, env=None, timeout: float = SNAKEMAKE_TIMEOUT
+) -> subprocess.CompletedProcess:
+    what = f"snakemake {' '.join(args)} in {workdir}"
+    out = run_bounded(snakemake_command(workdir, *args), what, timeout, cwd=workdir, env=env)
     if check and out.returncode != 0:
         raise AssertionError(
             f"snakemake {' '.join(args)} failed:\n{out.stdout[-3000:]}\n{out.stderr[-5000:]}"
@@ -186,31 +211,65 @@ def test_report_opens_on_the_answer_in_a_browser(studies, chromium, tmp_path):
         s = int(np.argmin(np.abs(ds.sensor_x.values - TINY["detection"]["existence_sensor"])))
         threshold = float(ds.threshold.values[s])
     assert f"{threshold:.4g}" in html and "Passages above the line" in html
+    from vbishm.detection.study import read_summary
+
+    rows = read_summary(studies["2"] / "results/tiny/summary.csv")
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=chromium, args=CHROMIUM_FLAGS)
         try:
-            page = browser.new_page(viewport={"width": 1280, "height": 900})
-            page.goto(report.as_uri())
-            page.get_by_text("Study tiny: the answer").wait_for(timeout=30_000)
-            page.wait_for_timeout(500)
-            screen = {"x": 0, "y": 0, "width": 1280, "height": 900}
-
-            def on_first_screen(locator) -> bool:
-                box = locator.bounding_box()
-                return bool(box) and box["y"] >= 0 and box["y"] + box["height"] <= screen["height"]
-
-            # Snakemake's report centres this page: one taller than the screen loses its top
-            assert on_first_screen(page.get_by_text("Study tiny: the answer"))
-            table = page.locator("table", has_text="ARIMA rate")
-            assert table.count() == 1 and table.is_visible() and on_first_screen(table)
-            assert table.get_by_text("healthy").count() >= 1
-            for name in ("existence", "location", "severity"):
-                img = page.locator(f"img[alt='{name}']")
-                assert img.count() == 1 and img.is_visible() and on_first_screen(img), name
-                assert img.evaluate("i => i.complete && i.naturalWidth > 100"), f"{name} did not decode"
-            page.screenshot(path=str(tmp_path / "first_screen.png"))
+            for width, height in ((1280, 900), (1920, 1080)):
+                page = browser.new_page(viewport={"width": width, "height": height})
+                page.goto(report.as_uri())
+                page.get_by_text("Study tiny: the answer").wait_for(timeout=30_000)
+                page.wait_for_timeout(500)
+                first_screen(page, rows, width, height)
+                page.screenshot(path=str(tmp_path / f"first_screen_{width}.png"))
+                page.close()
         finally:
             browser.close()
+
+
+def first_screen(page, rows, width: int, height: int) -> None:
+    """The verdict, the table and readable figures on the first screen, the page within the frame."""
+    size = f"at {width} x {height}"
+
+    def box(locator):
+        b = locator.bounding_box()
+        assert b, f"{locator} has no box {size}"
+        return b
+
+    def on_screen(locator, what):
+        b = box(locator)
+        assert b["y"] >= 0 and b["y"] + b["height"] <= height, f"{what} is off the first screen {size}: {b}"
+        assert b["x"] >= 0 and b["x"] + b["width"] <= width, f"{what} is off the first screen {size}: {b}"
+
+    # Snakemake's report centres its landing page: a page taller than the frame loses its top
+    page_box = box(page.locator(".vb-front"))
+    assert page_box["height"] <= height, f"the page is {page_box['height']:.0f} px tall {size}"
+    on_screen(page.locator(".vb-front"), "the page")
+    on_screen(page.get_by_text("Study tiny: the answer"), "the heading")
+    verdict = page.locator(".vb-verdict li")
+    assert verdict.count() == len(rows), "one sentence per state"
+    for i, r in enumerate(rows):
+        text = verdict.nth(i).inner_text()
+        name = "Healthy" if r["case"] == "healthy" else f"{r['case']} {float(r['severity']):.0%}"
+        assert text.startswith(name), (text, name)
+        assert ("false alarms" in text) if r["case"] == "healthy" else ("detect" in text), text
+        on_screen(verdict.nth(i), f"the verdict on {name}")
+    table = page.locator("table.vb-summary")
+    assert table.count() == 1 and table.is_visible()
+    on_screen(table, "the summary table")
+    for heading in ("ARIMA", "centre (m)", "AUC"):
+        assert table.get_by_text(heading).count() >= 1, f"the table's heading {heading!r}"
+    figures = page.locator(".vb-figures img")
+    assert figures.count() >= 1
+    # the method that works first, readable: at least 600 px wide and wholly on the first screen
+    first = figures.nth(0)
+    assert first.evaluate("i => i.complete && i.naturalWidth > 100"), "the first figure did not decode"
+    assert box(first)["width"] >= 600, f"the first figure is {box(first)['width']:.0f} px wide {size}"
+    on_screen(first, "the first figure")
+    for i in range(figures.count()):
+        assert box(figures.nth(i))["width"] >= 600, f"figure {i} is narrower than 600 px {size}"
 
 
 def test_second_run_does_nothing(studies):
@@ -255,8 +314,8 @@ def test_bundled_jobs_write_the_same_bytes_and_a_new_passage_reruns_one_bundle(t
     assert "simulate_passage__000_001" not in plan and plan["detect"] == 1
 
 
-def test_the_slurm_profile_bundles_passages(studies):
-    out = snakemake(studies["2"], "--profile", "workflow/profiles/slurm", "-n", "--forceall")
+def test_the_slurm_profile_bundles_passages(studies, cluster_env):
+    out = snakemake(studies["2"], "--profile", "workflow/profiles/slurm", "-n", "--forceall", env=cluster_env)
     text = out.stdout + out.stderr
     assert "Using profiles workflow/profiles/slurm and workflow specific profile profiles/default" in text
     jobs = planned_jobs_of(text)

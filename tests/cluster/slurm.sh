@@ -4,7 +4,8 @@
 #   tests/cluster/slurm.sh down    stop the daemons this script started, by their pids
 # `up` prints "reused" when a SLURM already answers (it then starts and stops nothing),
 # "started" when it started the daemons; it exits 3 when SLURM cannot be set up here
-# (not root, no apt-get), with the reason on stderr.
+# (not root, no apt-get, another slurmctld, slurmd or munged running that does not answer),
+# with the reason on stderr.
 set -euo pipefail
 
 STATE=${VBISHM_SLURM_STATE:-/tmp/vbishm-slurm}
@@ -63,7 +64,9 @@ CONF
 }
 
 start_munge() {
-    if munge -n 2>/dev/null | unmunge >/dev/null 2>&1; then return; fi
+    if munge -n 2>/dev/null | unmunge >/dev/null 2>&1; then return; fi  # a munge that works: use it
+    pids=$(foreign munged)
+    [ -z "$pids" ] || cannot "another munged runs here (pid $pids) and does not answer; stop it first"
     # munged refuses a socket directory of mode 0700; it needs 0755, owned by munge
     install -d -o munge -g munge -m 0755 /run/munge
     install -d -o munge -g munge -m 0700 /var/lib/munge /var/log/munge /etc/munge
@@ -75,9 +78,24 @@ start_munge() {
     cp /run/munge/munged.pid "$STATE/munged.pid"
 }
 
+# a daemon of that name running that this script did not start (its pid file names another pid)
+foreign() {
+    local name=$1 pid
+    for pid in $(pgrep -x "$name" || true); do
+        [ -s "$STATE/$name.pid" ] && [ "$(cat "$STATE/$name.pid")" = "$pid" ] && continue
+        echo "$pid"
+    done
+}
+
 up() {
     mkdir -p "$STATE"
     if answers; then echo reused; return; fi
+    # another SLURM on this machine that does not answer: starting ours beside it would fight it
+    # for its ports and spool (and a plugin that asks it would wait on it), so refuse, naming it
+    for name in slurmctld slurmd; do
+        pids=$(foreign "$name")
+        [ -z "$pids" ] || cannot "another $name runs here (pid $pids) and does not answer sinfo; stop it first"
+    done
     install_packages
     [ "$(id -u)" = 0 ] || cannot "starting slurmctld and slurmd needs root"
     write_conf

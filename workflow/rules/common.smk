@@ -27,8 +27,7 @@ for _var in (
 os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
 
 from vbishm import config as study_config
-from vbishm import plots, provenance
-from vbishm import report as report_text
+from vbishm import front, plots, provenance
 from vbishm.states import HEALTHY, severity_label
 from vbishm.measured import manifest as measured_plan
 from vbishm.measured import study as measured_study
@@ -351,7 +350,7 @@ def monitor_input(wildcards):
 # the paper's three questions on the report's first screen
 FRONT_FIGURES = [
     f
-    for f in report_text.FRONT_FIGURES["grid" if GRID else "plain"]
+    for f in front.FRONT_FIGURES["grid" if GRID else "plain"]
     if f in DETECTION_FIGURES
 ]
 # the paper's in-sample protocol beside the held-out one (plain studies only)

@@ -1,11 +1,11 @@
-"""The report's first screen: what was studied, the summary table, the three questions' figures."""
+"""The report's first screen: the verdict per state, the summary table, the figures, what was studied."""
 
 from vbishm.jobs import job_log
 
 with job_log(snakemake):
     from pathlib import Path
 
-    from vbishm import io, report
+    from vbishm import front, io, report
     from vbishm.detection.study import read_summary
 
     ds = io.open_dataset(snakemake.input.detection)
@@ -13,15 +13,19 @@ with job_log(snakemake):
     if snakemake.input.monitoring:  # a measured study's control chart and its verdicts
         table, chart = snakemake.input.monitoring  # monitoring.csv, figures/monitoring.png
         figures["monitoring"] = Path(chart).read_bytes()
-    if snakemake.params.measured:
+    if snakemake.input.summary:  # a plain or measured study: its verdict and summary table
         rows = read_summary(snakemake.input.summary)
-        monitoring = read_summary(table) if snakemake.input.monitoring else None
-        what = report.describe_measured(ds, snakemake.params.measured, monitoring)
-    elif snakemake.input.summary:  # a plain study: its summary table
-        rows = read_summary(snakemake.input.summary)
-        what = report.describe(ds, snakemake.params.baseline)
+        if snakemake.params.measured:
+            monitoring = read_summary(table) if snakemake.input.monitoring else None
+            what = report.describe_measured(ds, snakemake.params.measured, monitoring)
+        else:
+            what = report.describe(ds, snakemake.params.baseline)
+        text = front.plain_page(
+            snakemake.params.study, what, rows, report.true_centres(ds), ds.sizes["observation"],
+            float(ds.attrs["threshold_level"]), figures,
+        )  # fmt: skip
     else:  # a grid study: the detectability file, one summary per cell
-        rows, what = None, report.describe_grid(ds, snakemake.params.baseline)
-    text = report.front_page(snakemake.params.study, what, rows, figures)
+        what = report.describe_grid(ds, snakemake.params.baseline)
+        text = front.front_page(snakemake.params.study, what, [], "", figures)
     with io.atomic_path(snakemake.output[0]) as tmp:
         tmp.write_text(text)

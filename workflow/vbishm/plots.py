@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from .detection.mahalanobis import THRESHOLD_NAMES
 from .io import atomic_path
 from .states import HEALTHY, damaged_rows, existence_sensor, healthy_row, sensor_nearest_damage
 
@@ -58,14 +59,22 @@ def png_metadata(attrs: Mapping[str, Any] | None) -> dict[str, str]:
 
 
 def _save(
-    fig, path: str | os.PathLike, style: Style, attrs: Mapping[str, Any] | None = None, layout: bool = True
+    fig,
+    path: str | os.PathLike,
+    style: Style,
+    attrs: Mapping[str, Any] | None = None,
+    layout: bool = True,
+    crop: bool = False,
 ) -> None:
+    """Save as PNG with what made it; ``crop``: cropped to what is drawn, so that a legend
+    beside the axes is kept whole."""
     import matplotlib.pyplot as plt
 
     if layout:
         fig.tight_layout()
+    tight = {"bbox_inches": "tight", "pad_inches": 0.05} if crop else {}
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=style.dpi, format="png", metadata=png_metadata(attrs))
+        fig.savefig(tmp, dpi=style.dpi, format="png", metadata=png_metadata(attrs), **tight)
     plt.close(fig)
 
 
@@ -77,11 +86,15 @@ def _protocol(ds) -> str:
     )
 
 
-def _case_colours(cases: Sequence[str]) -> dict[str, Any]:
-    import matplotlib
+PALETTE = (
+    "#1f77b4", "#d62728", "#2a8a2a", "#9467bd", "#8c564b", "#d4590b", "#0f7f8c", "#c2187f", "#6b6b00",
+)  # fmt: skip
+"""Nine qualitative colours, each at least 4:1 in contrast against white (WCAG 2 asks 3:1 of
+graphics); black is the healthy state's. tab10's orange, pink, olive and cyan fall below 3:1."""
 
-    cmap = matplotlib.colormaps["tab10"]
-    return {c: cmap(i % 10) for i, c in enumerate(cases)}
+
+def _case_colours(cases: Sequence[str]) -> dict[str, Any]:
+    return {c: PALETTE[i % len(PALETTE)] for i, c in enumerate(cases)}
 
 
 def _severities(ds) -> list[float]:
@@ -97,29 +110,27 @@ def _case_label(ds, k: int) -> str:
     return f"{ds.case.values[k]} ({centres} m)"
 
 
-def _legend_below(fig, axes) -> None:
-    """One legend under the panels, so that it never covers data."""
+def _legend_beside(fig, axes):
+    """One legend right of the panels, top-aligned with them, so that it never covers data and
+    leaves no empty band (the saved image is cropped to what is drawn)."""
     handles: dict[str, Any] = {}
     for ax in axes.flat:
         for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
             handles.setdefault(lab, h)
-    labels = list(handles)
-    ncol = 1 if max((len(lab) for lab in labels), default=0) > 45 else min(4, max(1, len(labels)))
-    rows = -(-len(labels) // ncol)
-    height = fig.get_size_inches()[1]
-    bottom = min(0.6, (0.35 + 0.2 * rows) / height)  # inches of legend over the figure's height
-    fig.subplots_adjust(bottom=bottom + 0.12)
-    fig.legend(
-        [handles[k] for k in labels], labels, loc="lower center", ncol=ncol, fontsize="x-small", frameon=False
-    )
+    top = max(ax.get_position().y1 for ax in axes.flat)
+    right = max(ax.get_position().x1 for ax in axes.flat)
+    return fig.legend(
+        list(handles.values()), list(handles), loc="upper left", bbox_to_anchor=(right + 0.01, top),
+        fontsize="x-small", frameon=False,
+    )  # fmt: skip
 
 
 def _finish(fig, axes, title: str, path, style: Style, attrs) -> None:
-    """Title, the legend below the panels, and save."""
+    """Title, the legend beside the panels, and save."""
     fig.suptitle(title, fontsize="medium")
     fig.tight_layout()
-    _legend_below(fig, axes)
-    _save(fig, path, style, attrs, layout=False)
+    _legend_beside(fig, axes)
+    _save(fig, path, style, attrs, layout=False, crop=True)
 
 
 def existence(ds, path: str | os.PathLike, style: Style = Style()) -> None:
@@ -132,7 +143,8 @@ def existence(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     obs = np.arange(1, ds.sizes["observation"] + 1)
     d2 = ds.mahalanobis_sq.values
     thr = float(ds.threshold.values[s])
-    method = f"{ds.attrs['threshold_method']} threshold at {float(ds.attrs['threshold_level']):g}"
+    name = THRESHOLD_NAMES.get(str(ds.attrs["threshold_method"]), str(ds.attrs["threshold_method"]))
+    method = f"{name} threshold, level {float(ds.attrs['threshold_level']):g}"
     for ax, sev in zip(axes[0], severities or [0.0], strict=False):
         # independent passages: points, not a line
         ax.semilogy(obs, d2[h, :, s], "o", color="k", label="healthy (test)", ms=4)
@@ -453,9 +465,10 @@ def location_methods(ds, path: str | os.PathLike, style: Style = Style()) -> Non
     ax.set_xlim(0, float(ds.attrs.get("deflection.span", ds.attrs.get("physics.bridge.span", 50.0))))
     ax.invert_yaxis()
     ax.set_xlabel("position on the span (m); black bars: true damage centres; dots: single passages")
-    ax.legend(fontsize="x-small", loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=3, frameon=False)
     ax.set_title(f"Where is the damage? Estimated location by method ({_protocol(ds)})", fontsize="medium")
-    _save(fig, path, style, ds.attrs)
+    fig.tight_layout()
+    _legend_beside(fig, axes)
+    _save(fig, path, style, ds.attrs, layout=False, crop=True)
 
 
 def deflection_change(ds, path: str | os.PathLike, style: Style = Style()) -> None:
@@ -484,22 +497,23 @@ def deflection_change(ds, path: str | os.PathLike, style: Style = Style()) -> No
         fitted = amp * g * 1e3
     else:
         fitted = np.full_like(change, np.nan)
-    import matplotlib
-
-    cmap = matplotlib.colormaps["viridis"]
     for i in range(x.size):
-        colour = cmap(i / max(1, x.size - 1))
+        colour = PALETTE[i % len(PALETTE)]
         axes[0, 0].plot(pos, change[i], color=colour, lw=1, label=f"{x[i]:g} m")
         axes[0, 1].plot(pos, fitted[i], color=colour, lw=1)
     axes[0, 0].set_title(
-        f"measured: {ds.case.values[k]} {float(ds.severity.values[k]):.0%}", fontsize="small"
+        f"{ds.case.values[k]} {float(ds.severity.values[k]):.0%}: mean change of "
+        f"{ds.sizes['observation']} test passages",
+        fontsize="small",
     )
     axes[0, 1].set_title(f"template at {est:.2f} m (true {ds.damage_centres.values[k]} m)", fontsize="small")
     for ax in axes[0]:
         ax.set_xlabel("front axle position (m)")
     axes[0, 0].set_ylabel("deflection change from healthy mean (mm)")
-    axes[0, 0].legend(fontsize="xx-small", title="sensor", title_fontsize="xx-small", ncol=2)
-    _save(fig, path, style, ds.attrs)
+    fig.tight_layout()
+    legend = _legend_beside(fig, axes)
+    legend.set_title("sensor", prop={"size": "x-small"})
+    _save(fig, path, style, ds.attrs, layout=False, crop=True)
 
 
 DETECTION_FIGURES = {

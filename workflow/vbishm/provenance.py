@@ -50,7 +50,7 @@ STAGES: dict[str, tuple[str, ...]] = {
     "deflection": ("features/deflection.py", "io.py"),
     "detect": ("detection/*.py", "states.py", "io.py"),
     "monitor": ("measured/monitoring.py", "detection/*.py", "states.py", "io.py"),
-    "plots": ("plots.py", "report.py", "measured/figure.py"),
+    "plots": ("plots.py", "report.py", "front.py", "verdict.py", "measured/figure.py"),
 }
 """Library files each stage's results depend on (globs relative to the package)."""
 

@@ -7,13 +7,12 @@ study ran, so that what a reader sees states this study's threshold, passages an
 
 from __future__ import annotations
 
-import base64
-import textwrap
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
+from .detection.mahalanobis import THRESHOLD_NAMES
 from .states import HEALTHY, damaged_rows, existence_sensor, healthy_row, sensor_nearest_damage
 
 
@@ -24,9 +23,7 @@ def _protocol(ds) -> str:
 
 
 def _threshold(ds, s: int) -> str:
-    method = {"f": "Hotelling T² (F)", "chi2": "chi-squared", "empirical": "empirical"}.get(
-        str(ds.attrs["threshold_method"]), str(ds.attrs["threshold_method"])
-    )
+    method = THRESHOLD_NAMES.get(str(ds.attrs["threshold_method"]), str(ds.attrs["threshold_method"]))
     level, value = float(ds.attrs["threshold_level"]), float(ds.threshold.values[s])
     return f"{method} threshold at level {level:g}, D² = {value:.4g}"
 
@@ -171,86 +168,13 @@ CAPTIONS: dict[str, Callable[[Any], str]] = {
 }
 """Caption of each figure of plots.FIGURES, by name, from its detection file."""
 
-FRONT_FIGURES = {"plain": ("existence", "location", "severity"), "grid": ("pod", "auc_map", "location_map")}
-"""The figures of the paper's three questions, on the report's first screen."""
-
-SUMMARY_COLUMNS = (
-    ("state", "state"),
-    ("detection_rate", "ARIMA rate"),
-    ("auc", "AUC"),
-    ("detection_rate_deflection", "defl. rate"),
-    ("auc_deflection", "AUC"),
-    ("location_deflection_m", "defl. x"),
-    ("location_arima_robust_m", "ARIMA x"),
-    ("severity_spearman_rho", "ρ"),
-)
-"""summary.csv's main columns at the existence sensor, with short headings (the page is narrow)."""
-
-
-def _cell(value: str) -> str:
-    try:
-        number = float(value)
-    except ValueError:
-        return value or "-"
-    return "-" if not np.isfinite(number) else f"{number:.2f}"
-
-
-def summary_table(rows: Sequence[Mapping[str, str]]) -> str:
-    """The summary's main columns at the existence sensor, as an RST list-table."""
-    columns = [(k, title) for k, title in SUMMARY_COLUMNS if k == "state" or (rows and k in rows[0])]
-    lines = [".. list-table::", "   :header-rows: 1", ""]
-    lines += [f"   {'*' if i == 0 else ' '} - {title}" for i, (_, title) in enumerate(columns)]
-    for r in rows:
-        state = "healthy" if r["case"] == HEALTHY else f"{r['case']} {float(r['severity']):.0%}"
-        cells = [state] + [_cell(r.get(k, "")) for k, _ in columns[1:]]
-        lines += [f"   {'*' if i == 0 else ' '} - {c}" for i, c in enumerate(cells)]
-    return "\n".join(lines) + "\n"
-
-
-def _image_row(figures: Mapping[str, bytes]) -> str:
-    """The figures side by side, embedded (the report is one self-contained file)."""
-    lines = [".. list-table::", "   :widths: " + " ".join(["1"] * len(figures)), ""]
-    for i, (name, png) in enumerate(figures.items()):
-        data = "\n".join(textwrap.wrap(base64.b64encode(png).decode(), 76))
-        lines += [
-            f"   {'*' if i == 0 else ' '} - .. image:: data:image/png;base64,",
-            textwrap.indent(data, " " * 10),
-        ]
-        lines += [f"          :alt: {name}", "          :width: 100%", ""]
-    return "\n".join(lines)
-
-
-def front_page(
-    study: str, what: str, rows: Sequence[Mapping[str, str]] | None, figures: Mapping[str, bytes]
-) -> str:
-    """The report's first screen: what was studied, the three questions' figures, the summary table.
-
-    The figures come before the table and every line is short: Snakemake's report centres
-    this page vertically, so a page taller than the screen loses its top, out of reach.
-    """
-    heading = f"Study {study}: the answer"
-    table = (
-        summary_table(rows)
-        if rows is not None
-        else "A grid study: each cell's summary is results/<study>/cells/<cell>/summary.csv, "
-        "and detectability.nc gathers them."
-    )
-    return "\n".join(
-        [
-            heading,
-            "=" * len(heading),
-            "",
-            what,
-            "",
-            _image_row(figures),
-            "",
-            table,
-            "",
-            "Rate: passages above the threshold (healthy: false alarms); AUC 0.5: chance; x: estimated "
-            "centre (m); ρ: index vs severity. Figures and captions: Results, Detection.",
-            "",
-        ]
-    )
+def true_centres(ds) -> dict[str, str]:
+    """Each damaged state's true zone centres (m), by the state's name as the verdict writes it."""
+    return {
+        _label(ds, k): str(ds.damage_centres.values[k]).replace(",", ", ")
+        for k in damaged_rows(ds)
+        if str(ds.damage_centres.values[k])
+    }
 
 
 def describe(ds, n_baseline: int) -> str:

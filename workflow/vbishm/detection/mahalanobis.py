@@ -33,6 +33,8 @@ SINGULAR = 1e-14
 """Reciprocal condition number of the (standardised) reference covariance below which it is
 treated as singular: beyond 1e14 a distance keeps fewer than two significant digits."""
 THRESHOLDS = ("f", "chi2", "empirical")
+THRESHOLD_NAMES = {"f": "Hotelling T² (F)", "chi2": "chi-squared", "empirical": "empirical"}
+"""What each threshold method is called in figures and captions."""
 REFERENCES = ("baseline", "in_sample")
 
 

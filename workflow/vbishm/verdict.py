@@ -1,0 +1,158 @@
+"""The study's answer in words: per state and family, what is detected and where, and how far to trust it.
+
+A detection rate is evidence of damage only where it exceeds what the threshold's own false
+alarms give: of n passages, k above a threshold at level L is established damage when
+P(X >= k) < 1 - L for X ~ Binomial(n, 1 - L), the study's level [1]. A location is stated only
+for a state whose damage is established, and only where the single passages agree on it: a
+family whose single-passage estimates scatter by more than :data:`LOCATION_TOLERANCE_M` has no
+location to give, whatever its pooled estimate says (the ARIMA rules on mirror-image damage
+all point to midspan, a property of the rule, not of the damage).
+
+References
+----------
+[1] Montgomery, D. C., Introduction to Statistical Quality Control, 7th ed., Wiley, 2013,
+    Sec. 4.3 (false-alarm probability of a control limit and of a count of exceedances).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+from .states import HEALTHY
+
+LOCATION_TOLERANCE_M = 2.5
+"""Spread of single-passage locations (m) above which a pooled estimate is not a location;
+the same 2.5 m that ``within_2_5m_deflection`` counts against."""
+
+
+def established(k: int, n: int, false_alarm: float) -> bool:
+    """Whether k exceedances of n passages are more than false alarms at rate ``false_alarm`` give:
+    the binomial tail P(X >= k) below ``false_alarm`` itself (the study's level)."""
+    if n <= 0 or k <= 0:
+        return False
+    tail = sum(math.comb(n, j) * false_alarm**j * (1 - false_alarm) ** (n - j) for j in range(k, n + 1))
+    return tail < false_alarm
+
+
+def _number(row: Mapping[str, str], key: str) -> float:
+    try:
+        return float(row.get(key, "nan"))
+    except ValueError:
+        return math.nan
+
+
+@dataclass(frozen=True)
+class FamilyAnswer:
+    """One feature family's answer for one state: detections, and a location if it has one.
+
+    Parameters
+    ----------
+    family : str
+        ``deflection`` or ``ARIMA``.
+    detected, passages : int
+        Test passages above the threshold, of those tested.
+    established : bool
+        Whether ``detected`` is more than the threshold's false alarms give (see the module).
+    location_m, spread_m, extent_m : float
+        Pooled location (m), single-passage spread (m), estimated extent s/(1-s) L_d (m); NaN
+        where the family gives none.
+    """
+
+    family: str
+    detected: int
+    passages: int
+    established: bool
+    location_m: float
+    spread_m: float
+    extent_m: float = math.nan
+    locatable: bool = True
+
+    @property
+    def located(self) -> bool:
+        """A location is given: damage established, an estimate, and single passages that agree."""
+        return (
+            self.established
+            and self.locatable
+            and math.isfinite(self.location_m)
+            and math.isfinite(self.spread_m)
+            and self.spread_m <= LOCATION_TOLERANCE_M
+        )
+
+    def why_not_located(self) -> str:
+        if not self.established:
+            return "no damage established"
+        if not self.locatable:
+            return "too near a support"
+        if not math.isfinite(self.location_m):
+            return "no estimate"
+        return f"scatter {self.spread_m:.1f} m"
+
+
+FAMILY_COLUMNS = {
+    "deflection": (
+        "detection_rate_deflection",
+        "location_deflection_m",
+        "location_spread_deflection_m",
+        "extent_deflection_m",
+    ),
+    "ARIMA": ("detection_rate", "location_arima_robust_m", "location_spread_arima_robust_m", None),
+}
+"""summary.csv's columns of each family: rate, pooled location, single-passage spread, extent."""
+
+
+def answers(row: Mapping[str, str], passages: int, false_alarm: float) -> list[FamilyAnswer]:
+    """Each family's answer for one summary row, the deflection family (where it ran) first."""
+    out = []
+    for family, (rate, location, spread, extent) in FAMILY_COLUMNS.items():
+        if rate not in row or not math.isfinite(_number(row, rate)):
+            continue
+        n = int(_number(row, "n_valid")) if family == "ARIMA" and "n_valid" in row else passages
+        k = round(_number(row, rate) * n)
+        locatable = family != "deflection" or _number(row, "locatable_deflection") != 0
+        out.append(
+            FamilyAnswer(
+                family, k, n, established(k, n, false_alarm), _number(row, location),
+                _number(row, spread), _number(row, extent) if extent else math.nan, locatable,
+            )
+        )  # fmt: skip
+    return out
+
+
+def state_name(row: Mapping[str, str]) -> str:
+    if row["case"] == HEALTHY:
+        return "healthy"
+    return f"{row['case']} {float(row['severity']):.0%}"
+
+
+def _family_clause(a: FamilyAnswer, true_extent: float) -> str:
+    if not a.established:
+        return f"{a.family} does not detect it ({a.detected} of {a.passages}, as false alarms give)"
+    text = f"{a.family} detects {a.detected} of {a.passages}"
+    if not a.located:
+        return f"{text}, cannot locate it ({a.why_not_located()})"
+    text += f", at {a.location_m:.2f} m"
+    if math.isfinite(a.extent_m):
+        text += f", extent {a.extent_m:.2f} m" + (
+            f" (true {true_extent:.2f})" if math.isfinite(true_extent) else ""
+        )
+    return text
+
+
+def sentence(row: Mapping[str, str], centres: str, passages: int, false_alarm: float) -> str:
+    """One state's answer in one sentence, every family, the one that works first."""
+    found = answers(row, passages, false_alarm)
+    if row["case"] == HEALTHY:
+        alarms = ", ".join(f"{a.detected} of {a.passages} ({a.family})" for a in found)
+        return f"Healthy: false alarms {alarms}, against {false_alarm:.0%} nominal."
+    where = f" (true {centres} m)" if centres else ""
+    clauses = "; ".join(_family_clause(a, _number(row, "true_extent_m")) for a in found)
+    return f"{state_name(row)}{where}: {clauses}."
+
+
+def sentences(
+    rows: Sequence[Mapping[str, str]], centres: Mapping[str, str], passages: int, false_alarm: float
+) -> list[str]:
+    """The verdict of every state, healthy first; ``centres`` maps a state's name to its true centres."""
+    return [sentence(r, centres.get(state_name(r), ""), passages, false_alarm) for r in rows]
