@@ -1,0 +1,78 @@
+"""The report's words and colours: the verdict's statistics, the table's marks, the palette's contrast."""
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from vbishm import front, verdict
+from vbishm.plots import PALETTE
+
+
+@pytest.mark.parametrize("n, alpha", [(10, 0.01), (10, 0.05), (30, 0.01), (6, 0.1)])
+def test_established_damage_is_the_binomial_tail_below_the_level(n, alpha):
+    for k in range(n + 1):
+        tail = stats.binom.sf(k - 1, n, alpha) if k > 0 else 1.0
+        assert verdict.established(k, n, alpha) == (k > 0 and tail < alpha), (k, n, alpha)
+
+
+def test_healthy_states_are_rarely_called_damaged_by_monte_carlo():
+    """Passages above a threshold at rate alpha, as healthy ones are: 'established' at most alpha."""
+    rng = np.random.default_rng(np.random.SeedSequence(19))
+    n, alpha = 10, 0.05
+    counts = rng.binomial(n, alpha, size=20_000)
+    rate = np.mean([verdict.established(int(k), n, alpha) for k in counts])
+    assert rate <= alpha, rate
+    # and it can fail: one exceedance in ten is not evidence at this level, two are
+    assert not verdict.established(1, n, alpha) and verdict.established(3, n, alpha)
+
+
+ROW = {
+    "case": "D2",
+    "severity": "0.4",
+    "n_valid": "10",
+    "detection_rate": "0.6",
+    "auc": "0.96",
+    "location_arima_robust_m": "25",
+    "location_spread_arima_robust_m": "9.9",
+    "detection_rate_deflection": "1",
+    "auc_deflection": "1",
+    "location_deflection_m": "12.75",
+    "location_spread_deflection_m": "0.55",
+    "extent_deflection_m": "0.6775",
+    "true_extent_m": "0.667",
+    "locatable_deflection": "1",
+}
+
+
+def test_a_state_sentence_says_who_detects_and_locates_and_who_cannot():
+    text = verdict.sentence(ROW, "12.5", 10, 0.01)
+    assert text.startswith("D2 40% (true 12.5 m): deflection detects 10 of 10, at 12.75 m, extent 0.68 m")
+    assert "ARIMA detects 6 of 10, cannot locate it (scatter 9.9 m)" in text
+
+
+def test_no_location_without_established_damage():
+    row = {**ROW, "detection_rate_deflection": "0.1", "detection_rate": "0.1"}
+    text = verdict.sentence(row, "12.5", 10, 0.01)
+    assert "12.75" not in text and text.count("does not detect it") == 2, text
+
+
+def test_the_table_marks_an_estimate_that_is_not_a_location():
+    healthy = {**ROW, "case": "healthy", "severity": "0", "detection_rate": "0"}
+    healthy.update(detection_rate_deflection="0", location_deflection_m="nan", location_arima_robust_m="nan")
+    table = front.summary_table([healthy, ROW], 10, 0.01)
+    assert "deflection family" in table and "centre (m)" in table and "extent (m)" in table
+    assert "12.75" in table and "12.75 †" not in table
+    assert f"25.00 {front.NOT_A_LOCATION}" in table
+
+
+def _luminance(hex_colour: str) -> float:
+    c = np.array([int(hex_colour[i : i + 2], 16) / 255 for i in (1, 3, 5)])
+    c = np.where(c <= 0.03928, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    return float(c @ [0.2126, 0.7152, 0.0722])
+
+
+def test_the_palette_has_nine_distinct_colours_readable_on_white():
+    """WCAG 2's contrast ratio (L1 + 0.05) / (L2 + 0.05) of every colour against white >= 3."""
+    assert len(set(PALETTE)) >= 9
+    for colour in PALETTE:
+        assert 1.05 / (_luminance(colour) + 0.05) >= 3.0, colour
