@@ -39,10 +39,19 @@ def workdir(tmp: Path, cfg: dict) -> Path:
     return tmp
 
 
+def _cluster_env() -> dict[str, str] | None:
+    """The SLURM plugin beside the environment (tests/cluster/plugin.py: not in the test extra)."""
+    sys.path.insert(0, str(REPO / "tests" / "cluster"))
+    import plugin
+
+    return plugin.install(REPO / "benchmarks" / "results" / "slurm-plugin")
+
+
 def run(wd: Path, *args: str) -> tuple[float, str]:
     exe = str(Path(sys.executable).with_name("snakemake"))
+    env = _cluster_env() if "--profile" in args else None
     t = time.perf_counter()
-    out = subprocess.run([exe, *args], cwd=wd, capture_output=True, text=True)
+    out = subprocess.run([exe, *args], cwd=wd, capture_output=True, text=True, env=env)
     wall = time.perf_counter() - t
     if out.returncode:
         raise RuntimeError(f"snakemake {' '.join(args)} failed:\n{out.stderr[-3000:]}")

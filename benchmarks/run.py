@@ -15,6 +15,7 @@ Prints a table and writes benchmarks/results/latest.json. Sections:
 7. bundling  the default study -j2, per passage and bundled, beside its compute (benchmarks/cluster.py)
 8. cluster   tiny and default study on a single-node SLURM vs locally; 20,000-passage dry run
 9. measured  ingest per record; ingest vs simulate job fixed cost; planning per job (benchmarks/measured.py)
+10. startup  a no-op dry run with and without the SLURM plugin installed (benchmarks/startup.py)
 
 Timings are medians; the machine is shared, so read ratios measured in the same run.
 """
@@ -337,6 +338,13 @@ def bench_measured() -> list[dict]:
     return measured.run_all()
 
 
+def bench_startup() -> list[dict]:
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    import startup
+
+    return startup.run()
+
+
 def print_table(rows: list[dict]) -> None:
     for row in rows:
         items = [
@@ -347,7 +355,9 @@ def print_table(rows: list[dict]) -> None:
         print(f"[{row['section']:>8}] {row['case']:<62} " + "  ".join(items))
 
 
-SECTIONS = ["passage", "arima", "jobs", "study", "scaling", "location", "bundling", "cluster", "measured"]
+SECTIONS = [
+    "passage", "arima", "jobs", "study", "scaling", "location", "bundling", "cluster", "measured", "startup",
+]  # fmt: skip
 
 
 def main() -> None:
@@ -378,6 +388,7 @@ def main() -> None:
             "bundling": bench_bundling,
             "cluster": bench_cluster,
             "measured": bench_measured,
+            "startup": bench_startup,
         }[name]()
         print_table(section)
         print(f"           ({name}: {time.perf_counter() - t:.0f} s)", flush=True)
