@@ -1,10 +1,11 @@
 # A small simulated monitoring campaign, to be exported as measured records (the README's worked
 # example of a measured study): snakemake -j2 --configfile config/campaign.yaml, then
-#   python -m vbishm.measured.export results/campaign examples/campaign --config config/campaign.yaml \
-#       --monitor healthy/0:6 D1/0.4
-#   snakemake -j2 --configfile examples/campaign/config.yaml
+#   python -m vbishm.measured.export results/campaign data/campaign --config config/campaign.yaml \
+#       --monitor healthy/0:6 D1/0.4:6
+#   snakemake -j2 --configfile data/campaign/config.yaml
 # The smoke study's coarse bridge (20 elements, 2 modes) and three sensors, so that it runs in
-# about a minute; 12 test passages per state, of which the export monitors 6 healthy then 12 damaged.
+# about a minute; 12 test passages per state: the export keeps 6 of each state as known
+# test records and monitors the other 6 healthy, then the other 6 damaged, as unknown records.
 study: campaign
 bridge: {n_elements: 20, n_modes: 2}
 vehicle: {model: half_car, speed: 25.0}
