@@ -77,6 +77,27 @@ def snakemake(
     return out
 
 
+def test_a_run_that_hangs_fails_within_its_timeout_with_a_message(tmp_path):
+    """What every test's Snakemake gets: a hang (a status query that never answers) ends the test
+    with what it waited for, and no process of the group is left running."""
+    child = tmp_path / "child.pid"
+    hang = (
+        "import subprocess, time; p = subprocess.Popen(['sleep', '300']); "
+        f"open({str(child)!r}, 'w').write(str(p.pid)); time.sleep(300)"
+    )
+    start = time.monotonic()
+    with pytest.raises(AssertionError, match="a hanging job did not finish within 3 s and was killed"):
+        run_bounded([sys.executable, "-c", hang], "a hanging job", 3.0)
+    assert time.monotonic() - start < 60
+    pid = int(child.read_text())
+    for _ in range(50):  # the killed group's child is reaped by init shortly after
+        if not Path(f"/proc/{pid}").exists() or "Z" in Path(f"/proc/{pid}/stat").read_text().split()[2]:
+            break
+        time.sleep(0.1)
+    else:
+        raise AssertionError(f"the hanging job's child {pid} is still running")
+
+
 def planned_jobs(workdir: Path) -> dict[str, int]:
     """Rule -> job count of a dry run ({} when nothing is to be done)."""
     out = snakemake(workdir, "-n")
