@@ -32,6 +32,6 @@ def test_the_shipped_summary_is_this_codes(study):
     if not fresh.exists():
         pytest.skip(f"{fresh.relative_to(REPO)} is not there: run snakemake -j2 first")
     assert findings.rows(fresh) == findings.rows(findings.SHIPPED / study / "summary.csv"), (
-        f"results/{study}/summary.csv differs from docs/results/{study}/summary.csv: "
+        f"results/{study}/summary.csv differs from docs/summaries/{study}/summary.csv: "
         f"python docs/findings.py --copy {study}, then review the README"
     )
