@@ -13,7 +13,6 @@ copy its rows there (``python docs/findings.py --copy default``) and rewrite the
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 from pathlib import Path
 
@@ -23,6 +22,8 @@ SHIPPED = REPO / "docs" / "summaries"
 sys.path.insert(0, str(REPO / "workflow"))
 
 from vbishm import front, verdict  # noqa: E402
+from vbishm.detection.study import read_summary  # noqa: E402
+from vbishm.states import HEALTHY  # noqa: E402
 
 STUDIES = {"default": REPO / "config" / "config.yaml"}
 """Each generated study's config: what its summary does not carry (passages, level, true centres)."""
@@ -37,44 +38,15 @@ def spec_of(study: str) -> dict:
     return {"passages": int(cfg["observations"]["test"]), "level": level, "centres": cases}
 
 
-def rows(path: Path) -> list[dict[str, str]]:
-    with open(path, newline="") as fh:
-        return list(csv.DictReader(line for line in fh if not line.startswith("#")))
-
-
-def table(study: str, data: list[dict[str, str]]) -> str:
-    """The report's summary table as Markdown: the same cells, the same marks."""
-    spec = spec_of(study)
-    false_alarm = 1 - spec["level"]
-    columns = ["state", "deflection: detected", "AUC", "centre (m)", "extent (m)"]
-    columns += ["ARIMA: detected", "AUC", "centre (m)"]
-    lines = ["| " + " | ".join(columns) + " |", "|" + " --- |" * len(columns)]
-    for r in data:
-        found = {a.family: a for a in verdict.answers(r, spec["passages"], false_alarm)}
-        cells = [verdict.state_name(r)]
-        for family, auc in (("deflection", "auc_deflection"), ("ARIMA", "auc")):
-            a = found[family]
-            where = front._fmt(a.location_m)
-            if where != "-" and not a.located:
-                where += f" {front.NOT_A_LOCATION}"
-            cells += [f"{a.detected}/{a.passages}", front._fmt(float(r[auc])), where]
-            if family == "deflection":
-                cells.append(front._fmt(a.extent_m) if a.located else "-")
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
-
-
 def block(study: str) -> str:
     """The generated text of one study: the verdict per state, then the table."""
     spec = spec_of(study)
-    data = rows(SHIPPED / study / "summary.csv")
-    centres = {
-        f"{r['case']} {float(r['severity']):.0%}": spec["centres"][r["case"]]
-        for r in data
-        if r["case"] != "healthy"
-    }
-    said = verdict.sentences(data, centres, spec["passages"], 1 - spec["level"])
-    return "\n".join([*(f"- {s}" for s in said), "", table(study, data)])
+    data = read_summary(SHIPPED / study / "summary.csv")
+    centres = {verdict.state_name(r): spec["centres"][r["case"]] for r in data if r["case"] != HEALTHY}
+    false_alarm = 1 - spec["level"]
+    said = verdict.sentences(data, centres, spec["passages"], false_alarm)
+    table = front.markdown_table(data, spec["passages"], false_alarm)
+    return "\n".join([*(f"- {s}" for s in said), "", table])
 
 
 def markers(study: str) -> tuple[str, str]:

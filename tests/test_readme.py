@@ -31,7 +31,8 @@ def test_the_shipped_summary_is_this_codes(study):
     fresh = REPO / "results" / study / "summary.csv"
     if not fresh.exists():
         pytest.skip(f"{fresh.relative_to(REPO)} is not there: run snakemake -j2 first")
-    assert findings.rows(fresh) == findings.rows(findings.SHIPPED / study / "summary.csv"), (
+    shipped = findings.SHIPPED / study / "summary.csv"
+    assert findings.read_summary(fresh) == findings.read_summary(shipped), (
         f"results/{study}/summary.csv differs from docs/summaries/{study}/summary.csv: "
         f"python docs/findings.py --copy {study}, then review the README"
     )

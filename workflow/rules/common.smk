@@ -347,7 +347,7 @@ def monitor_input(wildcards):
     return files
 
 
-# the paper's three questions on the report's first screen
+# the figures on the report's first screen, the deflection family's first (vbishm.front)
 FRONT_FIGURES = [
     f
     for f in front.FRONT_FIGURES["grid" if GRID else "plain"]

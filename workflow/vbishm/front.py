@@ -13,6 +13,7 @@ import html
 import math
 import textwrap
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 
 from .verdict import LOCATION_TOLERANCE_M, FamilyAnswer, answers, sentences, state_name
 
@@ -24,7 +25,6 @@ FRONT_FIGURES = {
 
 FIGURE_TITLES = {
     "deflection_change": "Deflection family: the change it sees, and the template fitted to it",
-    "location_methods": "Where: every method's estimate against the truth",
     "existence": "ARIMA (the paper's method): is there damage?",
     "location": "ARIMA: where? (the paper's rule)",
     "severity": "ARIMA: how severe?",
@@ -41,41 +41,60 @@ def _fmt(value: float, digits: int = 2) -> str:
     return "-" if not math.isfinite(value) else f"{value:.{digits}f}"
 
 
-def _family_cells(a: FamilyAnswer | None, auc: str) -> list[str]:
+@dataclass(frozen=True)
+class Cell:
+    """One cell of the summary table: its text and, for a centre that is not a location, why."""
+
+    text: str
+    not_a_location: str = ""
+
+
+def _family_cells(a: FamilyAnswer | None, with_extent: bool) -> list[Cell]:
     if a is None:
-        return ["-"] * 3
-    where = _fmt(a.location_m)
-    if where != "-" and not a.located:
-        why = html.escape(a.why_not_located())
-        where = f'<span class="vb-unreliable" title="{why}">{where} {NOT_A_LOCATION}</span>'
-    return [f"{a.detected}/{a.passages}", html.escape(auc), where]
+        return [Cell("-")] * (4 if with_extent else 3)
+    where = Cell(_fmt(a.location_m))
+    if where.text != "-" and not a.located:
+        where = Cell(where.text, a.why_not_located())
+    cells = [Cell(f"{a.detected}/{a.passages}"), Cell(_fmt(a.auc)), where]
+    if with_extent:
+        cells.append(Cell(_fmt(a.extent_m) if a.located else "-"))
+    return cells
 
 
-def _auc(row: Mapping[str, str], key: str) -> str:
-    try:
-        return _fmt(float(row.get(key, "nan")))
-    except ValueError:
-        return "-"
+def summary_cells(
+    rows: Sequence[Mapping[str, str]], passages: int, false_alarm: float
+) -> tuple[list[tuple[str, int]], list[str], list[list[Cell]]]:
+    """The summary table of the report and the README: column groups (family, columns), column
+    headings under them, and each state's cells (the state's name first)."""
+    has_deflection = bool(rows) and "detection_rate_deflection" in rows[0]
+    families = [("deflection", "deflection family")] if has_deflection else []
+    families.append(("ARIMA", "ARIMA (the paper's)"))
+    groups, head, body = [], [], []
+    for family, title in families:
+        with_extent = family == "deflection"
+        columns = ["detected", "AUC", "centre (m)"] + (["extent (m)"] if with_extent else [])
+        groups.append((title, len(columns)))
+        head += columns
+    for r in rows:
+        found = {a.family: a for a in answers(r, passages, false_alarm)}
+        cells = [Cell(state_name(r))]
+        for family, _ in families:
+            cells += _family_cells(found.get(family), family == "deflection")
+        body.append(cells)
+    return groups, head, body
+
+
+def _html_cell(cell: Cell) -> str:
+    if not cell.not_a_location:
+        return html.escape(cell.text)
+    why = html.escape(cell.not_a_location)
+    return f'<span class="vb-unreliable" title="{why}">{html.escape(cell.text)} {NOT_A_LOCATION}</span>'
 
 
 def summary_table(rows: Sequence[Mapping[str, str]], passages: int, false_alarm: float) -> str:
-    """Each state's detections, AUC and location per family, with units; estimates that are not
-    locations marked."""
-    has_deflection = bool(rows) and "detection_rate_deflection" in rows[0]
-    groups = ([("deflection family", 4)] if has_deflection else []) + [("ARIMA (the paper's)", 3)]
-    head = (["detected", "AUC", "centre (m)", "extent (m)"] if has_deflection else []) + [
-        "detected", "AUC", "centre (m)",
-    ]  # fmt: skip
-    body = []
-    for r in rows:
-        found = {a.family: a for a in answers(r, passages, false_alarm)}
-        cells = [html.escape(state_name(r))]
-        if has_deflection:
-            d = found.get("deflection")
-            cells += _family_cells(d, _auc(r, "auc_deflection"))
-            cells.append(_fmt(d.extent_m) if d is not None and d.located else "-")
-        cells += _family_cells(found.get("ARIMA"), _auc(r, "auc"))
-        body.append("<tr>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+    """Each state's detections, AUC and location per family, with units, as HTML; estimates that
+    are not locations marked."""
+    groups, head, body = summary_cells(rows, passages, false_alarm)
     header = (
         '<tr><th rowspan="2">state</th>'
         + "".join(f'<th colspan="{n}">{html.escape(g)}</th>' for g, n in groups)
@@ -83,6 +102,7 @@ def summary_table(rows: Sequence[Mapping[str, str]], passages: int, false_alarm:
         + "".join(f"<th>{html.escape(h)}</th>" for h in head)
         + "</tr>"
     )
+    lines = "".join("<tr>" + "".join(f"<td>{_html_cell(c)}</td>" for c in cells) + "</tr>" for cells in body)
     note = (
         f"detected: test passages above the threshold (healthy: false alarms, {false_alarm:.0%} nominal); "
         f"AUC 0.5: chance; centre: estimated damage centre, m from the left support; extent: "
@@ -90,9 +110,23 @@ def summary_table(rows: Sequence[Mapping[str, str]], passages: int, false_alarm:
         f"or single passages scatter by more than {LOCATION_TOLERANCE_M:g} m)."
     )
     return (
-        f'<table class="vb-summary"><thead>{header}</thead><tbody>{"".join(body)}</tbody></table>'
+        f'<table class="vb-summary"><thead>{header}</thead><tbody>{lines}</tbody></table>'
         f'<p class="vb-note">{html.escape(note)}</p>'
     )
+
+
+def markdown_table(rows: Sequence[Mapping[str, str]], passages: int, false_alarm: float) -> str:
+    """The same table as Markdown (the README's findings), each heading prefixed by its family."""
+    groups, head, body = summary_cells(rows, passages, false_alarm)
+    family = [g.split(" ")[0] for g, n in groups for _ in range(n)]
+    titles = ["state"] + [
+        h if i and family[i - 1] == family[i] else f"{family[i]}: {h}" for i, h in enumerate(head)
+    ]
+    lines = ["| " + " | ".join(titles) + " |", "|" + " --- |" * len(titles)]
+    for cells in body:
+        text = [c.text + (f" {NOT_A_LOCATION}" if c.not_a_location else "") for c in cells]
+        lines.append("| " + " | ".join(text) + " |")
+    return "\n".join(lines)
 
 
 def _figures(figures: Mapping[str, bytes]) -> str:

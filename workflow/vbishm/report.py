@@ -13,7 +13,8 @@ from typing import Any
 import numpy as np
 
 from .detection.mahalanobis import THRESHOLD_NAMES
-from .states import HEALTHY, damaged_rows, existence_sensor, healthy_row, sensor_nearest_damage
+from .states import damaged_rows, existence_sensor, healthy_row, sensor_nearest_damage
+from .verdict import name
 
 
 def _protocol(ds) -> str:
@@ -29,9 +30,7 @@ def _threshold(ds, s: int) -> str:
 
 
 def _label(ds, k: int) -> str:
-    if str(ds.case.values[k]) == HEALTHY:
-        return "healthy"
-    return f"{ds.case.values[k]} {float(ds.severity.values[k]):.0%}"
+    return name(str(ds.case.values[k]), float(ds.severity.values[k]))
 
 
 def _passages(ds) -> str:
@@ -167,6 +166,7 @@ CAPTIONS: dict[str, Callable[[Any], str]] = {
     ),
 }
 """Caption of each figure of plots.FIGURES, by name, from its detection file."""
+
 
 def true_centres(ds) -> dict[str, str]:
     """Each damaged state's true zone centres (m), by the state's name as the verdict writes it."""

@@ -58,6 +58,8 @@ class FamilyAnswer:
     location_m, spread_m, extent_m : float
         Pooled location (m), single-passage spread (m), estimated extent s/(1-s) L_d (m); NaN
         where the family gives none.
+    auc : float
+        ROC AUC of the state's distances against the healthy test set's (0.5: chance).
     """
 
     family: str
@@ -68,6 +70,7 @@ class FamilyAnswer:
     spread_m: float
     extent_m: float = math.nan
     locatable: bool = True
+    auc: float = math.nan
 
     @property
     def located(self) -> bool:
@@ -96,16 +99,17 @@ FAMILY_COLUMNS = {
         "location_deflection_m",
         "location_spread_deflection_m",
         "extent_deflection_m",
+        "auc_deflection",
     ),
-    "ARIMA": ("detection_rate", "location_arima_robust_m", "location_spread_arima_robust_m", None),
+    "ARIMA": ("detection_rate", "location_arima_robust_m", "location_spread_arima_robust_m", None, "auc"),
 }
-"""summary.csv's columns of each family: rate, pooled location, single-passage spread, extent."""
+"""summary.csv's columns of each family: rate, pooled location, single-passage spread, extent, AUC."""
 
 
 def answers(row: Mapping[str, str], passages: int, false_alarm: float) -> list[FamilyAnswer]:
     """Each family's answer for one summary row, the deflection family (where it ran) first."""
     out = []
-    for family, (rate, location, spread, extent) in FAMILY_COLUMNS.items():
+    for family, (rate, location, spread, extent, auc) in FAMILY_COLUMNS.items():
         if rate not in row or not math.isfinite(_number(row, rate)):
             continue
         n = int(_number(row, "n_valid")) if family == "ARIMA" and "n_valid" in row else passages
@@ -115,15 +119,20 @@ def answers(row: Mapping[str, str], passages: int, false_alarm: float) -> list[F
             FamilyAnswer(
                 family, k, n, established(k, n, false_alarm), _number(row, location),
                 _number(row, spread), _number(row, extent) if extent else math.nan, locatable,
+                _number(row, auc),
             )
         )  # fmt: skip
     return out
 
 
+def name(case: str, severity: float) -> str:
+    """A state as the report and the README name it: ``healthy``, ``D2 40%``."""
+    return "healthy" if case == HEALTHY else f"{case} {float(severity):.0%}"
+
+
 def state_name(row: Mapping[str, str]) -> str:
-    if row["case"] == HEALTHY:
-        return "healthy"
-    return f"{row['case']} {float(row['severity']):.0%}"
+    """The name of a summary row's state."""
+    return name(row["case"], float(row["severity"]))
 
 
 def _family_clause(a: FamilyAnswer, true_extent: float) -> str:
