@@ -125,11 +125,14 @@ def _legend_beside(fig, axes):
     )  # fmt: skip
 
 
-def _finish(fig, axes, title: str, path, style: Style, attrs) -> None:
-    """Title, the legend beside the panels, and save."""
-    fig.suptitle(title, fontsize="medium")
+def _finish(fig, axes, title: str | None, path, style: Style, attrs, legend_title: str | None = None) -> None:
+    """Title (none: the panels' own), the legend beside the panels, and save cropped to both."""
+    if title is not None:
+        fig.suptitle(title, fontsize="medium")
     fig.tight_layout()
-    _legend_beside(fig, axes)
+    legend = _legend_beside(fig, axes)
+    if legend_title is not None:
+        legend.set_title(legend_title, prop={"size": "x-small"})
     _save(fig, path, style, attrs, layout=False, crop=True)
 
 
@@ -466,9 +469,7 @@ def location_methods(ds, path: str | os.PathLike, style: Style = Style()) -> Non
     ax.invert_yaxis()
     ax.set_xlabel("position on the span (m); black bars: true damage centres; dots: single passages")
     ax.set_title(f"Where is the damage? Estimated location by method ({_protocol(ds)})", fontsize="medium")
-    fig.tight_layout()
-    _legend_beside(fig, axes)
-    _save(fig, path, style, ds.attrs, layout=False, crop=True)
+    _finish(fig, axes, None, path, style, ds.attrs)
 
 
 def deflection_change(ds, path: str | os.PathLike, style: Style = Style()) -> None:
@@ -510,10 +511,7 @@ def deflection_change(ds, path: str | os.PathLike, style: Style = Style()) -> No
     for ax in axes[0]:
         ax.set_xlabel("front axle position (m)")
     axes[0, 0].set_ylabel("deflection change from healthy mean (mm)")
-    fig.tight_layout()
-    legend = _legend_beside(fig, axes)
-    legend.set_title("sensor", prop={"size": "x-small"})
-    _save(fig, path, style, ds.attrs, layout=False, crop=True)
+    _finish(fig, axes, None, path, style, ds.attrs, legend_title="sensor")
 
 
 DETECTION_FIGURES = {
