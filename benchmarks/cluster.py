@@ -39,7 +39,7 @@ def workdir(tmp: Path, cfg: dict) -> Path:
     return tmp
 
 
-def _cluster_env() -> dict[str, str] | None:
+def _cluster_env() -> dict[str, str]:
     """The SLURM plugin beside the environment (tests/cluster/plugin.py: not in the test extra)."""
     sys.path.insert(0, str(REPO / "tests" / "cluster"))
     import plugin

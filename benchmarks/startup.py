@@ -11,6 +11,7 @@ slurmctld answers, that waits about 9 s; where there is no ``scontrol`` it fails
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import shutil
 import statistics
@@ -63,10 +64,13 @@ def run(repeat: int = 5) -> list[dict]:
         plain = statistics.median(_dry_run(wd, env) for _ in range(repeat))
         loaded = statistics.median(_dry_run(wd, with_plugin) for _ in range(repeat))
     where = _controller()
+    # the target holds by construction where the running environment has no plugin to load; where
+    # it has one (the [test] extra grew it again), the plain run is the slow one: missed
+    plugin_free = importlib.util.find_spec("snakemake_executor_plugin_slurm") is None
     return [
-        {"section": "startup", "case": "no-op dry run, [test] extra (no plugin)", "median_s": plain,
-         "target": f"within {TARGET_S} s of the plugin-free run: it is that run",
-         "status": "met"},
+        {"section": "startup", "case": "no-op dry run, running environment", "median_s": plain,
+         "target": f"within {TARGET_S} s of the plugin-free run (no plugin installed here: "
+                   f"{plugin_free})", "status": "met" if plugin_free else "missed"},
         {"section": "startup", "case": f"no-op dry run with the SLURM plugin ({where})", "median_s": loaded,
          "extra_s": loaded - plain, "target": "", "status": ""},
     ]  # fmt: skip

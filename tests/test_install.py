@@ -2,13 +2,13 @@
 
 import os
 import shutil
-import subprocess
 import sys
 import venv
 from pathlib import Path
 
 import pytest
 import yaml
+from test_workflow import run_bounded
 
 REPO = Path(__file__).resolve().parents[1]
 TINY = yaml.safe_load((REPO / "tests/data/tiny.yaml").read_text())
@@ -27,12 +27,8 @@ def checkout_without_kernel(path: Path) -> Path:
 
 
 def run(cmd, cwd, timeout=600, **env):
-    try:
-        return subprocess.run(
-            cmd, cwd=cwd, capture_output=True, text=True, env={**os.environ, **env}, timeout=timeout
-        )
-    except subprocess.TimeoutExpired:
-        pytest.fail(f"{' '.join(map(str, cmd))} did not finish within {timeout} s (in {cwd})")
+    what = f"{' '.join(map(str, cmd))} in {cwd}"
+    return run_bounded([str(c) for c in cmd], what, timeout, cwd=cwd, env={**os.environ, **env})
 
 
 @pytest.fixture(scope="module")

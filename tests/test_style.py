@@ -1,20 +1,17 @@
 """The house rules: snakemake --lint, snakefmt and ruff are clean."""
 
 import shutil
-import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from test_workflow import run_bounded
 
 REPO = Path(__file__).resolve().parents[1]
 
 
 def run(*cmd):
-    try:
-        return subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=300)
-    except subprocess.TimeoutExpired:
-        pytest.fail(f"{' '.join(cmd)} did not finish within 300 s")
+    return run_bounded(list(cmd), " ".join(cmd), 300, cwd=REPO)
 
 
 def test_snakemake_lint_is_clean():
