@@ -1,19 +1,26 @@
-"""The README's findings of a shipped study, generated from its summary.csv, so that they cannot drift.
+"""The README's findings, generated from the shipped studies' summaries, so that they cannot drift.
 
-    python docs/findings.py             # rewrite README.md's generated blocks from docs/summaries/
-    python docs/findings.py --check     # exit 1 where README.md differs from what they give
+    python docs/findings.py                 # rewrite README.md's generated blocks from docs/summaries/
+    python docs/findings.py --check         # exit 1 where README.md differs from what they give
+    python docs/findings.py --copy paper    # first keep results/paper/'s summaries under docs/summaries/
 
-``docs/summaries/<study>/summary.csv`` is the data rows of ``results/<study>/summary.csv`` as
-the shipped study wrote them (its provenance comments left out); after rerunning a study,
-copy its rows there (``python docs/findings.py --copy default``) and rewrite the README.
-``tests/test_readme.py`` reruns the rendering against README.md, and against a fresh run's
-``results/<study>/summary.csv`` where one is present.
+``docs/summaries/<study>/`` holds the data rows of the study's ``summary.csv`` files (and a
+measured study's ``monitoring.csv``) as the shipped study wrote them, at the same paths under
+``results/<study>/``, their provenance comments left out. Each block of the README between
+``<!-- findings:<name> ... -->`` and ``<!-- /findings:<name> -->`` is written here from them and
+from the study's config; the prose around a block carries no number of its own.
+``tests/test_readme.py`` reruns the rendering against README.md, and against a fresh run's files
+where they are present.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
+import textwrap
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
@@ -22,61 +29,530 @@ SHIPPED = REPO / "docs" / "summaries"
 sys.path.insert(0, str(REPO / "workflow"))
 
 from vbishm import front, verdict  # noqa: E402
+from vbishm.config import grid_cells, passage_setup  # noqa: E402
 from vbishm.detection.study import read_summary  # noqa: E402
 from vbishm.states import HEALTHY  # noqa: E402
 
-STUDIES = {"default": REPO / "config" / "config.yaml"}
-"""Each generated study's config: what its summary does not carry (passages, level, true centres)."""
+Rows = list[dict[str, str]]
 
 
-def spec_of(study: str) -> dict:
+@dataclass(frozen=True)
+class Study:
+    """A shipped study: its config, and the files of ``results/<name>/`` kept for the README."""
+
+    name: str
+    config: Path
+    files: tuple[str, ...]
+
+    def cfg(self) -> dict:
+        """The study's config with the schema's defaults filled in, as the workflow reads it."""
+        import yaml
+        from snakemake.utils import validate
+
+        cfg = yaml.safe_load(self.config.read_text())
+        validate(cfg, str(REPO / "workflow" / "schemas" / "config.schema.yaml"), set_default=True)
+        return cfg
+
+    def rows(self, file: str = "summary.csv") -> Rows:
+        return read_summary(SHIPPED / self.name / file)
+
+
+def _cells(config: Path) -> tuple[str, ...]:
     import yaml
 
-    cfg = yaml.safe_load(STUDIES[study].read_text())
-    cases = {name: f"{float(x):g}" for name, x in cfg["damage"]["cases"].items()}
+    return tuple(f"cells/{c}/summary.csv" for c in grid_cells(yaml.safe_load(config.read_text())))
+
+
+CAMPAIGN_MONITOR = (("healthy", 0.0, 6), ("D1", 0.4, 6))
+"""The worked example's export: the last 6 test records of each state are written as ``unknown``."""
+MONITOR = " ".join(
+    f"{case}/{severity:g}:{k}" if severity else f"{case}/0:{k}" for case, severity, k in CAMPAIGN_MONITOR
+)
+
+STUDIES = {
+    s.name: s
+    for s in (
+        Study("default", REPO / "config" / "config.yaml", ("summary.csv",)),
+        Study("paper", REPO / "config" / "paper.yaml", ("summary.csv", "in_sample/summary.csv")),
+        Study(
+            "detectability",
+            REPO / "config" / "detectability.yaml",
+            _cells(REPO / "config" / "detectability.yaml"),
+        ),
+        # the measured study made from config/campaign.yaml by the README's worked example
+        Study("campaign-measured", REPO / "config" / "campaign.yaml", ("summary.csv", "monitoring.csv")),
+    )
+}
+
+
+# -- formatting ----------------------------------------------------------------------------------
+
+
+def num(row: Mapping[str, str], key: str) -> float:
+    try:
+        return float(row[key])
+    except (KeyError, ValueError):
+        return math.nan
+
+
+def sci(x: float) -> str:
+    """1.7e3: two significant digits, the exponent without its sign padding."""
+    mantissa, exponent = f"{x:.1e}".split("e")
+    return f"{mantissa}e{int(exponent)}"
+
+
+def span(values: Sequence[float], digits: int = 2, unit: str = "") -> str:
+    """``lo-hi`` of the values (one value where they agree)."""
+    lo, hi = f"{min(values):.{digits}f}", f"{max(values):.{digits}f}"
+    return (lo if lo == hi else f"{lo}-{hi}") + unit
+
+
+def pct(x: float) -> str:
+    return f"{x:.0%}".replace("%", " %")
+
+
+def and_list(items: Sequence[str]) -> str:
+    items = list(dict.fromkeys(items))
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " or " + items[-1]
+
+
+def para(text: str) -> str:
+    """A paragraph wrapped as the README's prose is."""
+    return textwrap.fill(text, WIDTH, break_on_hyphens=False)
+
+
+def items(texts: Sequence[str]) -> list[str]:
+    """A bullet list wrapped as the README's prose is."""
+    return [
+        textwrap.fill(s, WIDTH, initial_indent="- ", subsequent_indent="  ", break_on_hyphens=False)
+        for s in texts
+    ]
+
+
+WIDTH = 95
+
+
+def damaged(rows: Rows) -> Rows:
+    return [r for r in rows if r["case"] != HEALTHY]
+
+
+def at(rows: Rows, case: str, severity: float) -> dict[str, str]:
+    found = [r for r in rows if r["case"] == case and math.isclose(float(r["severity"]), severity)]
+    if len(found) != 1:
+        raise SystemExit(f"no single summary row for {case} at {severity}")
+    return found[0]
+
+
+def healthy(rows: Rows) -> dict[str, str]:
+    return next(r for r in rows if r["case"] == HEALTHY)
+
+
+# -- the default study: the report's first screen --------------------------------------------------
+
+
+def verdict_block(study: Study, rows: Rows, passages: int) -> str:
+    """The verdict per state, then the summary table, as the report's first screen has them."""
+    cfg = study.cfg()
+    false_alarm = 1 - float(cfg["detection"]["threshold"]["level"])
+    cases = cfg["damage"]["cases"]
+    by_state = {verdict.state_name(r): f"{float(cases[r['case']]):g}" for r in damaged(rows)}
+    said = verdict.sentences(rows, by_state, passages, false_alarm)
+    table = front.markdown_table(rows, passages, false_alarm)
+    return "\n".join([*items(said), "", table])
+
+
+def default_block(study: Study) -> str:
+    return verdict_block(study, study.rows(), int(study.cfg()["observations"]["test"]))
+
+
+# -- the paper's study: both protocols ------------------------------------------------------------
+
+
+def paper_block(study: Study) -> str:
+    cfg = study.cfg()
+    held, ins = study.rows(), study.rows("in_sample/summary.csv")
+    cases = list(cfg["damage"]["cases"])
+    x = float(cfg["detection"]["existence_sensor"])
+    n, p = int(cfg["observations"]["test"]), sum(cfg["features"]["arima"]["order"][::2])
     level = float(cfg["detection"]["threshold"]["level"])
-    return {"passages": int(cfg["observations"]["test"]), "level": level, "centres": cases}
+    s = 0.4
+    triple = "/".join(cases)
+
+    def per_case(rows: Rows, key: str, fmt: Callable[[float], str]) -> str:
+        return " / ".join(fmt(num(at(rows, c, s), key)) for c in cases)
+
+    head = (
+        f"| protocol | healthy DI (sum of D^2) | damaged DI ({triple}, {pct(s)}) | AUC at {x:g} m "
+        f"({triple}, {pct(s)}) | detection rate at the F threshold |"
+    )
+    lines = [head, "| --- | --- | --- | --- | --- |"]
+    for label, rows in (("held-out baseline (honest)", held), ("in-sample (the paper's protocol)", ins)):
+        di = num(healthy(rows), "damage_index")
+        fixed = (n - 1) * p
+        di_text = f"{di:.1f} = (n - 1) p" if math.isclose(di, fixed, rel_tol=1e-3) else sci(di)
+        lines.append(
+            f"| {label} | {di_text} | {per_case(rows, 'damage_index', sci)} | "
+            f"{per_case(rows, 'auc', lambda v: f'{v:.2f}')} | "
+            f"{per_case(rows, 'detection_rate', lambda v: f'{v:.2g}')} |"
+        )
+
+    def exceed(rows: Rows) -> tuple[int, int]:
+        d = damaged(rows)
+        return sum(round(num(r, "detection_rate") * num(r, "n_valid")) for r in d), sum(
+            int(num(r, "n_valid")) for r in d
+        )
+
+    k_in, total = exceed(ins)
+    k_held, _ = exceed(held)
+    healthy_k = sum(
+        round(num(healthy(r), "detection_rate") * num(healthy(r), "n_valid")) for r in (held, ins)
+    )
+    threshold = num(held[0], "threshold")
+
+    def rho(rows: Rows) -> str:
+        return " / ".join(f"{num(at(rows, c, s), 'severity_spearman_rho'):.2g}" for c in cases)
+
+    def largest(rows: Rows) -> str:
+        return and_list([f"{v:g}" for v in sorted({num(r, "location_arima_sum_m") for r in damaged(rows)})])
+
+    true = and_list([f"{float(v):g}" for v in cfg["damage"]["cases"].values()])
+    facts = [
+        "In-sample every damaged state lands above the healthy set: AUC "
+        f"{span([num(r, 'auc') for r in damaged(ins)])} "
+        f"at {x:g} m over all {len(damaged(ins))} states. Held out the AUC at {x:g} m is "
+        f"{span([num(r, 'auc') for r in damaged(held)])}, and at the best sensor of each state "
+        f"{span([num(r, 'best_auc') for r in damaged(held)])}.",
+        f"The F limit for a new observation at level {level:g} is {sci(threshold)}: {healthy_k} healthy "
+        f"passages exceed it in either protocol, and {k_in} damaged passage{'s' * (k_in != 1)} of {total} "
+        f"in-sample ({k_held} held out) at {x:g} m.",
+        f"The largest summed D^2 sits at {largest(held)} m held out and at {largest(ins)} m in-sample, "
+        f"whatever the damage (true centres {true} m); Spearman's rho of the DI against severity at "
+        f"{x:g} m is {rho(held)} held out and {rho(ins)} in-sample for {' / '.join(cases)}.",
+    ]
+    d = damaged(held)
+    errors = [num(r, "location_error_deflection_m") for r in d]
+    where = "; ".join(
+        f"{c} (true {float(v):g} m) at "
+        f"{span([num(r, 'location_deflection_m') for r in d if r['case'] == c], 2, ' m')}"
+        for c, v in cfg["damage"]["cases"].items()
+    )
+    rel = max(abs(num(r, "extent_deflection_m") / num(r, "true_extent_m") - 1) for r in d)
+    facts.append(
+        f"**The deflection family** (displacement sensors at "
+        f"{pct(passage_setup(cfg).simulation.displacement_noise_ratio)} noise, the same "
+        f"{cfg['observations']['baseline']} baseline passages, "
+        f"a new road per passage): every damaged state's pooled location within {max(errors):g} m ({where}); "
+        f"AUC {span([num(r, 'auc_deflection') for r in d])}; "
+        f"{span([100 * num(r, 'detection_rate_deflection') for r in d], 0, ' %')} of single passages above "
+        f"its threshold and {span([100 * num(r, 'within_2_5m_deflection') for r in d], 0, ' %')} within "
+        f"{verdict.LOCATION_TOLERANCE_M:g} m; the extent within {pct(rel)} of s/(1-s) L_d "
+        f"({span([num(r, 'extent_deflection_m') for r in d])} m against "
+        f"{span([num(r, 'true_extent_m') for r in d])} m). False alarms: "
+        f"{round(num(healthy(held), 'detection_rate_deflection') * n)} of {n}."
+    )
+    return "\n".join([*lines, "", *items(facts)])
 
 
-def block(study: str) -> str:
-    """The generated text of one study: the verdict per state, then the table."""
-    spec = spec_of(study)
-    data = read_summary(SHIPPED / study / "summary.csv")
-    centres = {verdict.state_name(r): spec["centres"][r["case"]] for r in data if r["case"] != HEALTHY}
-    false_alarm = 1 - spec["level"]
-    said = verdict.sentences(data, centres, spec["passages"], false_alarm)
-    table = front.markdown_table(data, spec["passages"], false_alarm)
-    return "\n".join([*(f"- {s}" for s in said), "", table])
+# -- the detectability map ------------------------------------------------------------------------
 
 
-def markers(study: str) -> tuple[str, str]:
+def detectability_block(study: Study) -> str:
+    cfg = study.cfg()
+    cells = grid_cells(cfg)
+    ((key, _),) = {(k, None) for c in cells.values() for k in c}
+    by_cell = {label: study.rows(f"cells/{label}/summary.csv") for label in cells}
+    cases = list(cfg["damage"]["cases"])
+    lengths = {c: float(v["length"]) for c, v in cfg["damage"]["cases"].items()}
+    sevs = [float(s) for s in cfg["damage"]["severities"]]
+    x = float(cfg["detection"]["existence_sensor"])
+
+    def reached(rows: Rows, case: str, first: bool) -> str:
+        rates = [num(at(rows, case, s), "detection_rate") for s in sevs]
+        hit = [s for s, r in zip(sevs, rates, strict=True) if r >= 0.95]
+        if not hit:
+            return f"not reached ({rates[-1]:.2f} at {pct(sevs[-1])})"
+        return pct(hit[0]) + (" severity" if first else "")
+
+    head = " | ".join(f"ARIMA, {lengths[c]:g} m zone: POD >= 0.95 from" for c in cases)
+    if key != "simulation.noise_ratio":
+        raise SystemExit(f"the detectability block reads a noise grid, not {key}")
+    lines = [f"| accelerometer noise | {head} | ARIMA false-alarm rate |"]
+    lines.append("|" + " --- |" * (len(cases) + 2))
+    for i, (label, c) in enumerate(cells.items()):
+        rows = by_cell[label]
+        lines.append(
+            f"| {pct(c[key])} | "
+            + " | ".join(reached(rows, case, i == 0 and case == cases[0]) for case in cases)
+            + f" | {num(healthy(rows), 'detection_rate'):.2f} |"
+        )
+
+    # the deflection family reads the displacement sensors only: its rows in each cell
+    columns = ("detection_rate_deflection", "location_error_deflection_m", "within_2_5m_deflection")
+    first = next(iter(by_cell.values()))
+    same = all(
+        [num(r, k) for r in damaged(rows) for k in columns]
+        == [num(r, k) for r in damaged(first) for k in columns]
+        for rows in by_cell.values()
+    )
+    where = "every cell" if same else f"cell {next(iter(by_cell))}"
+    noise = pct(passage_setup(cfg).simulation.displacement_noise_ratio)
+
+    def row_of(case: str, key: str, fmt: Callable[[float], str], unit: str = "") -> str:
+        values = [fmt(num(at(first, case, s), key)) for s in sevs]
+        return values[0] + unit + " throughout" if len(set(values)) == 1 else " / ".join(values) + unit
+
+    sev_text = " / ".join(f"{100 * s:g}" for s in sevs)
+    table2 = [
+        f"| deflection family ({noise} displacement noise, {where}) | "
+        + " | ".join(f"{lengths[c]:g} m zone" for c in cases)
+        + " |",
+        "|" + " --- |" * (len(cases) + 1),
+        f"| POD at {sev_text} % | "
+        + " | ".join(row_of(c, columns[0], lambda v: f"{v:.2f}") for c in cases)
+        + " |",
+        "| pooled location error | "
+        + " | ".join(row_of(c, columns[1], lambda v: f"{v:g}", " m") for c in cases)
+        + " |",
+        f"| single passages within {verdict.LOCATION_TOLERANCE_M:g} m | "
+        + " | ".join(row_of(c, columns[2], lambda v: f"{100 * v:.0f}", " %") for c in cases)
+        + " |",
+    ]
+    labels = list(cells)
+    low, mid = labels[0], labels[1]
+    auc = [num(at(by_cell[label], cases[0], 0.4), "auc") for label in (low, mid)]
+    fa = [num(healthy(by_cell[label]), "detection_rate") for label in (low, mid)]
+    robust = [num(r, "location_error_arima_robust_m") for rows in by_cell.values() for r in damaged(rows)]
+    nonzero = sum(e > 0 for e in robust)
+    facts = [
+        f"At {pct(cells[low][key])} accelerometer noise the ARIMA false-alarm rate is {fa[0]:.2f} against "
+        f"{fa[1]:.2f} at {pct(cells[mid][key])}, and the AUC of the {lengths[cases[0]]:g} m zone at 40 % "
+        f"at {x:g} m is {auc[0]:.2f} against {auc[1]:.2f}.",
+        f"The robust ARIMA rule's location error is 0 in {len(robust) - nonzero} of {len(robust)} "
+        "damaged states over all cells.",
+    ]
+    return "\n".join([*lines, "", *table2, "", *items(facts)])
+
+
+# -- the measured campaign ------------------------------------------------------------------------
+
+
+def campaign_block(study: Study) -> str:
+    cfg = study.cfg()
+    level = float(cfg["detection"]["threshold"]["level"])
+    rows = study.rows()
+    known = {case: int(cfg["observations"]["test"]) - k for case, _, k in CAMPAIGN_MONITOR}
+    baseline = int(cfg["observations"]["baseline"])
+    unknown = sum(k for _, _, k in CAMPAIGN_MONITOR)
+    first_damaged = baseline + sum(known.values()) + CAMPAIGN_MONITOR[0][2]
+    d1 = damaged(rows)[0]
+    case = next(iter(cfg["damage"]["cases"]))
+    centre = float(cfg["damage"]["cases"][case])
+    where = "at midspan" if math.isclose(centre, passage_setup(cfg).bridge.span / 2) else f"at {centre:g} m"
+    n_states = 1 + len(cfg["damage"]["cases"]) * len(cfg["damage"]["severities"])
+    records = baseline + n_states * int(cfg["observations"]["test"])
+    intro = [
+        para(
+            f"The smoke study's coarse bridge ({cfg['bridge']['n_elements']} elements, "
+            f"{cfg['bridge']['n_modes']} modes), {len(cfg['sensors'])} sensors, {baseline} baseline and "
+            f"{cfg['observations']['test']} test passages per state, {case}: {pct(float(d1['severity']))} "
+            f"over {float(cfg['damage']['length']):g} m {where}."
+        ),
+        "",
+        "```bash",
+        "snakemake -j2 --configfile config/campaign.yaml      # the campaign, simulated",
+        "python -m vbishm.measured.export results/campaign data/campaign \\",
+        f"    --config config/campaign.yaml --monitor {MONITOR}  "
+        f"# {records} CSV records + manifest.csv + config.yaml",
+        "snakemake -j2 --configfile data/campaign/config.yaml  # the measured study",
+        "```",
+        "",
+        para(
+            "The export writes each passage as `records/<nnnn>.csv` (time, `acc_<x>` in m s-2, `disp_<x>` "
+            "in mm, 17 significant digits) and lists it in `manifest.csv` in campaign order: "
+            f"{baseline} healthy baseline, then {known['healthy']} healthy and {known[case]} {case} test "
+            f"records kept as known states, then the other {CAMPAIGN_MONITOR[0][2]} healthy and "
+            f"{CAMPAIGN_MONITOR[1][2]} {case} records as `unknown`, the damage appearing at order "
+            f"{first_damaged}. The measured study's `summary.csv` and `monitoring.csv` say:"
+        ),
+        "",
+    ]
+    lines = [
+        "| state (test records) | ARIMA rate / AUC | deflection rate / AUC | deflection location (error) |",
+        "| --- | --- | --- | --- |",
+    ]
+    for r in rows:
+        where = "-"
+        if r["case"] != HEALTHY:
+            where = f"{num(r, 'location_deflection_m'):.2f} m ({num(r, 'location_error_deflection_m'):g} m)"
+        lines.append(
+            f"| {verdict.state_name(r)} ({known[r['case']]}) | "
+            f"{num(r, 'detection_rate'):.2f} / {num(r, 'auc'):.2f} "
+            f"| {num(r, 'detection_rate_deflection'):.2f} / {num(r, 'auc_deflection'):.2f} | {where} |"
+        )
+    charts = study.rows("monitoring.csv")
+    expected = num(charts[0], "expected_by_noise")
+    window = num(charts[0], "alarm_probability_per_window")
+    arima = [c for c in charts if c["family"] == "arima"]
+    defl = next(c for c in charts if c["family"] == "deflection")
+
+    def first(c: Mapping[str, str], key: str) -> str:
+        order = c[f"{key}_order"]
+        if not order:
+            return "none"
+        return f"order {order}" + (", the first damaged record" if int(order) == first_damaged else "")
+
+    xs = ", ".join(f"{num(c, 'sensor_x'):g}" for c in arima)
+    lines += [
+        "",
+        f"| chart ({unknown} unknown records, level {level:g}) | exceedances (noise: {expected:g}) "
+        "| first exceedance | alarm (3 of the last 5) |",
+        "| --- | --- | --- | --- |",
+        f"| ARIMA D^2 at {xs} m | {', '.join(c['exceedances'] for c in arima)} | "
+        f"{and_list([first(c, 'first_exceedance') for c in arima])} | "
+        f"{and_list([first(c, 'first_alarm') for c in arima])} |",
+        f"| deflection family | {defl['exceedances']} (P from noise {sci(num(defl, 'noise_p_value'))}) | "
+        f"{first(defl, 'first_exceedance')} | {first(defl, 'first_alarm')} |",
+    ]
+    alarm = defl["first_alarm_order"]
+    after = int(alarm) - first_damaged if alarm else None
+    said = (
+        f"The deflection family flags "
+        f"{pct(num(d1, 'detection_rate_deflection'))} of the damaged test records, locates the damage within "
+        f"{num(d1, 'location_error_deflection_m'):g} m"
+        + (
+            f" and raises the alarm {after} records after the damage appears"
+            if after is not None
+            else ", no alarm"
+        )
+        + f"; the ARIMA features flag {pct(num(d1, 'detection_rate'))}. "
+        "A healthy record exceeds the threshold "
+        f"with probability {1 - level:.2g}, and the 3-of-5 rule raises a false alarm with probability "
+        f"{sci(window)} per window for independent healthy records."
+    )
+    return "\n".join([*intro, *lines, "", para(said)])
+
+
+# -- the location benchmark ----------------------------------------------------------------------
+
+BENCHMARKS = REPO / "docs" / "benchmarks"
+"""Rows of ``benchmarks/results/latest.json`` kept for the README, one JSON file per section."""
+
+
+def benchmark_rows(section: str) -> list[dict]:
+    import json
+
+    return json.loads((BENCHMARKS / f"{section}.json").read_text())
+
+
+def location_block(study: Study) -> str:
+    """What the deflection family needs, from ``benchmarks/run.py --only location``."""
+    rows = {r["case"]: r for r in benchmark_rows("location")}
+
+    def of(variant: str, what: str) -> dict:
+        return rows[f"{variant}: {what}"]
+
+    shipped = [c.split(": ", 1)[1] for c in rows if c.startswith("default study: D")]
+    unshipped = [
+        c.split(": ", 1)[1]
+        for c in rows
+        if c.startswith("default study: ") and c.split(": ", 1)[1][0].isdigit()
+    ]
+    noisy = "5 % displacement noise"
+    strong = [of(noisy, c) for c in shipped if "40 %" in c]
+    weak = max((of(noisy, c) for c in shipped if "20 %" in c), key=lambda r: r["pooled_error_m"])
+    weak_name = next(c for c in shipped if of(noisy, c) is weak)
+    accel = [of("double-integrated accelerations", c) for c in shipped + unshipped]
+    new = [of("default study", c) for c in unshipped]
+    cost = of("default study", "deflection cost per passage (feature + its share of the fit)")["ms"]
+    detected = max(r["detection_rate"] for r in accel)
+    accel_errors = [r["pooled_error_m"] for r in accel]
+    text = (
+        f"**What it needs.** Displacement sensors. At the accelerometers' 5 % noise on the "
+        "displacement records the pooled locations stay within "
+        f"{max(r['pooled_error_m'] for r in strong):g} m "
+        f"at 40 % but {weak_name} is placed {weak['pooled_error_m']:g} m off and the false-alarm rate is "
+        f"{of(noisy, 'false alarms')['rate']:g}; from double-integrated accelerations (5 % noise) "
+        + (
+            "nothing is detected or located"
+            if detected == 0 and not any(math.isfinite(e) for e in accel_errors)
+            else f"the detection rate is at most {detected:g}"
+        )
+        + ": double integration turns the noise into a displacement error "
+        "larger than the damage's signal. `python benchmarks/run.py --only location` prints these, "
+        "for damage positions and lengths beyond the shipped cases too "
+        f"({'; '.join(c.replace(', ', ' x ', 1) for c in unshipped)}: "
+        f"pooled error {span([r['pooled_error_m'] for r in new], 2, ' m')}, "
+        f"{span([100 * r['within_2.5m'] for r in new], 0, ' %')} of single passages within "
+        f"{verdict.LOCATION_TOLERANCE_M:g} m at the default settings), at {cost:.1f} ms per passage."
+    )
+    return para(text)
+
+
+BLOCKS: dict[str, tuple[str, Callable[[Study], str]]] = {
+    "default": ("default", default_block),
+    "location": ("default", location_block),
+    "paper": ("paper", paper_block),
+    "detectability": ("detectability", detectability_block),
+    "campaign": ("campaign-measured", campaign_block),
+}
+"""Each generated block of the README: the study it reads, and what writes it."""
+
+
+def block(name: str) -> str:
+    study, write = BLOCKS[name]
+    return write(STUDIES[study])
+
+
+def markers(name: str) -> tuple[str, str]:
+    source = "docs/benchmarks/location.json" if name == "location" else f"docs/summaries/{BLOCKS[name][0]}/"
     return (
-        f"<!-- findings:{study} (generated by docs/findings.py from docs/summaries/{study}/summary.csv) -->",
-        (f"<!-- /findings:{study} -->"),
+        f"<!-- findings:{name} (generated by docs/findings.py from {source}) -->",
+        f"<!-- /findings:{name} -->",
     )
 
 
 def rewrite(text: str) -> str:
-    for study in STUDIES:
-        start, end = markers(study)
+    for name in BLOCKS:
+        start, end = markers(name)
         if start not in text or end not in text:
             raise SystemExit(f"README.md has no block {start} ... {end}")
         head, rest = text.split(start, 1)
         _, tail = rest.split(end, 1)
-        text = f"{head}{start}\n{block(study)}\n{end}{tail}"
+        text = f"{head}{start}\n{block(name)}\n{end}{tail}"
     return text
+
+
+def copy(study: Study) -> None:
+    """Keep a fresh run's summaries, their provenance comments left out."""
+    for file in study.files:
+        source = REPO / "results" / study.name / file
+        lines = [line for line in source.read_text().splitlines(keepends=True) if not line.startswith("#")]
+        target = SHIPPED / study.name / file
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_text("".join(lines))
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true")
-    parser.add_argument("--copy", metavar="STUDY", help="take results/STUDY/summary.csv's rows first")
+    parser.add_argument(
+        "--copy-benchmark", metavar="SECTION", help="keep benchmarks/results/latest.json's rows first"
+    )
+    parser.add_argument(
+        "--copy", metavar="STUDY", choices=list(STUDIES), help="keep results/STUDY/'s files first"
+    )
     args = parser.parse_args()
     if args.copy:
-        source = REPO / "results" / args.copy / "summary.csv"
-        (SHIPPED / args.copy).mkdir(parents=True, exist_ok=True)
-        lines = [line for line in source.read_text().splitlines(keepends=True) if not line.startswith("#")]
-        (SHIPPED / args.copy / "summary.csv").write_text("".join(lines))
+        copy(STUDIES[args.copy])
+    if args.copy_benchmark:
+        import json
+
+        latest = json.loads((REPO / "benchmarks" / "results" / "latest.json").read_text())
+        rows = [r for r in latest["rows"] if r["section"] == args.copy_benchmark]
+        if not rows:
+            raise SystemExit(f"benchmarks/results/latest.json has no {args.copy_benchmark} rows")
+        BENCHMARKS.mkdir(exist_ok=True)
+        (BENCHMARKS / f"{args.copy_benchmark}.json").write_text(json.dumps(rows, indent=1) + "\n")
     text = README.read_text()
     new = rewrite(text)
     if args.check:

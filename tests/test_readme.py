@@ -1,5 +1,6 @@
 """The README's findings are the shipped studies' numbers: generated from their summaries, checked here."""
 
+import re
 import sys
 from pathlib import Path
 
@@ -10,29 +11,67 @@ sys.path.insert(0, str(REPO / "docs"))
 import findings  # noqa: E402
 
 
+def _block(text: str, name: str) -> str:
+    start, end = findings.markers(name)
+    return text.split(start)[1].split(end)[0]
+
+
 def test_the_readmes_findings_are_what_the_shipped_summaries_give():
     text = findings.README.read_text()
     assert findings.rewrite(text) == text, "README.md's findings differ: run python docs/findings.py"
 
 
-def test_an_edited_readme_number_is_caught():
+@pytest.mark.parametrize("name", list(findings.BLOCKS))
+def test_an_edited_readme_number_is_caught(name):
+    """Every number of every block is the summary's: changing any one of them is caught."""
     text = findings.README.read_text()
-    start, end = findings.markers("default")
-    block = text.split(start)[1].split(end)[0]
-    edited = block.replace("24.50", "24.60", 1)
-    assert edited != block, "the default study's block quotes its D1 20 % location"
-    assert findings.rewrite(text.replace(block, edited)) != text.replace(block, edited)
+    block = _block(text, name)
+    numbers = list(re.finditer(r"(?<![\w.])\d+\.\d+(?![\w.])", block))
+    assert numbers, f"the {name} block quotes no decimal number"
+    for m in numbers[:: max(1, len(numbers) // 8)]:
+        edited = (
+            block[: m.start()]
+            + m.group().replace(m.group()[-1], str((int(m.group()[-1]) + 1) % 10))
+            + block[m.end() :]
+        )
+        changed = text.replace(block, edited)
+        assert findings.rewrite(changed) != changed, f"{name}: editing {m.group()} was not caught"
 
 
-@pytest.mark.parametrize("study", list(findings.STUDIES))
-def test_the_shipped_summary_is_this_codes(study):
-    """Where the study has been run here (CI runs the README's first command before the tests),
-    its summary's rows are the shipped ones: the README's numbers come from this code."""
-    fresh = REPO / "results" / study / "summary.csv"
+def test_a_block_without_its_end_marker_is_refused():
+    text = findings.README.read_text()
+    with pytest.raises(SystemExit, match="no block"):
+        findings.rewrite(text.replace(findings.markers("paper")[1], ""))
+
+
+def test_the_campaign_configs_comments_give_the_readmes_commands():
+    """config/campaign.yaml tells how to export it: the same monitor split as the README."""
+    comments = findings.STUDIES["campaign-measured"].config.read_text()
+    block = _block(findings.README.read_text(), "campaign")
+    assert f"--monitor {findings.MONITOR}" in block
+    assert f"--monitor {findings.MONITOR}" in comments, "config/campaign.yaml's comments give another export"
+    assert "data/campaign" in comments and "examples/campaign" not in comments
+
+
+def _kept():
+    return [(s.name, f) for s in findings.STUDIES.values() for f in s.files]
+
+
+@pytest.mark.parametrize(("study", "file"), _kept())
+def test_every_kept_summary_is_there(study, file):
+    assert (findings.SHIPPED / study / file).is_file(), f"docs/summaries/{study}/{file} is missing"
+
+
+@pytest.mark.parametrize(("study", "file"), _kept())
+def test_the_shipped_summary_is_this_codes(study, file):
+    """Where the study has been run here (CI runs the README's first command, the default
+    study, before the tests), its rows are the shipped ones: the README's numbers come from
+    this code."""
+    fresh = REPO / "results" / study / file
     if not fresh.exists():
-        pytest.skip(f"{fresh.relative_to(REPO)} is not there: run snakemake -j2 first")
-    shipped = findings.SHIPPED / study / "summary.csv"
+        pytest.skip(f"{fresh.relative_to(REPO)} is not there: run the study first")
+    shipped = findings.SHIPPED / study / file
     assert findings.read_summary(fresh) == findings.read_summary(shipped), (
-        f"results/{study}/summary.csv differs from docs/summaries/{study}/summary.csv: "
+        f"results/{study}/{file} differs from docs/summaries/{study}/{file}: "
         f"python docs/findings.py --copy {study}, then review the README"
     )
