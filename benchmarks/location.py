@@ -31,6 +31,13 @@ STATES = [
 ]
 
 
+ACCELERATION_NOISE = {
+    "double-integrated accelerations, 0.2 % noise": 0.002,
+    "double-integrated accelerations, 0.6 % noise": 0.006,
+}
+"""Accelerometer noise ratios around the limit of double integration (config.ACCELERATION_NOISE_LIMIT)."""
+
+
 def _study(variant: str):
     from vbishm import config
     from vbishm.features.deflection import DeflectionSpec, position_grid
@@ -38,9 +45,11 @@ def _study(variant: str):
     cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
     if variant == "5 % displacement noise":
         cfg["simulation"]["displacement_noise_ratio"] = 0.05
+    if variant in ACCELERATION_NOISE:
+        cfg["simulation"]["noise_ratio"] = ACCELERATION_NOISE[variant]
     setup = config.passage_setup(cfg)
     spec = DeflectionSpec(
-        source="acceleration" if variant == "double-integrated accelerations" else "displacement"
+        source="acceleration" if variant.startswith("double-integrated") else "displacement"
     )
     grid = position_grid(setup.bridge.span, setup.vehicle.system().length, spec.position_step)
     return setup, spec, grid
@@ -55,7 +64,12 @@ def run(n_baseline: int = 20, n_test: int = 10) -> list[dict]:
     from vbishm.states import HEALTHY_STATE, State
 
     rows = []
-    for variant in ("default study", "5 % displacement noise", "double-integrated accelerations"):
+    for variant in (
+        "default study",
+        "5 % displacement noise",
+        "double-integrated accelerations",
+        *ACCELERATION_NOISE,
+    ):
         setup, spec, grid = _study(variant)
         vs = setup.vehicle.system()
         cost = []
@@ -77,7 +91,7 @@ def run(n_baseline: int = 20, n_test: int = 10) -> list[dict]:
         dm = DeflectionMatrices(
             np.array(tests), base, np.asarray(setup.sensors), grid,
             dfl.Vehicle(tuple(vs.offsets), tuple(vs.static_loads)),
-            setup.bridge.span, setup.bridge.flexural_rigidity, 2024,
+            setup.bridge.span, setup.bridge.flexural_rigidity, 2024, spec.cutoff / setup.operation.speed,
         )  # fmt: skip
         t = time.perf_counter()
         v, _ = deflection_variables(dm, states, 0, 0.99, 2024)

@@ -12,10 +12,11 @@ Prints a table and writes benchmarks/results/latest.json. Sections:
 4. study     the default study end to end with -j2, both engines
 5. scaling   dry-run DAG build for ~1k/5k/20k jobs; detection over 10,000 synthetic feature files
 6. location  the deflection family's location at the default study's settings (benchmarks/location.py)
-7. bundling  the default study -j2, per passage and bundled, beside its compute (benchmarks/cluster.py)
-8. cluster   tiny and default study on a single-node SLURM vs locally; 20,000-passage dry run
-9. measured  ingest per record; ingest vs simulate job fixed cost; planning per job (benchmarks/measured.py)
-10. startup  a no-op dry run with and without the SLURM plugin installed (benchmarks/startup.py)
+7. zones     several zones over 10 study seeds: number, places, false zones, coverage (benchmarks/zones.py)
+8. bundling  the default study -j2, per passage and bundled, beside its compute (benchmarks/cluster.py)
+9. cluster   tiny and default study on a single-node SLURM vs locally; 20,000-passage dry run
+10. measured ingest per record; ingest vs simulate job fixed cost; planning per job (benchmarks/measured.py)
+11. startup  a no-op dry run with and without the SLURM plugin installed (benchmarks/startup.py)
 
 Timings are medians; the machine is shared, so read ratios measured in the same run.
 """
@@ -317,6 +318,13 @@ def bench_location() -> list[dict]:
     return location.run()
 
 
+def bench_zones() -> list[dict]:
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    import zones
+
+    return zones.run()
+
+
 def bench_bundling() -> list[dict]:
     sys.path.insert(0, str(REPO / "benchmarks"))
     import cluster
@@ -356,7 +364,8 @@ def print_table(rows: list[dict]) -> None:
 
 
 SECTIONS = [
-    "passage", "arima", "jobs", "study", "scaling", "location", "bundling", "cluster", "measured", "startup",
+    "passage", "arima", "jobs", "study", "scaling", "location", "zones", "bundling", "cluster", "measured",
+    "startup",
 ]  # fmt: skip
 
 
@@ -370,11 +379,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="fewer repeats, skip the end-to-end study")
     args = parser.parse_args()
     repeat = 3 if args.quick else 9
-    chosen = args.only or (
-        ["passage", "arima", "jobs", "scaling"]
-        if args.quick
-        else SECTIONS
-    )
+    chosen = args.only or (["passage", "arima", "jobs", "scaling"] if args.quick else SECTIONS)
     rows: list[dict] = []
     for name in chosen:
         t = time.perf_counter()
@@ -385,6 +390,7 @@ def main() -> None:
             "study": bench_study,
             "scaling": bench_scaling,
             "location": bench_location,
+            "zones": bench_zones,
             "bundling": bench_bundling,
             "cluster": bench_cluster,
             "measured": bench_measured,

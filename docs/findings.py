@@ -29,7 +29,7 @@ SHIPPED = REPO / "docs" / "summaries"
 sys.path.insert(0, str(REPO / "workflow"))
 
 from vbishm import front, verdict  # noqa: E402
-from vbishm.config import grid_cells, passage_setup  # noqa: E402
+from vbishm.config import case_geometry, grid_cells, passage_setup  # noqa: E402
 from vbishm.detection.study import read_summary  # noqa: E402
 from vbishm.states import HEALTHY  # noqa: E402
 
@@ -73,6 +73,7 @@ STUDIES = {
     s.name: s
     for s in (
         Study("default", REPO / "config" / "config.yaml", ("summary.csv",)),
+        Study("multiple", REPO / "config" / "multiple.yaml", ("summary.csv",)),
         Study("paper", REPO / "config" / "paper.yaml", ("summary.csv", "in_sample/summary.csv")),
         Study(
             "detectability",
@@ -154,8 +155,10 @@ def verdict_block(study: Study, rows: Rows, passages: int) -> str:
     """The verdict per state, then the summary table, as the report's first screen has them."""
     cfg = study.cfg()
     false_alarm = 1 - float(cfg["detection"]["threshold"]["level"])
-    cases = cfg["damage"]["cases"]
-    by_state = {verdict.state_name(r): f"{float(cases[r['case']]):g}" for r in damaged(rows)}
+    by_state = {
+        verdict.state_name(r): " and ".join(f"{c:g}" for c in case_geometry(cfg, r["case"])[0])
+        for r in damaged(rows)
+    }
     said = verdict.sentences(rows, by_state, passages, false_alarm)
     table = front.markdown_table(rows, passages, false_alarm)
     return "\n".join([*items(said), "", table])
@@ -163,6 +166,33 @@ def verdict_block(study: Study, rows: Rows, passages: int) -> str:
 
 def default_block(study: Study) -> str:
     return verdict_block(study, study.rows(), int(study.cfg()["observations"]["test"]))
+
+
+def multiple_block(study: Study) -> str:
+    """The verdict and table, then per state the zones found against the true ones."""
+    rows = study.rows()
+    head = verdict_block(study, rows, int(study.cfg()["observations"]["test"]))
+    d = damaged(rows)
+    right = sum(
+        num(r, "zones_deflection") == num(r, "zones_true") and num(r, "zones_missed_deflection") == 0
+        for r in d
+    )
+    missed = sum(int(num(r, "zones_missed_deflection")) for r in d)
+    false = sum(int(num(r, "zones_false_deflection")) for r in d)
+    true = sum(int(num(r, "zones_true")) for r in d)
+    unlocated = [
+        f"{verdict.state_name(r)} ({r['not_located_deflection']})"
+        for r in d
+        if num(r, "zones_deflection") == 0
+    ]
+    text = (
+        f"The number of zones is right, every true zone found within {verdict.LOCATION_TOLERANCE_M:g} m, in "
+        f"{right} of {len(d)} damaged states; of {true} true zones {missed} are missed, and {false} zones "
+        "found have no true zone within "
+        f"{verdict.LOCATION_TOLERANCE_M:g} m. Not located: "
+        f"{', '.join(unlocated) or 'none'}."
+    )
+    return "\n".join([head, "", para(text)])
 
 
 # -- the paper's study: both protocols ------------------------------------------------------------
@@ -290,15 +320,14 @@ def detectability_block(study: Study) -> str:
     columns = ("detection_rate_deflection", "location_error_deflection_m", "within_2_5m_deflection")
     first = next(iter(by_cell.values()))
     same = all(
-        [num(r, k) for r in damaged(rows) for k in columns]
-        == [num(r, k) for r in damaged(first) for k in columns]
+        [r[k] for r in damaged(rows) for k in columns] == [r[k] for r in damaged(first) for k in columns]
         for rows in by_cell.values()
     )
     where = "every cell" if same else f"cell {next(iter(by_cell))}"
     noise = pct(passage_setup(cfg).simulation.displacement_noise_ratio)
 
     def row_of(case: str, key: str, fmt: Callable[[float], str], unit: str = "") -> str:
-        values = [fmt(num(at(first, case, s), key)) for s in sevs]
+        values = [fmt(v) if math.isfinite(v := num(at(first, case, s), key)) else "-" for s in sevs]
         return values[0] + unit + " throughout" if len(set(values)) == 1 else " / ".join(values) + unit
 
     sev_text = " / ".join(f"{100 * s:g}" for s in sevs)
@@ -323,12 +352,15 @@ def detectability_block(study: Study) -> str:
     fa = [num(healthy(by_cell[label]), "detection_rate") for label in (low, mid)]
     robust = [num(r, "location_error_arima_robust_m") for rows in by_cell.values() for r in damaged(rows)]
     nonzero = sum(e > 0 for e in robust)
+    right = [num(r, "zones_right_deflection") for rows in by_cell.values() for r in damaged(rows)]
     facts = [
         f"At {pct(cells[low][key])} accelerometer noise the ARIMA false-alarm rate is {fa[0]:.2f} against "
         f"{fa[1]:.2f} at {pct(cells[mid][key])}, and the AUC of the {lengths[cases[0]]:g} m zone at 40 % "
         f"at {x:g} m is {auc[0]:.2f} against {auc[1]:.2f}.",
         f"The robust ARIMA rule's location error is 0 in {len(robust) - nonzero} of {len(robust)} "
         "damaged states over all cells.",
+        f"The deflection family's number of zones is right (one, within {verdict.LOCATION_TOLERANCE_M:g} m) "
+        f"in {int(sum(right))} of {len(right)} damaged states over all cells (`zones_right_deflection`).",
     ]
     return "\n".join([*lines, "", *table2, "", *items(facts)])
 
@@ -488,9 +520,46 @@ def location_block(study: Study) -> str:
     return para(text)
 
 
+def zones_block(study: Study) -> str:
+    """Several zones, from ``benchmarks/run.py --only zones``: one row per state, then the rates."""
+    rows = benchmark_rows("zones")
+    states = [r for r in rows if "right_seeds" in r]
+    lines = [
+        "| state | right in (of seeds) | zones found, seed by seed | largest error | target |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for r in states:
+        error = "-" if not math.isfinite(r["max_error_m"]) else f"{r['max_error_m']:g} m"
+        lines.append(
+            f"| {r['case']} | {r['right_seeds']} of {r['seeds']} | {r['zones_found']} | {error} | "
+            f"{r['target']}: {r['status']} |"
+        )
+    by = {r["case"]: r for r in rows}
+    healthy = by["healthy states given a zone"]
+    second = by["one-zone states given a second zone"]
+    cover = by["95 % centre intervals covering the true centre (found zones)"]
+    cost = by["deflection family's fit per state, zones and intervals included"]
+    text = (
+        f"Healthy states given a zone: {healthy['rate']:.2g} ({healthy['status']}); one-zone states given "
+        f"a second zone: {second['rate']:.2g} against the stated {zones_rate():g} ({second['status']}); 95 % "
+        f"centre intervals covering the true centre: {cover['coverage']:.2f} of {cover['zones']} zones found "
+        f"({cover['status']}); the family's fit per state, zones and intervals included: {cost['s']:.2f} s "
+        f"({cost['status']})."
+    )
+    return "\n".join([*lines, "", para(text)])
+
+
+def zones_rate() -> float:
+    from vbishm.detection.zones import FALSE_ZONE_RATE
+
+    return FALSE_ZONE_RATE
+
+
 BLOCKS: dict[str, tuple[str, Callable[[Study], str]]] = {
     "default": ("default", default_block),
+    "multiple": ("multiple", multiple_block),
     "location": ("default", location_block),
+    "zones": ("default", zones_block),
     "paper": ("paper", paper_block),
     "detectability": ("detectability", detectability_block),
     "campaign": ("campaign-measured", campaign_block),
@@ -503,8 +572,14 @@ def block(name: str) -> str:
     return write(STUDIES[study])
 
 
+BENCHMARK_BLOCKS = ("location", "zones")
+"""The blocks written from a benchmark's kept rows rather than a study's summaries."""
+
+
 def markers(name: str) -> tuple[str, str]:
-    source = "docs/benchmarks/location.json" if name == "location" else f"docs/summaries/{BLOCKS[name][0]}/"
+    source = (
+        f"docs/benchmarks/{name}.json" if name in BENCHMARK_BLOCKS else f"docs/summaries/{BLOCKS[name][0]}/"
+    )
     return (
         f"<!-- findings:{name} (generated by docs/findings.py from {source}) -->",
         f"<!-- /findings:{name} -->",

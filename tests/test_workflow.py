@@ -180,9 +180,11 @@ def test_outputs_follow_the_contract(studies):
             assert name in ds
     summary = (res / "summary.csv").read_text()
     assert "detection_rate" in summary and "auc" in summary
+    # the deflection family's zones: up to detection.zones.max, each with its columns
+    assert "zones_deflection" in summary and "zone3_centre_high_m" in summary and "zone4_" not in summary
     for fig in (
-        "existence", "location", "severity", "location_methods", "deflection_change", "passage_overview",
-        "order_selection",
+        "existence", "location", "severity", "location_methods", "deflection_change", "zones",
+        "passage_overview", "order_selection",
     ):  # fmt: skip
         assert (res / "figures" / f"{fig}.png").stat().st_size > 1000
     # warnings and progress land in the jobs' logs
@@ -500,6 +502,13 @@ BAD = [
         (lambda c: c["damage"].update(cases={1: 25.0}), "damage.cases"),
         (lambda c: c["observations"].update(test=1_000_000), "observations"),
         (lambda c: c.update(sensors=[12.5, 25.0]), "sensors"),
+        # issue 19: zones beyond what fits, and deflection from accelerations too noisy to work
+        (lambda c: c["detection"].update(zones={"max": -1}), "detection.zones.max"),
+        (lambda c: c["detection"].update(zones={"max": 99}), "detection.zones.max"),
+        (
+            lambda c: c["features"].update(deflection={"source": "acceleration"}),
+            "features.deflection.source",
+        ),
     ],
 )
 def test_bad_config_fails_before_any_job_naming_the_key(tmp_path, change, key):

@@ -193,6 +193,18 @@ properties:
         properties:
           method: {type: string, enum: [f, chi2, empirical], default: f}
           level: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.99}
+      zones:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: >-
+          How many damaged zones the deflection family may report, and how sure each must be
+          (see config/README.md).
+        properties:
+          max: {type: integer, default: 3, description: largest number of zones tried}
+          false_zone_rate: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5, default: 0.05}
+          confidence: {type: number, exclusiveMinimum: 0.5, exclusiveMaximum: 1, default: 0.95}
+          separation: {type: number, exclusiveMinimum: 0, default: 3.0}
   grid:
     type: object
     default: {}

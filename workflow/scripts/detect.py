@@ -5,6 +5,7 @@ from vbishm.jobs import job_log, job_metadata, regenerate_if_corrupt
 with job_log(snakemake) as log:
     from vbishm import config, io
     from vbishm.detection import study
+    from vbishm.detection import zones as zn
     from vbishm.io import flatten
     from vbishm.states import State
 
@@ -21,7 +22,8 @@ with job_log(snakemake) as log:
         attrs["excluded_records"] = list(snakemake.params.excluded)
         for text in snakemake.params.excluded:
             log.warning("excluded by measured.select: %s", text)
-    ds = study.build_dataset(mats, settings, det["existence_sensor"], attrs, deflection)
+    zones = config.zone_settings(det) if deflection is not None else zn.DEFAULT
+    ds = study.build_dataset(mats, settings, det["existence_sensor"], attrs, deflection, zones)
     if ds.attrs["failed_test_fits"] or ds.attrs["failed_baseline_fits"]:
         log.warning(
             "excluded fits that did not converge: %d test, %d baseline",

@@ -19,6 +19,7 @@ from typing import Any
 
 from .bridge import Bridge, DamageZone, damaged_length, element_rigidities
 from .detection.mahalanobis import DetectionSettings
+from .detection.zones import FALSE_ZONE_RATE, MAX_ZONES, SEPARATION_M, ZoneSettings
 from .errors import ParameterError
 from .features.arima import ArimaSpec, minimum_samples
 from .features.deflection import DeflectionSpec
@@ -113,6 +114,25 @@ def detection_settings(section: Mapping[str, Any]) -> DetectionSettings:
         covariance=section["covariance"],
         threshold_method=section["threshold"]["method"],
         level=float(section["threshold"]["level"]),
+    )
+
+
+def zones_limit(span: float, separation: float) -> int:
+    """The most zones whose centres fit ``separation`` apart where a zone can be located."""
+    from .detection.deflection import candidates
+
+    x = candidates(span)
+    return int((x[-1] - x[0]) // separation) + 1 if x.size else 0
+
+
+def zone_settings(section: Mapping[str, Any]) -> ZoneSettings:
+    """``detection.zones``."""
+    zones = section.get("zones", {})
+    return ZoneSettings(
+        max_zones=int(zones.get("max", MAX_ZONES)),
+        false_zone_rate=float(zones.get("false_zone_rate", FALSE_ZONE_RATE)),
+        confidence=float(zones.get("confidence", 0.95)),
+        separation_m=float(zones.get("separation", SEPARATION_M)),
     )
 
 
@@ -425,6 +445,51 @@ def _check_observations(cfg: Mapping[str, Any], spec: ArimaSpec, settings: Detec
         )
 
 
+ACCELERATION_NOISE_LIMIT = 0.002
+"""The largest accelerometer noise ratio at which double-integrated accelerations still give the
+deflection family its damage (the default study, 1 m x 40 % at midspan: detected in 9, 8, 2 and
+0 of 10 passages at noise ratios 0.0005, 0.002, 0.004 and 0.006; ``benchmarks/location.py``
+keeps the 0.002 and 0.006 rows). A simulated study above it is refused."""
+
+
+def _check_acceleration(cfg: Mapping[str, Any], spec: DeflectionSpec) -> None:
+    """Double-integrated accelerations carry the deflection only where the accelerometers are
+    nearly noise-free (:data:`ACCELERATION_NOISE_LIMIT`)."""
+    if spec.source == "acceleration":
+        noise = max(
+            passage_setup(apply_overrides(cfg, o)).simulation.noise_ratio for o in grid_cells(cfg).values()
+        )
+        if noise > ACCELERATION_NOISE_LIMIT:
+            raise ParameterError(
+                "features.deflection.source",
+                spec.source,
+                f"displacement: from accelerations at simulation.noise_ratio {noise:g} the deflection "
+                f"family detects nothing (measured: 1 m x 40 % at midspan, default study, detected in 0 of "
+                f"10 passages from noise_ratio 0.006; 8 of 10 at 0.002). Use acceleration only with "
+                f"noise_ratio <= {ACCELERATION_NOISE_LIMIT:g} (config/README.md)",
+            )
+
+
+def _check_zones(cfg: Mapping[str, Any], setup: PassageSetup, spec: DeflectionSpec) -> None:
+    """``detection.zones``: zones apart by more than the position grid, and no more than fit."""
+    zones = cfg["detection"].get("zones", {})
+    separation = float(zones.get("separation", SEPARATION_M))
+    if separation < 2 * spec.position_step:
+        raise ParameterError(
+            "detection.zones.separation",
+            separation,
+            f">= {2 * spec.position_step:g} m (two position steps: closer zones are one template)",
+        )
+    limit = zones_limit(setup.bridge.span, separation)
+    if not 0 <= int(zones.get("max", MAX_ZONES)) <= limit:
+        raise ParameterError(
+            "detection.zones.max",
+            zones.get("max", MAX_ZONES),
+            f"0 to {limit}: zones {separation:g} m apart (detection.zones.separation) on the part of the "
+            f"{setup.bridge.span:g} m span where a zone can be located",
+        )
+
+
 def _check_deflection(cfg: Mapping[str, Any], setup: PassageSetup, warnings: list[str]) -> None:
     """The deflection family needs sensors to fit a shape across, and a passage slow enough to
     separate the quasi-static deflection from the bridge's vibration."""
@@ -453,6 +518,8 @@ def _check_deflection(cfg: Mapping[str, Any], setup: PassageSetup, warnings: lis
             f">= {2 / seconds:.3g} Hz: a passage of {seconds:.3g} s needs two cycles of the cutoff "
             "(or a lower vehicle.speed)",
         )
+    _check_acceleration(cfg, spec)
+    _check_zones(cfg, setup, spec)
     for case in cfg["damage"]["cases"]:
         centres, _ = case_geometry(cfg, case)
         near = [c for c in centres if not locatable(c, setup.bridge.span)]

@@ -52,12 +52,15 @@ class Cell:
 def _family_cells(a: FamilyAnswer | None, with_extent: bool) -> list[Cell]:
     if a is None:
         return [Cell("-")] * (4 if with_extent else 3)
-    where = Cell(_fmt(a.location_m))
+    where = Cell(
+        " / ".join(_fmt(z.centre_m) for z in a.zones) if a.zones and a.located else _fmt(a.location_m)
+    )
     if where.text != "-" and not a.located:
         where = Cell(where.text, a.why_not_located())
     cells = [Cell(f"{a.detected}/{a.passages}"), Cell(_fmt(a.auc)), where]
     if with_extent:
-        cells.append(Cell(_fmt(a.extent_m) if a.located else "-"))
+        extent = " / ".join(_fmt(z.extent_m) for z in a.zones) if a.zones else _fmt(a.extent_m)
+        cells.append(Cell(extent if a.located else "-"))
     return cells
 
 
@@ -106,7 +109,9 @@ def summary_table(rows: Sequence[Mapping[str, str]], passages: int, false_alarm:
     note = (
         f"detected: test passages above the threshold (healthy: false alarms, {false_alarm:.0%} nominal); "
         f"AUC 0.5: chance; centre: estimated damage centre, m from the left support; extent: "
-        f"s/(1-s) L_d, m. {NOT_A_LOCATION}: not a location (no damage established at the study's level, "
+        f"s/(1-s) L_d, m (one per zone found; in the verdict, each with its bootstrap interval at "
+        f"detection.zones.confidence, 0.95 by default). {NOT_A_LOCATION}: not a location (no damage "
+        "established at the study's level, "
         f"or single passages scatter by more than {LOCATION_TOLERANCE_M:g} m)."
     )
     return (

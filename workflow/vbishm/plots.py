@@ -474,7 +474,7 @@ def location_methods(ds, path: str | os.PathLike, style: Style = Style()) -> Non
 
 def deflection_change(ds, path: str | os.PathLike, style: Style = Style()) -> None:
     """One damaged state's mean deflection change across positions and sensors, beside the fitted template."""
-    from .detection.deflection import Vehicle, templates
+    from .detection.deflection import Vehicle, filtered, templates
 
     states = [k for k in damaged_rows(ds) if np.isfinite(ds.location_deflection_m.values[k])]
     span = float(ds.attrs.get("deflection.span", 50.0))
@@ -493,7 +493,9 @@ def deflection_change(ds, path: str | os.PathLike, style: Style = Style()) -> No
             tuple(np.atleast_1d(ds.attrs["deflection.axle_offsets"])),
             tuple(np.atleast_1d(ds.attrs["deflection.axle_loads"])),
         )
-        g = templates(np.array([est]), x, pos, veh, float(ds.attrs["deflection.span"]))[0]
+        g = templates(np.array([est]), x, pos, veh, float(ds.attrs["deflection.span"]))
+        cutoff = float(ds.attrs.get("deflection.cutoff_per_m", 0.0))
+        g = (filtered(g, pos, cutoff) if cutoff > 0 else g)[0]
         amp = float(ds.extent_deflection_m.values[k]) / float(ds.attrs["deflection.flexural_rigidity"])
         fitted = amp * g * 1e3
     else:
@@ -514,12 +516,52 @@ def deflection_change(ds, path: str | os.PathLike, style: Style = Style()) -> No
     _finish(fig, axes, None, path, style, ds.attrs, legend_title="sensor")
 
 
+def zones(ds, path: str | os.PathLike, style: Style = Style()) -> None:
+    """Every zone the deflection family found, with its interval, against the true zones, per state."""
+    from .detection.study import not_located
+
+    states = damaged_rows(ds)
+    fig, axes = _figure(style, 1, 1, height_factor=max(1.0, 0.22 * len(states)))
+    ax = axes[0, 0]
+    span = float(ds.attrs.get("deflection.span", 50.0))
+    confidence = float(ds.attrs.get("deflection.zones.confidence", 0.95))
+    for row, k in enumerate(states):
+        centres = [float(c) for c in str(ds.damage_centres.values[k]).split(",") if c]
+        half = float(ds.damaged_length.values[k]) / max(len(centres), 1) / 2
+        for c in centres:
+            ax.fill_between([c - half, c + half], row - 0.3, row + 0.3, color="0.75", lw=0,
+                            label="true zone" if row == 0 and c == centres[0] else None)  # fmt: skip
+        n = int(ds.zones_deflection.values[k])
+        if n == 0:
+            ax.text(span / 2, row, f"not located: {not_located(ds, k)}", ha="center", va="center",
+                    fontsize="small", color=PALETTE[3])  # fmt: skip
+            continue
+        c = ds.zone_centre_deflection_m.values[k, :n]
+        lo, hi = ds.zone_centre_low_deflection_m.values[k, :n], ds.zone_centre_high_deflection_m.values[k, :n]
+        ax.errorbar(c, np.full(n, row), xerr=[c - lo, hi - c], fmt="o", color=PALETTE[0], mec="k", capsize=3,
+                    label=f"zone found, {confidence:.0%} interval" if row == 0 else None)  # fmt: skip
+        for x, e in zip(c, ds.zone_extent_deflection_m.values[k, :n], strict=True):
+            ax.annotate(f"{e:.2f} m", (x, row), xytext=(0, 6), textcoords="offset points", ha="center",
+                        fontsize="x-small")  # fmt: skip
+    ax.set_yticks(
+        range(len(states)), [f"{ds.case.values[k]} {float(ds.severity.values[k]):.0%}" for k in states]
+    )
+    ax.set_xlim(0, span)
+    ax.invert_yaxis()
+    ax.set_xlabel("position on the span (m); labels: estimated extent s/(1-s) L_d")
+    ax.set_title(
+        f"How many zones, where, and how sure: deflection family ({_protocol(ds)})", fontsize="medium"
+    )
+    _finish(fig, axes, None, path, style, ds.attrs)
+
+
 DETECTION_FIGURES = {
     "existence": existence,
     "location": location,
     "severity": severity,
     "location_methods": location_methods,
     "deflection_change": deflection_change,
+    "zones": zones,
 }
 """Figures of a plain study's detection file, by name (the ``figure`` wildcard)."""
 DETECTABILITY_FIGURES = {

@@ -137,6 +137,27 @@ def deflection_change(ds) -> str:
     )
 
 
+def zones(ds) -> str:
+    from .detection.study import not_located
+
+    rows = []
+    for k in damaged_rows(ds):
+        n = int(ds.zones_deflection.values[k])
+        found = (
+            ", ".join(f"{c:.2f} m" for c in ds.zone_centre_deflection_m.values[k, :n])
+            if n
+            else f"not located ({not_located(ds, k)})"
+        )
+        rows.append(f"{_label(ds, k)} (true {ds.damage_centres.values[k]} m): {found}")
+    return (
+        "**How many zones, and how sure.** The deflection family's zones per state (up to "
+        f"{int(ds.attrs.get('deflection.zones.max', 3))}, a further zone only where noise alone would add "
+        f"one with probability below {float(ds.attrs.get('deflection.zones.false_zone_rate', 0.05)):g}), "
+        f"each centre with its {float(ds.attrs.get('deflection.zones.confidence', 0.95)):.0%} bootstrap "
+        f"interval, against the true zones (grey): {'; '.join(rows)}."
+    )
+
+
 def _grid(name: str, what: str) -> Callable[[Any], str]:
     def caption(ds) -> str:
         s = existence_sensor(ds)
@@ -156,6 +177,7 @@ CAPTIONS: dict[str, Callable[[Any], str]] = {
     "severity": severity,
     "location_methods": location_methods,
     "deflection_change": deflection_change,
+    "zones": zones,
     "pod": _grid("Probability of detection", "The fraction of a state's passages above the threshold"),
     "auc_map": _grid("AUC map", "ROC AUC of damaged against healthy test distances (0.5: chance)"),
     "location_map": _grid(

@@ -20,20 +20,8 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+from .detection.evidence import LOCATION_TOLERANCE_M, established  # noqa: F401 (the report's names)
 from .states import HEALTHY
-
-LOCATION_TOLERANCE_M = 2.5
-"""Spread of single-passage locations (m) above which a pooled estimate is not a location;
-the same 2.5 m that ``within_2_5m_deflection`` counts against."""
-
-
-def established(k: int, n: int, false_alarm: float) -> bool:
-    """Whether k exceedances of n passages are more than false alarms at rate ``false_alarm`` give:
-    the binomial tail P(X >= k) below ``false_alarm`` itself (the study's level)."""
-    if n <= 0 or k <= 0:
-        return False
-    tail = sum(math.comb(n, j) * false_alarm**j * (1 - false_alarm) ** (n - j) for j in range(k, n + 1))
-    return tail < false_alarm
 
 
 def _number(row: Mapping[str, str], key: str) -> float:
@@ -41,6 +29,43 @@ def _number(row: Mapping[str, str], key: str) -> float:
         return float(row.get(key, "nan"))
     except ValueError:
         return math.nan
+
+
+@dataclass(frozen=True)
+class Zone:
+    """One zone found: centre and extent (m), each with its interval (low, high)."""
+
+    centre_m: float
+    centre_interval: tuple[float, float]
+    extent_m: float
+    extent_interval: tuple[float, float]
+
+    def text(self) -> str:
+        lo, hi = self.centre_interval
+        elo, ehi = self.extent_interval
+        return (
+            f"{self.centre_m:.2f} m ({lo:.2f}-{hi:.2f}), extent {self.extent_m:.2f} m ({elo:.2f}-{ehi:.2f})"
+        )
+
+
+def zones_of(row: Mapping[str, str]) -> tuple[Zone, ...] | None:
+    """The deflection family's zones in a summary row; None for a summary without zones."""
+    if "zones_deflection" not in row:
+        return None
+    n = int(_number(row, "zones_deflection")) if math.isfinite(_number(row, "zones_deflection")) else 0
+
+    def value(k: int, name: str) -> float:
+        return _number(row, f"zone{k}_{name}_m")
+
+    return tuple(
+        Zone(
+            value(k, "centre"),
+            (value(k, "centre_low"), value(k, "centre_high")),
+            value(k, "extent"),
+            (value(k, "extent_low"), value(k, "extent_high")),
+        )  # fmt: skip
+        for k in range(1, n + 1)
+    )
 
 
 @dataclass(frozen=True)
@@ -60,6 +85,8 @@ class FamilyAnswer:
         where the family gives none.
     auc : float
         ROC AUC of the state's distances against the healthy test set's (0.5: chance).
+    zones : tuple of Zone
+        The zones the family found (the deflection family's, where the summary has them).
     """
 
     family: str
@@ -71,10 +98,14 @@ class FamilyAnswer:
     extent_m: float = math.nan
     locatable: bool = True
     auc: float = math.nan
+    zones: tuple[Zone, ...] | None = None
 
     @property
     def located(self) -> bool:
-        """A location is given: damage established, an estimate, and single passages that agree."""
+        """A location is given: damage established, and zones found (each with its interval) or,
+        for a family without zones, an estimate that single passages agree on."""
+        if self.zones is not None:
+            return self.established and bool(self.zones)
         return (
             self.established
             and self.locatable
@@ -86,6 +117,8 @@ class FamilyAnswer:
     def why_not_located(self) -> str:
         if not self.established:
             return "no damage established"
+        if self.zones is not None and not self.zones:
+            return "no zone found"
         if not self.locatable:
             return "too near a support"
         if not math.isfinite(self.location_m):
@@ -119,7 +152,7 @@ def answers(row: Mapping[str, str], passages: int, false_alarm: float) -> list[F
             FamilyAnswer(
                 family, k, n, established(k, n, false_alarm), _number(row, location),
                 _number(row, spread), _number(row, extent) if extent else math.nan, locatable,
-                _number(row, auc),
+                _number(row, auc), zones_of(row) if family == "deflection" else None,
             )
         )  # fmt: skip
     return out
@@ -141,6 +174,10 @@ def _family_clause(a: FamilyAnswer, true_extent: float) -> str:
     text = f"{a.family} detects {a.detected} of {a.passages}"
     if not a.located:
         return f"{text}, cannot locate it ({a.why_not_located()})"
+    if a.zones:
+        found = f"{len(a.zones)} zones, " if len(a.zones) > 1 else ""
+        truth = f" (true {true_extent:.2f})" if math.isfinite(true_extent) and len(a.zones) == 1 else ""
+        return f"{text}, {found}at " + "; at ".join(z.text() for z in a.zones) + truth
     text += f", at {a.location_m:.2f} m"
     if math.isfinite(a.extent_m):
         text += f", extent {a.extent_m:.2f} m" + (

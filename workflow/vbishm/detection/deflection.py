@@ -71,6 +71,23 @@ def templates(
     return -m_sensor[:, :, None] * moment[:, None, :]
 
 
+def filtered(g: np.ndarray, positions: np.ndarray, cutoff_per_m: float) -> np.ndarray:
+    """The templates as the records' low-pass leaves them, along the position axis.
+
+    The records are low-passed in time with their ends mirrored
+    (:func:`vbishm.features.deflection.lowpass`) before time becomes position; a template
+    compared with them unfiltered is sharper than the data near its apex and, near the
+    entrance, lacks the mirror image the filter adds there, which pulls the fitted centre of
+    a zone near the entrance towards midspan. Filtering the templates by the same operator
+    (the record's start is the grid's first position, as a passage's time 0 is the front
+    axle's arrival) makes model and data alike.
+    """
+    from ..features.deflection import lowpass
+
+    step = float(np.median(np.diff(positions)))
+    return lowpass(g, 1.0 / step, cutoff_per_m)
+
+
 @dataclass(frozen=True, eq=False)
 class TemplateFit:
     """The template fit of one or more deflection changes.
@@ -198,6 +215,11 @@ class DeflectionResult:
     detection_rate, auc : ndarray (state,)
     change : ndarray (state, sensor, position)
         Each state's mean change from the healthy baseline mean, m.
+    reference : ndarray (sensor, position)
+        The healthy baseline mean, m (the nuisance term's shape).
+    candidates : ndarray (candidate,)
+    templates : ndarray (candidate, sensor, position)
+        The candidate centres (m) and their templates g (see :func:`templates`).
     """
 
     passages: TemplateFit
@@ -207,6 +229,9 @@ class DeflectionResult:
     detection_rate: np.ndarray
     auc: np.ndarray
     change: np.ndarray
+    reference: np.ndarray
+    candidates: np.ndarray
+    templates: np.ndarray
 
 
 def assess(
@@ -219,6 +244,7 @@ def assess(
     level: float,
     healthy: int,
     rng: np.random.Generator,
+    cutoff_per_m: float = 0.0,
 ) -> DeflectionResult:
     """Fit the template to every test passage and to each state's mean change.
 
@@ -233,6 +259,9 @@ def assess(
         Row of the healthy test set.
     rng : numpy.random.Generator
         For the threshold's synthetic healthy changes (see :func:`null_threshold`).
+    cutoff_per_m : float
+        The records' low-pass corner per metre of travel: the templates are filtered as the
+        records were (see :func:`filtered`); 0 leaves them as they are.
     """
     from .mahalanobis import roc_auc
 
@@ -240,6 +269,8 @@ def assess(
     scatter = float(np.nanmean(np.nanvar(baseline, axis=0, ddof=1)))
     x_d = candidates(span)
     g = templates(x_d, sensor_x, positions, vehicle, span)
+    if cutoff_per_m > 0:
+        g = filtered(g, positions, cutoff_per_m)
     loo = fit_template(leave_one_out_changes(baseline), reference, g, x_d, scatter)
     threshold = null_threshold(baseline, reference, g, x_d, scatter, level, rng)
     passages = fit_template(test - reference, reference, g, x_d, scatter)
@@ -261,4 +292,4 @@ def assess(
     auc = np.array(
         [roc_auc(passages.statistic[healthy], passages.statistic[k]) for k in range(test.shape[0])]
     )
-    return DeflectionResult(passages, pooled, loo.statistic, threshold, rate, auc, change)
+    return DeflectionResult(passages, pooled, loo.statistic, threshold, rate, auc, change, reference, x_d, g)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import zlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -14,6 +15,8 @@ import numpy as np
 from ..io import atomic_path, detection_dataset, open_dataset, read_deflection, read_features
 from ..states import HEALTHY, State, existence_sensor, healthy_row, severity_label
 from . import deflection as dfl
+from . import zones as zn
+from .evidence import LOCATION_TOLERANCE_M, established
 from .location import (
     locate_states,
     nearest_error,
@@ -23,6 +26,7 @@ from .location import (
     robust_index,
 )
 from .mahalanobis import DetectionResult, DetectionSettings, detect, spearman_rho
+from .zones import ZoneSettings
 
 IN_SAMPLE_NOTE = (
     "IN-SAMPLE reference (the seed paper's apparent protocol): the reference distribution "
@@ -181,6 +185,10 @@ class DeflectionMatrices:
     flexural_rigidity: float
     seed: int
     """The study seed (``observations.seed``)."""
+    cutoff_per_m: float = 0.0
+    """The records' low-pass corner in cycles per metre of front-axle travel (the feature's
+    ``cutoff`` over the baseline's mean measured speed): the templates are filtered alike.
+    0: templates unfiltered."""
 
 
 def load_deflection(
@@ -204,6 +212,8 @@ def load_deflection(
         span=float(a["bridge.span"]),
         flexural_rigidity=float(a["bridge.flexural_rigidity"]),
         seed=int(a["observations.seed"]),
+        cutoff_per_m=float(a["features.deflection.cutoff"])
+        / float(np.mean([float(f["attrs"]["measured_speed"]) for f in base])),
     )
 
 
@@ -251,7 +261,24 @@ METHOD_VARIABLES = {
     "severity_spearman_deflection": ("1", "Spearman rho of the deflection extent vs severity for the case"),
     "locatable_deflection": (None, "1: every zone of the state lies where the deflection family can locate"),
     "deflection_change": ("m", "mean deflection change of the state's passages from the healthy mean"),
+    "established_deflection": (None, "1: more test passages above the threshold than its false alarms give"),
+    "zones_deflection": (None, "number of damaged zones found (0: not located)"),
+    "zones_true": (None, "number of damaged zones of the state"),
+    "zones_missed_deflection": (None, "true zones with no zone found within 2.5 m (one-to-one matching)"),
+    "zones_false_deflection": (None, "zones found with no true zone within 2.5 m (one-to-one matching)"),
+    "zones_right_deflection": (None, "1: as many zones found as there are, each within 2.5 m of its own"),
+    "zone_centre_deflection_m": ("m", "centre of each zone found, ascending"),
+    "zone_centre_low_deflection_m": ("m", "lower end of the centre's bootstrap interval"),
+    "zone_centre_high_deflection_m": ("m", "upper end of the centre's bootstrap interval"),
+    "zone_extent_deflection_m": ("m", "estimated s/(1-s) x damaged length of each zone found"),
+    "zone_extent_low_deflection_m": ("m", "lower end of the extent's bootstrap interval"),
+    "zone_extent_high_deflection_m": ("m", "upper end of the extent's bootstrap interval"),
+    "zone_true_centre_m": ("m", "the true zone matched one to one with each zone found (NaN: none)"),
+    "zone_error_deflection_m": ("m", "distance of each zone found to its matched true zone"),
 }
+
+ZONE_VARIABLES = [name for name in METHOD_VARIABLES if name.startswith("zone_")]
+"""The (state, zone) variables of the deflection family's zones."""
 
 
 def _variables(data: Mapping[str, tuple]) -> dict[str, tuple]:
@@ -302,24 +329,117 @@ DEFLECTION_NULL_KEY = 4
 """``SeedSequence(observations.seed, spawn_key=(4,))``: the deflection threshold's synthetic draws."""
 
 
+DEFLECTION_ZONES_KEY = 5
+"""``SeedSequence(observations.seed, spawn_key=(5, crc32(state label)))``: a state's zone tests
+and bootstrap (keyed by its name, so that adding a state leaves the others' draws alone)."""
+
+
+def _established(r: dfl.DeflectionResult, test: np.ndarray, level: float) -> np.ndarray:
+    """Per state: the deflection family's exceedances are evidence of damage (see evidence)."""
+    n = np.sum(np.any(np.isfinite(test), axis=(2, 3)), axis=1)
+    k = np.rint(np.nan_to_num(r.detection_rate) * n).astype(int)
+    return np.array([established(int(a), int(b), 1 - level) for a, b in zip(k, n, strict=True)])
+
+
+def _fill_zones(out: dict[str, np.ndarray], k: int, found: zn.Zones, ei: float) -> None:
+    """State k's row of the (state, zone) arrays: centres and extents (m) with their intervals."""
+    if found.fit is None:
+        return
+    n = found.count
+    out["zone_centre_deflection_m"][k, :n] = found.fit.centres
+    out["zone_centre_low_deflection_m"][k, :n] = found.centre_interval[:, 0]
+    out["zone_centre_high_deflection_m"][k, :n] = found.centre_interval[:, 1]
+    out["zone_extent_deflection_m"][k, :n] = found.fit.amplitudes * ei
+    out["zone_extent_low_deflection_m"][k, :n] = found.amplitude_interval[:, 0] * ei
+    out["zone_extent_high_deflection_m"][k, :n] = found.amplitude_interval[:, 1] * ei
+
+
+def zone_variables(
+    dm: DeflectionMatrices,
+    r: dfl.DeflectionResult,
+    states: Sequence[State],
+    seen: np.ndarray,
+    settings: ZoneSettings,
+    seed: int,
+) -> dict[str, tuple]:
+    """Each state's zones (:func:`vbishm.detection.zones.identify`) as (state, zone) variables,
+    matched one to one with the state's true zones."""
+    width = max(settings.max_zones, 1)
+    shape = (len(states), width)
+    out = {name: np.full(shape, np.nan) for name in ZONE_VARIABLES}
+    count = np.zeros(len(states), int)
+    missed = np.zeros(len(states), int)
+    false = np.zeros(len(states), int)
+    recorded = np.sum(np.all(np.isfinite(dm.test), axis=(2, 3)), axis=1)
+    for k, st in enumerate(states):
+        rng = np.random.default_rng(
+            np.random.SeedSequence(int(seed), spawn_key=(DEFLECTION_ZONES_KEY, zlib.crc32(st.label.encode())))
+        )
+        problem = zn.Problem.of(
+            r.change[k], r.reference, r.templates, r.candidates, dm.baseline, int(recorded[k])
+        )
+        found = zn.identify(problem, bool(seen[k]), rng, settings)
+        count[k] = found.count
+        _fill_zones(out, k, found, dm.flexural_rigidity)
+        true = np.asarray(st.centres, float)
+        centres = out["zone_centre_deflection_m"][k, : count[k]]
+        pairs = zn.match(centres, true)
+        for t, f in enumerate(pairs):
+            if f >= 0:
+                out["zone_true_centre_m"][k, f] = true[t]
+                out["zone_error_deflection_m"][k, f] = abs(centres[f] - true[t])
+        near = out["zone_error_deflection_m"][k] <= LOCATION_TOLERANCE_M
+        missed[k] = true.size - int(np.sum(near))
+        false[k] = count[k] - int(np.sum(near))
+    zone = ("state", "zone")
+    true_counts = np.array([len(st.centres) for st in states])
+    return _variables(
+        {
+            "zones_deflection": ("state", count),
+            "zones_true": ("state", true_counts),
+            "zones_missed_deflection": ("state", missed),
+            "zones_false_deflection": ("state", false),
+            "zones_right_deflection": (
+                "state",
+                ((count == true_counts) & (missed == 0) & (false == 0)).astype(int),
+            ),
+            **{name: (zone, values) for name, values in out.items()},
+        }
+    )
+
+
+def _truth(states: Sequence[State], span: float) -> tuple[list[float], list[int]]:
+    """Each state's true extent s/(1-s) L_d (m), and whether all its zones are locatable."""
+    extent = [st.severity / (1 - st.severity) * st.damaged_length for st in states]
+    ok = [int(bool(st.centres) and bool(np.all(dfl.locatable(np.array(st.centres), span)))) for st in states]
+    return extent, ok
+
+
 def deflection_variables(
-    dm: DeflectionMatrices, states: Sequence[State], healthy: int, level: float, seed: int
+    dm: DeflectionMatrices,
+    states: Sequence[State],
+    healthy: int,
+    level: float,
+    seed: int,
+    zones: ZoneSettings = zn.DEFAULT,
 ) -> tuple[dict[str, tuple], dict[str, Any]]:
     """The deflection family's existence, location, extent and severity per state (and its coords)."""
     rng = np.random.default_rng(np.random.SeedSequence(int(seed), spawn_key=(DEFLECTION_NULL_KEY,)))
-    r = dfl.assess(dm.test, dm.baseline, dm.sensor_x, dm.positions, dm.vehicle, dm.span, level, healthy, rng)
+    r = dfl.assess(
+        dm.test, dm.baseline, dm.sensor_x, dm.positions, dm.vehicle, dm.span, level, healthy, rng,
+        dm.cutoff_per_m,
+    )  # fmt: skip
     centres = [st.centres for st in states]
-    # a state's location and extent are said only where its mean change is significant
-    seen = r.pooled.statistic > r.threshold
+    # a state's location and extent are said only where its passages establish damage (more
+    # exceedances than false alarms give) and its mean change is significant
+    evidence = _established(r, dm.test, level)
+    seen = evidence & (r.pooled.statistic > r.threshold)
     pooled = np.where(seen, r.pooled.location, np.nan)
     per = r.passages.location
     extent = np.where(seen, r.pooled.amplitude * dm.flexural_rigidity, np.nan)
     # for the severity trend, no significant change is no extent
     trend = np.where(seen, extent, 0.0)
-    true_extent = [st.severity / (1 - st.severity) * st.damaged_length for st in states]
-    locatable = [
-        int(bool(st.centres) and bool(np.all(dfl.locatable(np.array(st.centres), dm.span)))) for st in states
-    ]
+    true_extent, locatable = _truth(states, dm.span)
     obs = ("state", "observation")
     variables = _variables(
         {
@@ -340,10 +460,14 @@ def deflection_variables(
             "severity_spearman_deflection": ("state", severity_trend(states, trend[:, None], healthy)[:, 0]),
             "locatable_deflection": ("state", locatable),
             "deflection_change": (("state", "sensor", "position"), r.change),
+            "established_deflection": ("state", evidence.astype(int)),
         }
     )
+    variables.update(zone_variables(dm, r, states, seen, zones, dm.seed))
+    zone = np.arange(1, max(zones.max_zones, 1) + 1)
     return variables, {
-        "position": ("position", dm.positions, {"units": "m", "long_name": "front axle position"})
+        "position": ("position", dm.positions, {"units": "m", "long_name": "front axle position"}),
+        "zone": ("zone", zone, {"long_name": "zone found, by position along the span"}),
     }
 
 
@@ -371,6 +495,7 @@ def build_dataset(
     existence_sensor: float,
     attrs: Mapping[str, Any] | None = None,
     deflection: DeflectionMatrices | None = None,
+    zones: ZoneSettings = zn.DEFAULT,
 ):
     """Run detection and return the contract's detection dataset (:func:`vbishm.io.detection_dataset`)."""
     healthy = mats.healthy
@@ -408,17 +533,26 @@ def build_dataset(
     extra = arima_location_variables(mats, res, est, err)
     coords: dict[str, Any] = {}
     if deflection is not None:
-        more, coords = deflection_variables(deflection, mats.states, healthy, settings.level, deflection.seed)
-        extra.update(more)
-        ds.attrs.update(
-            {
-                "deflection.axle_offsets": np.asarray(deflection.vehicle.offsets),
-                "deflection.axle_loads": np.asarray(deflection.vehicle.loads),
-                "deflection.span": deflection.span,
-                "deflection.flexural_rigidity": deflection.flexural_rigidity,
-            }
+        more, coords = deflection_variables(
+            deflection, mats.states, healthy, settings.level, deflection.seed, zones
         )
+        extra.update(more)
+        ds.attrs.update(_deflection_attrs(deflection, zones))
     return ds.assign_coords(coords).assign(extra)
+
+
+def _deflection_attrs(dm: DeflectionMatrices, zones: ZoneSettings) -> dict[str, Any]:
+    return {
+        "deflection.zones.max": zones.max_zones,
+        "deflection.zones.false_zone_rate": zones.false_zone_rate,
+        "deflection.zones.confidence": zones.confidence,
+        "deflection.zones.separation_m": zones.separation_m,
+        "deflection.axle_offsets": np.asarray(dm.vehicle.offsets),
+        "deflection.axle_loads": np.asarray(dm.vehicle.loads),
+        "deflection.span": dm.span,
+        "deflection.flexural_rigidity": dm.flexural_rigidity,
+        "deflection.cutoff_per_m": dm.cutoff_per_m,
+    }
 
 
 SUMMARY_COLUMNS = (
@@ -457,12 +591,51 @@ SUMMARY_COLUMNS = (
     "true_extent_m",
     "severity_spearman_deflection",
     "locatable_deflection",
+    "established_deflection",
+    "zones_deflection",
+    "zones_true",
+    "zones_missed_deflection",
+    "zones_false_deflection",
+    "zones_right_deflection",
+    "not_located_deflection",
 )
+ZONE_COLUMNS = (
+    "centre",
+    "centre_low",
+    "centre_high",
+    "extent",
+    "extent_low",
+    "extent_high",
+    "true_centre",
+    "error",
+)
+"""Each zone's columns in summary.csv, ``zone<k>_<name>_m`` for k = 1 .. detection.zones.max."""
 PER_STATE = [
     c
     for c in SUMMARY_COLUMNS[SUMMARY_COLUMNS.index("location_arima_sum_m") :]
-    if c != "false_alarm_rate_deflection"
+    if c not in ("false_alarm_rate_deflection", "not_located_deflection")
 ]
+
+
+def zone_columns(ds) -> list[str]:
+    """The zone columns of a detection dataset's summary (none without the deflection family)."""
+    n = ds.sizes.get("zone", 0) if "zone_centre_deflection_m" in ds else 0
+    return [f"zone{k}_{name}_m" for k in range(1, n + 1) for name in ZONE_COLUMNS]
+
+
+def _zone_source(name: str) -> str:
+    return "zone_true_centre_m" if name == "true_centre" else f"zone_{name}_deflection_m"
+
+
+def not_located(ds, k: int) -> str:
+    """Why the deflection family gives state k no zone ("" where it gives one)."""
+    if "zones_deflection" not in ds or int(ds.zones_deflection.values[k]) > 0:
+        return ""
+    if not int(ds.established_deflection.values[k]):
+        return "no damage established"
+    if "locatable_deflection" in ds and not int(ds.locatable_deflection.values[k]):
+        return "too near a support"
+    return "mean change not significant"
 
 
 def summary_rows(ds) -> list[dict[str, Any]]:
@@ -512,6 +685,10 @@ def _method_columns(ds, k: int, h: int) -> dict[str, Any]:
             out[name] = float(ds[name].values[k])
     rate = ds["detection_rate_deflection"].values[h] if "detection_rate_deflection" in ds else float("nan")
     out["false_alarm_rate_deflection"] = float(rate)
+    out["not_located_deflection"] = not_located(ds, k)
+    for column in zone_columns(ds):
+        zone, name = column.removeprefix("zone").removesuffix("_m").split("_", 1)
+        out[column] = float(ds[_zone_source(name)].values[k, int(zone) - 1])
     return out
 
 
@@ -549,7 +726,7 @@ def write_summary(ds, path: str | os.PathLike) -> None:
                 f"(git {ds.attrs.get('vbishm.git_commit', '?')}); damaged_length_m is the girder length "
                 "that loses stiffness (whole elements)\n"
             )
-            writer = csv.DictWriter(fh, fieldnames=SUMMARY_COLUMNS)
+            writer = csv.DictWriter(fh, fieldnames=[*SUMMARY_COLUMNS, *zone_columns(ds)])
             writer.writeheader()
             for row in rows:
                 writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
@@ -568,6 +745,7 @@ CELL_METHOD_VARIABLES = (
     "within_2_5m_deflection",
     "detection_rate_deflection",
     "auc_deflection",
+    "zones_right_deflection",
 )
 """What a detectability map keeps of each cell's location and deflection results."""
 

@@ -1,0 +1,171 @@
+"""Several damaged zones, at the default study's settings: how many are found, where, and how sure.
+
+Simulates the default study's passages in-process (20 baseline and 10 test passages per state,
+2 % displacement noise) for ``seeds`` study seeds, with two-zone, one-zone and healthy states
+that no shipped study contains, and runs the deflection family as the workflow does
+(``vbishm.detection.study.deflection_variables``). Prints one row per target with met or missed.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+TWO_ZONES = [(15.0, 35.0), (8.0, 30.0), (20.0, 42.0), (5.0, 45.0), (12.0, 24.0)]
+"""Pairs of 1 m x 40 % zones, at least 10 m apart and 3 m from a support."""
+ONE_ZONE = [3.0, 6.0, 12.5, 25.0, 37.5, 44.0, 47.0]
+"""Single 1 m x 40 % zones from end to end (3 and 47 m: the entrance and exit cases)."""
+SEVERITY = 0.4
+LENGTH = 1.0
+
+
+def _states(setup):
+    from vbishm.bridge import DamageZone, damaged_length
+    from vbishm.states import HEALTHY_STATE, State
+
+    states = [HEALTHY_STATE]
+    for pair in TWO_ZONES:
+        zones = [DamageZone(c, LENGTH, SEVERITY) for c in pair]
+        states.append(
+            State(f"two {pair[0]:g}+{pair[1]:g}", SEVERITY, pair, LENGTH, damaged_length(setup.bridge, zones))
+        )
+    for c in ONE_ZONE:
+        zones = [DamageZone(c, LENGTH, SEVERITY)]
+        states.append(State(f"one {c:g}", SEVERITY, (c,), LENGTH, damaged_length(setup.bridge, zones)))
+    return states
+
+
+def one_seed(seed: int, n_baseline: int = 20, n_test: int = 10) -> tuple[dict, float]:
+    """Every state's zones for one study seed, and the zone fits' seconds per state."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from location import _study
+
+    from vbishm import config
+    from vbishm.detection import deflection as dfl
+    from vbishm.detection.study import DeflectionMatrices, deflection_variables
+    from vbishm.features.deflection import quasi_static
+    from vbishm.passage import simulate
+
+    setup, spec, grid = _study("default study")
+    vs = setup.vehicle.system()
+    states = _states(setup)
+
+    def feature(st, role, i):
+        p = simulate(setup, config.zones(st), study_seed=seed, role=role, index=i)
+        return quasi_static(getattr(p, spec.source), p.time, p.speed, grid, spec)
+
+    base = np.array([feature(states[0], "baseline", i) for i in range(n_baseline)])
+    tests = np.array([[feature(st, "test", i) for i in range(n_test)] for st in states])
+    dm = DeflectionMatrices(
+        tests, base, np.asarray(setup.sensors), grid, dfl.Vehicle(tuple(vs.offsets), tuple(vs.static_loads)),
+        setup.bridge.span, setup.bridge.flexural_rigidity, seed, spec.cutoff / setup.operation.speed,
+    )  # fmt: skip
+    t = time.perf_counter()
+    v, _ = deflection_variables(dm, states, 0, 0.99, seed)
+    seconds = (time.perf_counter() - t) / len(states)
+    return {name: np.asarray(v[name][1]) for name in v} | {"states": states}, seconds
+
+
+def run(seeds: int = 10) -> list[dict]:
+    results = [one_seed(2024 + s) for s in range(seeds)]
+    states = results[0][0]["states"]
+    true_extent = SEVERITY / (1 - SEVERITY) * LENGTH
+    rows = []
+
+    def ok_zones(v, k):
+        """Every true zone found within 1.5 m and no other zone; two zones' extents within 25 %."""
+        n = int(v["zones_deflection"][k])
+        err = v["zone_error_deflection_m"][k, :n]
+        ext = v["zone_extent_deflection_m"][k, :n]
+        right = n == len(states[k].centres) and np.all(np.isfinite(err)) and np.all(err <= 1.5)
+        return bool(right and (n == 1 or np.all(np.abs(ext / true_extent - 1) <= 0.25)))
+
+    for k, st in enumerate(states):
+        if st.is_healthy:
+            continue
+        good = sum(ok_zones(v, k) for v, _ in results)
+        errors = [e for v, _ in results for e in v["zone_error_deflection_m"][k] if np.isfinite(e)]
+        two = len(st.centres) == 2
+        rows.append(
+            {
+                "section": "zones",
+                "case": f"{st.case} ({len(st.centres)} zone{'s' * two}, 1 m x 40 %)",
+                "right_seeds": good,
+                "seeds": seeds,
+                "zones_found": "/".join(str(int(v["zones_deflection"][k])) for v, _ in results),
+                "max_error_m": float(max(errors)) if errors else float("nan"),
+                "target": "all found within 1.5 m, extent within 25 %, in >= 90 % of seeds"
+                if two
+                else "located within 1.5 m, no second zone, in >= 90 % of seeds",
+                "status": "met" if good >= 0.9 * seeds else "missed",
+            }
+        )
+    one = [k for k, st in enumerate(states) if len(st.centres) == 1]
+    false_healthy = np.mean([v["zones_deflection"][0] > 0 for v, _ in results])
+    false_one = np.mean([v["zones_deflection"][k] > 1 for v, _ in results for k in one])
+    rows.append(
+        {
+            "section": "zones",
+            "case": "healthy states given a zone",
+            "rate": float(false_healthy),
+            "target": "<= 0.05",
+            "status": "met" if false_healthy <= 0.05 else "missed",
+        }
+    )
+    rows.append(
+        {
+            "section": "zones",
+            "case": "one-zone states given a second zone",
+            "rate": float(false_one),
+            "target": "<= 0.05 (detection.zones.false_zone_rate)",
+            "status": "met" if false_one <= 0.05 else "missed",
+        }
+    )
+    covered, total = 0, 0
+    for v, _ in results:
+        for k in range(len(states)):
+            n = int(v["zones_deflection"][k])
+            for f in range(n):
+                t = v["zone_true_centre_m"][k, f]
+                if np.isfinite(t):
+                    total += 1
+                    covered += (
+                        v["zone_centre_low_deflection_m"][k, f]
+                        <= t
+                        <= v["zone_centre_high_deflection_m"][k, f]
+                    )
+    coverage = covered / total if total else float("nan")
+    rows.append(
+        {
+            "section": "zones",
+            "case": "95 % centre intervals covering the true centre (found zones)",
+            "coverage": float(coverage),
+            "zones": total,
+            "target": "0.90-0.98",
+            "status": "met" if 0.9 <= coverage <= 0.98 else "missed",
+        }
+    )
+    cost = float(np.median([s for _, s in results]))
+    rows.append(
+        {
+            "section": "zones",
+            "case": "deflection family's fit per state, zones and intervals included",
+            "s": cost,
+            "target": "<= 1 s",
+            "status": "met" if cost <= 1 else "missed",
+        }
+    )
+    return rows
+
+
+if __name__ == "__main__":
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow"))
+    for row in run(int(sys.argv[1]) if len(sys.argv) > 1 else 10):
+        print(row)

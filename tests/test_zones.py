@@ -1,0 +1,193 @@
+"""Several damaged zones: their number, places and intervals (vbishm.detection.zones).
+
+The deflection changes here are built independently of the fit's templates: the unit-load
+integral of each zone's flexibility loss over its length (quadrature over the zone, where the
+fit uses the short-zone form at a candidate centre), and the healthy deflection of the
+two-axle vehicle from the closed-form static deflection of a simply supported beam.
+"""
+
+import numpy as np
+import pytest
+
+from vbishm.detection import deflection as dfl
+from vbishm.detection import zones as zn
+from vbishm.features.deflection import DeflectionSpec, lowpass, position_grid, quasi_static
+
+SPAN, EI = 50.0, 6.96e10
+SENSORS = np.arange(5.0, 46.0, 5.0)
+VEHICLE = dfl.Vehicle((0.0, -4.0), (60e3, 120e3))
+POSITIONS = position_grid(SPAN, 4.0, 0.5)
+X = dfl.candidates(SPAN)
+G = dfl.templates(X, SENSORS, POSITIONS, VEHICLE, SPAN)
+
+
+def static_deflection(x: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """Downward-negative static deflection at x under a unit load at a (closed form, m/N)."""
+    x, a = np.broadcast_arrays(np.asarray(x, float), np.asarray(a, float))
+    b = SPAN - a
+    left = b * x * (SPAN**2 - b**2 - x**2) / (6 * EI * SPAN)
+    right = a * (SPAN - x) * (SPAN**2 - a**2 - (SPAN - x) ** 2) / (6 * EI * SPAN)
+    w = np.where(x <= a, left, right)
+    return -np.where((a >= 0) & (a <= SPAN), w, 0.0)
+
+
+def zone_change(centre: float, length: float, severity: float, positions=POSITIONS) -> np.ndarray:
+    """(sensor, position) change of the static deflection: the unit-load integral over the zone."""
+    s = np.linspace(centre - length / 2, centre + length / 2, 41)
+    m_sensor = dfl.moment_influence(s[:, None], SENSORS[None, :], SPAN)
+    moment = sum(
+        w * dfl.moment_influence(s[:, None], positions[None, :] + o, SPAN)
+        for o, w in zip(VEHICLE.offsets, VEHICLE.loads, strict=True)
+    )
+    integrand = m_sensor[:, :, None] * moment[:, None, :]
+    return -severity / (1 - severity) / EI * np.trapezoid(integrand, s, axis=0)
+
+
+def healthy(positions=POSITIONS) -> np.ndarray:
+    return sum(
+        w * static_deflection(SENSORS[:, None], positions[None, :] + o)
+        for o, w in zip(VEHICLE.offsets, VEHICLE.loads, strict=True)
+    )
+
+
+REFERENCE = healthy()
+
+
+SPEED, CUTOFF = 10.0, 1.0
+"""The default study's speed (m/s) and the feature's low-pass corner (Hz)."""
+
+
+def passages(rng, zones, n, noise=0.02, weight=0.02):
+    """Passages of a state: the vehicle's weight varying, and sensor noise as the records'
+    low-pass leaves it (white noise filtered by the feature's own operator, per metre of
+    travel), each as a fraction of the healthy RMS."""
+    rms = np.sqrt(np.mean(REFERENCE**2))
+    damage = sum((zone_change(*z) for z in zones), np.zeros_like(REFERENCE))
+    step = POSITIONS[1] - POSITIONS[0]
+    out = []
+    for _ in range(n):
+        e = lowpass(rng.standard_normal(REFERENCE.shape), 1 / step, CUTOFF / SPEED)
+        e /= np.sqrt(np.mean(e**2))
+        out.append((REFERENCE + damage) * (1 + weight * rng.standard_normal()) + noise * rms * e)
+    return np.array(out)
+
+
+def problem(rng, zones, n_baseline=20, n_test=10, **kw):
+    base = passages(rng, [], n_baseline, **kw)
+    test = passages(rng, zones, n_test, **kw)
+    return zn.Problem.of(test.mean(0) - base.mean(0), base.mean(0), G, X, base, n_test)
+
+
+def exact(zones):
+    """A noise-free change and a baseline whose only scatter is the vehicle's weight."""
+    change = sum((zone_change(*z) for z in zones), np.zeros_like(REFERENCE)) + 0.01 * REFERENCE
+    base = np.array([REFERENCE * (1 + 0.01 * k) for k in (-1, 0, 1)])
+    return zn.Problem.of(change, base.mean(0), G, X, base, 10)
+
+
+@pytest.mark.parametrize(
+    "zones",
+    [
+        [(25.0, 1.0, 0.4)],
+        [(15.1, 1.0, 0.4), (35.0, 1.0, 0.4)],
+        [(10.0, 1.0, 0.4), (24.9, 1.0, 0.3), (40.2, 1.0, 0.5)],
+        [(4.0, 1.0, 0.4)],
+        [(46.0, 1.0, 0.4)],
+    ],
+)
+def test_noise_free_changes_give_the_right_zones_within_the_grid_step(zones):
+    found = zn.identify(exact(zones), True, np.random.default_rng(0))
+    assert found.count == len(zones), (found.count, found.added, found.limit)
+    true = np.array([c for c, _, _ in zones])
+    assert np.all(np.abs(found.fit.centres - true) <= 0.25 + 1e-9), found.fit.centres
+    extents = found.fit.amplitudes * EI
+    expected = np.array([s / (1 - s) * length for _, length, s in zones])
+    # the short-zone form at the nearest candidate against the zone's own integral
+    assert np.all(np.abs(extents / expected - 1) < 0.1), (extents, expected)
+
+
+def test_no_change_and_no_evidence_give_no_zone():
+    none = zn.identify(exact([]), True, np.random.default_rng(0))
+    assert none.count == 0 and none.reason
+    weak = zn.identify(exact([(25.0, 1.0, 0.4)]), False, np.random.default_rng(0))
+    assert weak.count == 0 and weak.reason == "no damage established"
+    assert (
+        zn.identify(
+            exact([(25.0, 1.0, 0.4)]), True, np.random.default_rng(0), zn.ZoneSettings(max_zones=0)
+        ).count
+        == 0
+    )
+
+
+def test_the_entrance_and_the_exit_are_located_alike_through_the_records_filter():
+    """Records of a noise-free passage through the real feature pipeline (low-pass, time to
+    position): the templates filtered like the records find a zone 4 m from either support
+    within the grid step; unfiltered, the entrance case is pulled towards midspan."""
+    speed, fs = SPEED, 100.0
+    spec = DeflectionSpec(cutoff=CUTOFF)
+    time = np.arange(0, (SPAN + 4.0) / speed + 0.05, 1 / fs)
+    front = speed * time
+    errors = {}
+    for centre in (4.0, 46.0):
+        w = healthy(front) + zone_change(centre, 1.0, 0.4, front)
+        deflection = quasi_static(w, time, speed, POSITIONS, spec)
+        reference = quasi_static(healthy(front), time, speed, POSITIONS, spec)
+        for label, g in (("filtered", dfl.filtered(G, POSITIONS, spec.cutoff / speed)), ("raw", G)):
+            fit = dfl.fit_template(deflection - reference, reference, g, X, 1.0)
+            errors[label, centre] = abs(float(fit.location) - centre)
+    assert errors["filtered", 4.0] <= 0.25 and errors["filtered", 46.0] <= 0.25, errors
+    assert errors["raw", 4.0] > errors["filtered", 4.0], errors
+
+
+def _rate(hits: int, n: int, p: float) -> bool:
+    return abs(hits / n - p) <= 3 * np.sqrt(p * (1 - p) / n) + 0.01
+
+
+def test_a_second_zone_appears_at_the_stated_rate_in_one_zone_states():
+    rng = np.random.default_rng(11)
+    settings = zn.ZoneSettings(max_zones=2)
+    n = 300
+    second = sum(
+        zn.identify(problem(rng, [(20.0, 1.0, 0.4)]), True, rng, settings).count > 1 for _ in range(n)
+    )
+    assert _rate(second, n, settings.false_zone_rate), f"{second} of {n} one-zone states got a second zone"
+
+
+def test_a_healthy_change_gets_a_first_zone_only_by_the_existence_test():
+    """With existence forced, healthy noise fitted with zones: the sequential test then adds a
+    second zone at the stated rate; no zone is reported unless existence is established."""
+    rng = np.random.default_rng(12)
+    settings = zn.ZoneSettings(max_zones=2)
+    n = 300
+    found = [zn.identify(problem(rng, []), True, rng, settings).count for _ in range(n)]
+    assert all(c >= 1 for c in found)
+    assert _rate(sum(c > 1 for c in found), n, settings.false_zone_rate)
+
+
+@pytest.mark.parametrize(
+    ("zones", "reps"), [([(20.0, 1.0, 0.4)], 200), ([(12.0, 1.0, 0.4), (33.0, 1.0, 0.4)], 40)]
+)
+def test_95_percent_intervals_cover_the_truth_at_their_rate(zones, reps):
+    rng = np.random.default_rng(13)
+    covered = {"centre": 0, "extent": 0}
+    total = 0
+    for _ in range(reps):
+        found = zn.identify(problem(rng, zones), True, rng, zn.ZoneSettings(max_zones=len(zones)))
+        if found.count != len(zones):
+            continue
+        for k, (c, length, s) in enumerate(zones):
+            lo, hi = found.centre_interval[k]
+            covered["centre"] += lo - 0.125 <= c <= hi + 0.125  # the centres live on a 0.25 m grid
+            lo, hi = found.amplitude_interval[k] * EI
+            covered["extent"] += lo <= s / (1 - s) * length <= hi
+            total += 1
+    # coverage is conditional on the number of zones being right: most repetitions must give it
+    assert total >= 0.75 * reps * len(zones), f"the right number of zones in {total} of {reps * len(zones)}"
+    for what, hits in covered.items():
+        assert 0.88 <= hits / total <= 0.995, f"{what}: {hits} of {total} intervals cover the truth"
+
+
+def test_matching_is_one_to_one_and_a_missed_zone_is_a_miss():
+    assert list(zn.match(np.array([13.25]), np.array([15.0, 35.0]))) == [0, -1]
+    assert list(zn.match(np.array([34.0, 16.0]), np.array([15.0, 35.0]))) == [1, 0]
+    assert list(zn.match(np.array([]), np.array([15.0]))) == [-1]
