@@ -75,3 +75,19 @@ def test_the_shipped_summary_is_this_codes(study, file):
         f"results/{study}/{file} differs from docs/summaries/{study}/{file}: "
         f"python docs/findings.py --copy {study}, then review the README"
     )
+
+
+def test_the_readmes_claim_on_near_support_intervals_holds():
+    """The README says every near-support zone interval of the multiple-zone study contains the
+    true centre: kept in step with the shipped summary."""
+    rows = findings.STUDIES["multiple"].rows()
+    checked = 0
+    for r in rows:
+        if r["case"] not in ("IN", "OUT"):
+            continue
+        for k in range(1, int(float(r["zones_deflection"])) + 1):
+            true = float(r[f"zone{k}_true_centre_m"])
+            if true == true:  # matched to a true zone
+                assert float(r[f"zone{k}_centre_low_m"]) <= true <= float(r[f"zone{k}_centre_high_m"]), r
+                checked += 1
+    assert checked, "no near-support zone was found in the multiple-zone study"

@@ -6,6 +6,8 @@ fit uses the short-zone form at a candidate centre), and the healthy deflection 
 two-axle vehicle from the closed-form static deflection of a simply supported beam.
 """
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -191,3 +193,45 @@ def test_matching_is_one_to_one_and_a_missed_zone_is_a_miss():
     assert list(zn.match(np.array([13.25]), np.array([15.0, 35.0]))) == [0, -1]
     assert list(zn.match(np.array([34.0, 16.0]), np.array([15.0, 35.0]))) == [1, 0]
     assert list(zn.match(np.array([]), np.array([15.0]))) == [-1]
+
+
+def test_near_support_zones_of_simulated_passages_are_placed_alike_at_both_ends():
+    """Noise-free passages of the default study's bridge and truck on a smooth road, through the
+    simulator and the feature pipeline: a zone 4 m from either support is placed within the
+    grid step, so what scatters near the supports in a noisy study is the noise, not the
+    pipeline."""
+    import yaml
+
+    from vbishm import config
+    from vbishm.bridge import DamageZone
+    from vbishm.passage import simulate
+
+    cfg = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml").read_text())
+    cfg["simulation"].update(noise_ratio=0.0, displacement_noise_ratio=0.0)
+    cfg["vehicle"].update(speed_variation=0.0, mass_variation=0.0)
+    cfg["roughness"] = {"smooth": True, "approach_length": 20.0}
+    setup = config.passage_setup(cfg)
+    spec = DeflectionSpec()
+    vehicle = setup.vehicle.system()
+    grid = position_grid(setup.bridge.span, vehicle.length, spec.position_step)
+    x = dfl.candidates(setup.bridge.span)
+    g = dfl.templates(
+        x,
+        np.asarray(setup.sensors),
+        grid,
+        dfl.Vehicle(tuple(vehicle.offsets), tuple(vehicle.static_loads)),
+        setup.bridge.span,
+    )
+
+    def deflection(zones):
+        p = simulate(setup, zones, study_seed=1, role="test", index=0)
+        return quasi_static(p.displacement, p.time, p.speed, grid, spec), p.speed
+
+    healthy_w, speed = deflection([])
+    g = dfl.filtered(g, grid, spec.cutoff / speed)
+    errors = {}
+    for centre in (4.0, 46.0):
+        w, _ = deflection([DamageZone(centre, 1.0, 0.4)])
+        fit = dfl.fit_template(w - healthy_w, healthy_w, g, x, 1.0)
+        errors[centre] = abs(float(fit.location) - centre)
+    assert max(errors.values()) <= 0.25, errors
