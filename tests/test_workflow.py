@@ -12,6 +12,8 @@ import numpy as np
 import pytest
 import yaml
 
+from vbishm.plots import DETECTION_FIGURES
+
 REPO = Path(__file__).resolve().parents[1]
 TINY = yaml.safe_load((REPO / "tests/data/tiny.yaml").read_text())
 
@@ -568,6 +570,8 @@ def test_jobs_run_the_checkouts_library_and_record_it(studies):
 
 
 UPSTREAM = ["simulate_passage", "fit_features", "deflection_features", "detect"]
+# the tiny study has damage and the deflection family: every figure of a detection file is drawn
+DETECTION_PLOTS = len(DETECTION_FIGURES)
 EDITS = {
     # module -> (jobs it must plan, stages that must not rerun)
     "workflow/vbishm/bridge.py": (
@@ -582,8 +586,11 @@ EDITS = {
         {"deflection_features": 8, "detect": 1},
         ["simulate_passage", "fit_features"],
     ),
-    "workflow/vbishm/detection/mahalanobis.py": ({"detect": 1, "plot_detection": 5}, UPSTREAM[:3]),
-    "workflow/vbishm/plots.py": ({"plot_detection": 5}, UPSTREAM),
+    "workflow/vbishm/detection/mahalanobis.py": (
+        {"detect": 1, "plot_detection": DETECTION_PLOTS},
+        UPSTREAM[:3],
+    ),
+    "workflow/vbishm/plots.py": ({"plot_detection": DETECTION_PLOTS}, UPSTREAM),
 }
 
 

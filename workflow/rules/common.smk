@@ -310,7 +310,9 @@ DETECTION_FIGURES = (
     else [
         f
         for f in DETECTION_FIGURE_NAMES
-        if (DEFLECTION_ON or f not in ("location_methods", "deflection_change", "zones"))
+        if (
+            DEFLECTION_ON or f not in ("location_methods", "deflection_change", "zones")
+        )
         and (DAMAGED or f == "existence")
     ]
 )
