@@ -629,6 +629,36 @@ def test_corrupt_feature_file_is_named_and_regenerated(copy_of, studies):
     assert_same_arrays({"f": again}, {"f": original})
 
 
+def test_valid_files_that_are_not_theirs_are_named_and_healed_in_one_rerun(copy_of, studies):
+    """A baseline feature file copied over another and a deflection file of another study pass
+    every checksum; their attributes give them away, both are moved aside by one failing run,
+    and the next run regenerates them bit for bit."""
+    wd = copy_of()
+    features = wd / "results/tiny/features/nominal/healthy/0/baseline"
+    shutil.copy(features / "001.nc", features / "000.nc")
+    other = make_workdir(wd.parent / "other", changed(lambda c: c["observations"].update(seed=8)))
+    snakemake(other, "-j", "2", "features")
+    foreign = "results/tiny/deflection/nominal/D1/0.4/test/001.nc"
+    shutil.copy(other / foreign, wd / foreign)
+    out = snakemake(wd, "-j", "2", check=False)
+    said = out.stdout + out.stderr
+    assert out.returncode != 0
+    assert "baseline/000.nc" in said and "not the file its path names" in said, said[-3000:]
+    assert "test/001.nc" in said, said[-3000:]
+    assert (features / "000.nc.corrupt").exists() and (wd / (foreign + ".corrupt")).exists()
+    snakemake(wd, "-j", "2")
+    assert_same_arrays(
+        netcdf_arrays(wd / "results/tiny/features"), netcdf_arrays(studies["2"] / "results/tiny/features")
+    )
+    assert_same_arrays(
+        netcdf_arrays(wd / "results/tiny/deflection"), netcdf_arrays(studies["2"] / "results/tiny/deflection")
+    )
+    assert_same_arrays(
+        {"d": netcdf_arrays(wd / "results")["tiny/detection.nc"]},
+        {"d": netcdf_arrays(studies["2"] / "results")["tiny/detection.nc"]},
+    )
+
+
 def test_truncated_passage_is_named_and_regenerated(copy_of, studies):
     wd = copy_of()
     target = wd / "results/tiny/passages/nominal/healthy/0/baseline/002.nc"

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -65,12 +65,17 @@ def upstream_attrs(passage_attrs: Mapping[str, Any]) -> dict[str, Any]:
 
 
 class CorruptFileError(OSError):
-    """A stored file cannot be read, or fails its checksum or a range check."""
+    """A stored file cannot be read, fails its checksum or a range check, or is not the file its
+    path names; ``paths`` lists every such input found (``path`` is the first)."""
 
-    def __init__(self, path: str | os.PathLike, reason: str):
+    def __init__(self, path: str | os.PathLike, reason: str, paths: Sequence[str] = ()):
         self.path = str(path)
         self.reason = reason
-        super().__init__(f"{path}: {reason}")
+        self.paths = [str(p) for p in paths] or [self.path]
+        more = (
+            f" (and {len(self.paths) - 1} more: {', '.join(self.paths[1:])})" if len(self.paths) > 1 else ""
+        )
+        super().__init__(f"{path}: {reason}{more}")
 
 
 def _fsync(path: Path, directory: bool = False) -> None:

@@ -94,11 +94,15 @@ def regenerate_if_corrupt(log: logging.Logger) -> Iterator[None]:
     try:
         yield
     except CorruptFileError as exc:
-        moved = quarantine(exc.path)
-        log.error(
-            "input %s is corrupt (%s); moved to %s. Run the study again to regenerate it.",
-            exc.path,
-            exc.reason,
-            moved,
-        )
-        raise CorruptFileError(exc.path, f"{exc.reason}; moved to {moved}: rerun to regenerate it") from None
+        # every bad input found is moved aside at once, so that one rerun heals them all
+        moved = [quarantine(path) for path in exc.paths]
+        for path, target in zip(exc.paths, moved, strict=True):
+            log.error(
+                "input %s is corrupt (%s); moved to %s. Run the study again to regenerate it.",
+                path,
+                exc.reason,
+                target,
+            )
+        raise CorruptFileError(
+            exc.path, f"{exc.reason}; moved to {moved[0]}: rerun to regenerate it", exc.paths
+        ) from None

@@ -8,11 +8,19 @@ import os
 import zlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..io import atomic_path, detection_dataset, open_dataset, read_deflection, read_features
+from ..io import (
+    CorruptFileError,
+    atomic_path,
+    detection_dataset,
+    open_dataset,
+    read_deflection,
+    read_features,
+)
 from ..states import HEALTHY, State, existence_sensor, healthy_row, severity_label
 from . import deflection as dfl
 from . import zones as zn
@@ -87,6 +95,58 @@ def _passage(f: Mapping[str, Any]) -> int:
     return int(f["attrs"]["seed"])
 
 
+STUDY_KEYS = ("bridge.", "vehicle.", "roughness.", "simulation.", "sensors", "observations.seed")
+"""The settings every passage of one study cell shares (the rest of ``upstream`` is the passage's own)."""
+
+
+def _study_settings(attrs: Mapping[str, Any]) -> str:
+    upstream = json.loads(str(attrs.get("upstream", "{}")))
+    shared = {
+        k: v for k, v in upstream.items() if k.startswith(STUDY_KEYS) and not k.startswith("vehicle.passage")
+    }
+    return json.dumps({**shared, "observations.seed": str(attrs.get("observations.seed"))}, sort_keys=True)
+
+
+def _path_mismatch(f: Mapping[str, Any]) -> str:
+    """How a feature file's own identity differs from the one its path names (the contract's
+    ``<cell>/<case>/<severity>/<role>/<seed>.nc``), or ""."""
+    path = Path(f["path"])
+    a = f["attrs"]
+    named = (
+        path.parts[-4],
+        path.parts[-3],
+        path.parts[-2],
+        int(path.stem) if path.stem.isdigit() else path.stem,
+    )
+    own = (str(a["case"]), severity_label(a["severity"]), str(a["role"]), int(a["seed"]))
+    if named == own:
+        return ""
+    return f"its attributes say {'/'.join(map(str, own))}, its path {'/'.join(map(str, named))}"
+
+
+def check_identities(files: Sequence[Mapping[str, Any]]) -> None:
+    """Every input is the passage its path names, and all were made with one study's settings.
+
+    A valid file copied over another, or brought from another study, passes every checksum and
+    range check; its own attributes give it away. The settings are compared with those most
+    of the inputs share. Raises :class:`vbishm.io.CorruptFileError` naming every such file, so
+    that all are moved aside and regenerated in one rerun.
+    """
+    from collections import Counter
+
+    bad = [(f["path"], why) for f in files if (why := _path_mismatch(f))]
+    settings = [_study_settings(f["attrs"]) for f in files]
+    common = Counter(settings).most_common(1)[0][0] if settings else ""
+    named = {p for p, _ in bad}
+    bad += [
+        (f["path"], "made with other study settings than the other inputs (another study's file?)")
+        for f, s in zip(files, settings, strict=True)
+        if s != common and f["path"] not in named
+    ]
+    if bad:
+        raise CorruptFileError(bad[0][0], f"not the file its path names: {bad[0][1]}", [p for p, _ in bad])
+
+
 def group_by_state(
     features: Sequence[Mapping[str, Any]], states: Sequence[State], pad: bool = False
 ) -> dict[str, list]:
@@ -152,7 +212,9 @@ def load_matrices(
     """
     read = _Reader()
     base = sorted((read(p) | {"path": p} for p in baseline_files), key=_passage)
-    groups = group_by_state([read(p) | {"path": p} for p in test_files], states, pad)
+    tests = [read(p) | {"path": p} for p in test_files]
+    check_identities([*base, *tests])
+    groups = group_by_state(tests, states, pad)
     test = [groups[st.label] for st in states]
 
     def stack(feats, key):
@@ -197,7 +259,9 @@ def load_deflection(
     """Read a study's deflection feature files, grouped by the state their attributes name
     (``pad``: as in :func:`load_matrices`, a shorter state's missing passages are NaN)."""
     base = sorted((read_deflection(p) | {"path": p} for p in baseline_files), key=_passage)
-    groups = group_by_state([read_deflection(p) | {"path": p} for p in test_files], states, pad)
+    tests = [read_deflection(p) | {"path": p} for p in test_files]
+    check_identities([*base, *tests])
+    groups = group_by_state(tests, states, pad)
     a = base[0]["attrs"]
     vehicle = dfl.Vehicle(
         tuple(float(v) for v in np.atleast_1d(a["axle_offsets"])),
@@ -223,13 +287,23 @@ def load_families(files: Any, test: str, states: Sequence[State], pad: bool = Fa
     ``files`` has ``baseline`` and ``<test>`` feature files, and, where the deflection
     family runs, ``deflection_baseline`` and ``deflection_<test>`` (Snakemake's named input).
     """
-    mats = load_matrices(list(files.baseline), list(getattr(files, test)), states, pad)
-    if not hasattr(files, "deflection_baseline"):
-        return mats, None
-    deflection = load_deflection(
-        list(files.deflection_baseline), list(getattr(files, f"deflection_{test}")), states, pad
-    )
-    return mats, deflection
+    loads = [lambda: load_matrices(list(files.baseline), list(getattr(files, test)), states, pad)]
+    if hasattr(files, "deflection_baseline"):
+        loads.append(
+            lambda: load_deflection(
+                list(files.deflection_baseline), list(getattr(files, f"deflection_{test}")), states, pad
+            )
+        )
+    # both families are read before a bad input is reported, so that one rerun heals all of them
+    loaded, bad = [], []
+    for load in loads:
+        try:
+            loaded.append(load())
+        except CorruptFileError as exc:
+            bad.append(exc)
+    if bad:
+        raise CorruptFileError(bad[0].path, bad[0].reason, [p for exc in bad for p in exc.paths])
+    return loaded[0], (loaded[1] if len(loaded) > 1 else None)
 
 
 METHOD_VARIABLES = {
