@@ -11,7 +11,7 @@ import numpy as np
 from vbishm import io
 from vbishm.detection import DetectionSettings, study
 from vbishm.features import ArimaFit, ArimaSpec
-from vbishm.states import HEALTHY_STATE, State
+from vbishm.states import HEALTHY_STATE, State, severity_label
 
 SENSORS = np.arange(5.0, 50.0, 5.0)
 STATES = [HEALTHY_STATE] + [
@@ -38,19 +38,31 @@ def write_files(root: Path, n_files: int) -> tuple[list[str], list[list[str]]]:
         io.write_features(path, SENSORS, fits, np.zeros(SENSORS.size), spec, attrs)
         return str(path)
 
-    base = [one(root / f"b{i:05d}.nc", 0.0, HEALTHY_STATE, "baseline", i) for i in range(n_base)]
+    base = [
+        one(_path(root, HEALTHY_STATE, "baseline", i), 0.0, HEALTHY_STATE, "baseline", i)
+        for i in range(n_base)
+    ]
     test = [
-        [one(root / f"t{k}_{i:05d}.nc", 0.3 * (k > 0), st, "test", i) for i in range(n_test)]
+        [one(_path(root, st, "test", i), 0.3 * (k > 0), st, "test", i) for i in range(n_test)]
         for k, st in enumerate(STATES)
     ]
     return base, test
 
 
+def _path(root: Path, state: State, role: str, index: int) -> Path:
+    """The contract's layout, which the detection job checks each file's identity against."""
+    path = (
+        root / "features" / "nominal" / state.case / severity_label(state.severity) / role / f"{index:03d}.nc"
+    )
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return path
+
+
 def file_lists(root: Path, n_files: int) -> tuple[list[str], list[list[str]]]:
     n_base = n_files // 10
     n_test = (n_files - n_base) // len(STATES)
-    base = [str(root / f"b{i:05d}.nc") for i in range(n_base)]
-    test = [[str(root / f"t{k}_{i:05d}.nc") for i in range(n_test)] for k in range(len(STATES))]
+    base = [str(_path(root, HEALTHY_STATE, "baseline", i)) for i in range(n_base)]
+    test = [[str(_path(root, st, "test", i)) for i in range(n_test)] for st in STATES]
     return base, test
 
 
