@@ -46,9 +46,12 @@ include: "workflow/rules/monitoring.smk"
 include: "workflow/rules/plots.smk"
 
 
+# every feature file is a target too: a job that moved a bad input aside leaves it missing, and
+# Snakemake does not regenerate a missing intermediate file whose aggregate is up to date
 rule all:
     default_target: True
     input:
+        rules.features.input,
         rules.detection.input,
         FIGURES,
         IN_SAMPLE_OUTPUTS,

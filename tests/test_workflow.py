@@ -659,6 +659,23 @@ def test_valid_files_that_are_not_theirs_are_named_and_healed_in_one_rerun(copy_
     )
 
 
+def test_a_passage_copied_over_another_is_resimulated_not_fitted(copy_of, studies):
+    wd = copy_of()
+    passages = wd / "results/tiny/passages/nominal/healthy/0/baseline"
+    shutil.copy(passages / "001.nc", passages / "000.nc")
+    out = snakemake(wd, "-j", "2", check=False)
+    said = out.stdout + out.stderr
+    assert out.returncode != 0 and "baseline/000.nc" in said and "not the file its path names" in said
+    assert (passages / "000.nc.corrupt").exists()
+    snakemake(wd, "-j", "2")
+    assert_same_arrays(
+        netcdf_arrays(wd / "results/tiny/passages"), netcdf_arrays(studies["2"] / "results/tiny/passages")
+    )
+    assert_same_arrays(
+        netcdf_arrays(wd / "results/tiny/features"), netcdf_arrays(studies["2"] / "results/tiny/features")
+    )
+
+
 def test_truncated_passage_is_named_and_regenerated(copy_of, studies):
     wd = copy_of()
     target = wd / "results/tiny/passages/nominal/healthy/0/baseline/002.nc"

@@ -33,6 +33,7 @@ import numpy as np
 
 from .features import ArimaFit, ArimaSpec
 from .passage import Passage
+from .states import severity_label
 
 FORMAT = "NETCDF4"
 COMPRESSION = {"zlib": True, "complevel": 4, "shuffle": True, "fletcher32": True}
@@ -114,7 +115,12 @@ def quarantine(path: str | os.PathLike) -> Path:
     """Move a corrupt file aside (``<name>.corrupt``), so that a rerun regenerates it."""
     bad = Path(path)
     target = bad.with_name(bad.name + ".corrupt")
-    os.replace(bad, target)
+    try:
+        os.replace(bad, target)
+    except FileNotFoundError:
+        # two jobs read the same bad input (a passage's two feature jobs): one moved it already
+        if not target.exists():
+            raise
     return target
 
 
@@ -282,6 +288,26 @@ MAX_ACCELERATION = 1e3
 """m s-2: no bridge deck under traffic comes near it; a larger stored value is corruption."""
 
 
+LAYOUT_ROLES = ("baseline", "test", "unknown")
+
+
+def identity_mismatch(path: str | os.PathLike, attrs: Mapping[str, Any]) -> str:
+    """How a passage's or feature file's own identity (case, severity, role, passage index)
+    differs from what its path names in the contract's ``<case>/<severity>/<role>/<seed>.nc``,
+    or "" (also for a path outside that layout, or a file that does not say)."""
+    p = Path(path)
+    if len(p.parts) < 4 or p.parts[-2] not in LAYOUT_ROLES or not p.stem.isdigit():
+        return ""
+    if not all(k in attrs for k in ("case", "severity", "role", "seed")):
+        return ""
+    named = (p.parts[-4], p.parts[-3], p.parts[-2], int(p.stem))
+    own = (str(attrs["case"]), severity_label(attrs["severity"]), str(attrs["role"]), int(attrs["seed"]))
+    if named == own:
+        return ""
+    said, path_says = "/".join(map(str, own)), "/".join(map(str, named))
+    return f"not the file its path names: its attributes say {said}, its path {path_says}"
+
+
 def read_passage(path: str | os.PathLike, variables=("acceleration",)) -> dict[str, Any]:
     """Arrays and global attributes of a passage file, checked.
 
@@ -295,6 +321,8 @@ def read_passage(path: str | os.PathLike, variables=("acceleration",)) -> dict[s
     with checked(path) as ds:
         attrs = {k: ds.getncattr(k) for k in ds.ncattrs()}
         out = {name: ds[name][:].copy() for name in ("sensor_x", "time", *variables)}
+    mismatch = identity_mismatch(path, attrs)
+    _require(path, not mismatch, mismatch)
     span = float(attrs.get("bridge.span", np.inf))
     x, t = out["sensor_x"], out["time"]
     _require(path, bool(np.all((x > 0) & (x < span))), f"sensor_x {x} outside the span (0, {span}) m")

@@ -8,7 +8,6 @@ import os
 import zlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -17,6 +16,7 @@ from ..io import (
     CorruptFileError,
     atomic_path,
     detection_dataset,
+    identity_mismatch,
     open_dataset,
     read_deflection,
     read_features,
@@ -107,23 +107,6 @@ def _study_settings(attrs: Mapping[str, Any]) -> str:
     return json.dumps({**shared, "observations.seed": str(attrs.get("observations.seed"))}, sort_keys=True)
 
 
-def _path_mismatch(f: Mapping[str, Any]) -> str:
-    """How a feature file's own identity differs from the one its path names (the contract's
-    ``<cell>/<case>/<severity>/<role>/<seed>.nc``), or ""."""
-    path = Path(f["path"])
-    a = f["attrs"]
-    named = (
-        path.parts[-4],
-        path.parts[-3],
-        path.parts[-2],
-        int(path.stem) if path.stem.isdigit() else path.stem,
-    )
-    own = (str(a["case"]), severity_label(a["severity"]), str(a["role"]), int(a["seed"]))
-    if named == own:
-        return ""
-    return f"its attributes say {'/'.join(map(str, own))}, its path {'/'.join(map(str, named))}"
-
-
 def check_identities(files: Sequence[Mapping[str, Any]]) -> None:
     """Every input is the passage its path names, and all were made with one study's settings.
 
@@ -134,7 +117,7 @@ def check_identities(files: Sequence[Mapping[str, Any]]) -> None:
     """
     from collections import Counter
 
-    bad = [(f["path"], why) for f in files if (why := _path_mismatch(f))]
+    bad = [(f["path"], why) for f in files if (why := identity_mismatch(f["path"], f["attrs"]))]
     settings = [_study_settings(f["attrs"]) for f in files]
     common = Counter(settings).most_common(1)[0][0] if settings else ""
     named = {p for p, _ in bad}
@@ -144,7 +127,7 @@ def check_identities(files: Sequence[Mapping[str, Any]]) -> None:
         if s != common and f["path"] not in named
     ]
     if bad:
-        raise CorruptFileError(bad[0][0], f"not the file its path names: {bad[0][1]}", [p for p, _ in bad])
+        raise CorruptFileError(bad[0][0], bad[0][1], [p for p, _ in bad])
 
 
 def group_by_state(
