@@ -137,17 +137,24 @@ class Problem:
 
 @dataclass(frozen=True)
 class Fit:
-    """Zones fitted to one change: centres (m, ascending), amplitudes A_k, the nuisance B, and
-    the squared norm the model explains."""
+    """Zones fitted to one change: centres (m, ascending) and the candidates they are
+    (``index`` into the problem's ``x``), amplitudes A_k, the nuisance B, and the squared norm
+    the model explains."""
 
     centres: np.ndarray
+    index: list[int]
     amplitudes: np.ndarray
     nuisance: float
     explained: float
 
 
+def _rows(chosen: list[int]) -> list[int]:
+    """Rows of the problem's arrays for the nuisance term and the chosen candidates."""
+    return [0, *(c + 1 for c in chosen)]
+
+
 def _solve(p: Problem, b: np.ndarray, chosen: list[int]) -> tuple[np.ndarray, float]:
-    s = [0, *(c + 1 for c in chosen)]
+    s = _rows(chosen)
     coef = np.linalg.solve(p.gram[np.ix_(s, s)], b[s])
     return coef, float(b[s] @ coef)
 
@@ -161,7 +168,7 @@ def _admissible(x: np.ndarray, chosen: list[int], separation: float) -> np.ndarr
 
 def _projection(p: Problem, chosen: list[int]) -> tuple[np.ndarray, np.ndarray, list[int]]:
     """W = M_SS^-1 M_S: and each template's squared norm off the span of S (its gain's denominator)."""
-    s = [0, *(c + 1 for c in chosen)]
+    s = _rows(chosen)
     w = np.linalg.solve(p.gram[np.ix_(s, s)], p.gram[s, 1:])
     den = np.diag(p.gram)[1:] - np.einsum("sc,sc->c", p.gram[s, 1:], w)
     return w, den, s
@@ -240,11 +247,7 @@ def fit(p: Problem, k: int, b: np.ndarray | None = None, separation: float = SEP
             break
     order = sorted(chosen, key=lambda c: p.x[c])
     coef, explained = _solve(p, b, order)
-    return Fit(p.x[order], coef[1:], float(coef[0]), explained)
-
-
-def _indices(p: Problem, fitted: Fit) -> list[int]:
-    return [int(np.argmin(np.abs(p.x - c))) for c in fitted.centres]
+    return Fit(p.x[order], order, coef[1:], float(coef[0]), explained)
 
 
 def added_norm_null(
@@ -256,7 +259,7 @@ def added_norm_null(
 ) -> np.ndarray:
     """What the best admissible further zone adds to noise alone, given ``fitted``'s zones: (draw,)."""
     b = p.noise @ rng.standard_normal((p.noise.shape[1], draws))
-    gain = _gains(p, b, _indices(p, fitted), separation)
+    gain = _gains(p, b, fitted.index, separation)
     return np.max(np.where(np.isfinite(gain), gain, 0.0), axis=0)
 
 
@@ -310,7 +313,7 @@ def bootstrap(
     """Percentile intervals (zone, 2) of the centres and amplitudes, by refitting the fitted
     model plus noise draws with the same number of zones."""
     k = fitted.centres.size
-    s = [0, *(c + 1 for c in _indices(p, fitted))]
+    s = _rows(fitted.index)
     model = p.gram[:, s] @ np.concatenate([[fitted.nuisance], fitted.amplitudes])
     noise = p.noise @ rng.standard_normal((p.noise.shape[1], draws))
     centres = np.full((draws, k), np.nan)
@@ -350,7 +353,7 @@ def identify(
     for k in range(2, max_zones + 1):
         # the data's statistic is the null's: the best admissible template added to the zones
         # fitted so far, those held where they are
-        gain = _gains(p, p.b, _indices(p, best), separation)
+        gain = _gains(p, p.b, best.index, separation)
         null = added_norm_null(p, best, rng, separation=separation)
         added.append(float(np.max(gain)) if np.any(np.isfinite(gain)) else 0.0)
         limit.append(max(float(np.quantile(null, 1 - false_zone_rate)), MODEL_FLOOR * p.norm))
@@ -364,21 +367,14 @@ def identify(
 
 def match(found: np.ndarray, true: np.ndarray) -> np.ndarray:
     """For each true centre, the index of the found zone paired with it (-1: missed), pairing
-    one to one so that the total distance is least (every assignment tried: a few zones)."""
-    from itertools import permutations
+    one to one so that the total distance is least (the assignment problem, solved exactly by
+    ``scipy.optimize.linear_sum_assignment``: trying every assignment grows factorially)."""
+    from scipy.optimize import linear_sum_assignment
 
     found, true = np.asarray(found, float), np.asarray(true, float)
     pairs = np.full(true.size, -1)
     if not found.size or not true.size:
         return pairs
-    best, best_cost = None, np.inf
-    n = min(found.size, true.size)
-    for t_idx in permutations(range(true.size), n):
-        for f_idx in permutations(range(found.size), n):
-            cost = float(np.sum(np.abs(found[list(f_idx)] - true[list(t_idx)])))
-            if cost < best_cost:
-                best, best_cost = (t_idx, f_idx), cost
-    assert best is not None
-    for t, f in zip(*best, strict=True):
-        pairs[t] = f
+    t_idx, f_idx = linear_sum_assignment(np.abs(true[:, None] - found[None, :]))
+    pairs[t_idx] = f_idx
     return pairs
