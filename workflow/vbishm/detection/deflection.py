@@ -23,7 +23,7 @@ threshold from the baseline's own leave-one-out statistics.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -220,6 +220,9 @@ class DeflectionResult:
     candidates : ndarray (candidate,)
     templates : ndarray (candidate, sensor, position)
         The candidate centres (m) and their templates g (see :func:`templates`).
+    exceedances, recorded, complete : ndarray (state,)
+        Test passages above the threshold, with any record, and recorded at every sensor and
+        position (the passages each state's mean change averages).
     """
 
     passages: TemplateFit
@@ -232,6 +235,9 @@ class DeflectionResult:
     reference: np.ndarray
     candidates: np.ndarray
     templates: np.ndarray
+    exceedances: np.ndarray
+    recorded: np.ndarray
+    complete: np.ndarray
 
 
 def assess(
@@ -276,20 +282,19 @@ def assess(
     passages = fit_template(test - reference, reference, g, x_d, scatter)
     # a passage with no record at all (a measured state's padding) has no statistic
     recorded = np.any(np.isfinite(test), axis=(2, 3))
-    passages = TemplateFit(
-        np.where(recorded, passages.location, np.nan),
-        np.where(recorded, passages.amplitude, np.nan),
-        np.where(recorded, passages.statistic, np.nan),
-        np.where(recorded, passages.goodness, np.nan),
-    )
+    passages = TemplateFit(*(np.where(recorded, getattr(passages, f.name), np.nan) for f in fields(passages)))
     with np.errstate(invalid="ignore"):
         change = np.nanmean(test, axis=1) - reference
     pooled = fit_template(change, reference, g, x_d, scatter)
     n = np.sum(np.all(np.isfinite(test), axis=(2, 3)), axis=1)
     pooled = TemplateFit(pooled.location, pooled.amplitude, pooled.statistic * n, pooled.goodness)
+    exceedances = np.sum(passages.statistic > threshold, axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
-        rate = np.sum(passages.statistic > threshold, axis=1) / np.sum(recorded, axis=1)
+        rate = exceedances / np.sum(recorded, axis=1)
     auc = np.array(
         [roc_auc(passages.statistic[healthy], passages.statistic[k]) for k in range(test.shape[0])]
     )
-    return DeflectionResult(passages, pooled, loo.statistic, threshold, rate, auc, change, reference, x_d, g)
+    return DeflectionResult(
+        passages, pooled, loo.statistic, threshold, rate, auc, change, reference, x_d, g,
+        exceedances, np.sum(recorded, axis=1), n,
+    )  # fmt: skip

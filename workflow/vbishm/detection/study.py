@@ -391,11 +391,11 @@ DEFLECTION_ZONES_KEY = 5
 and bootstrap (keyed by its name, so that adding a state leaves the others' draws alone)."""
 
 
-def _established(r: dfl.DeflectionResult, test: np.ndarray, level: float) -> np.ndarray:
+def _established(r: dfl.DeflectionResult, level: float) -> np.ndarray:
     """Per state: the deflection family's exceedances are evidence of damage (see evidence)."""
-    n = np.sum(np.any(np.isfinite(test), axis=(2, 3)), axis=1)
-    k = np.rint(np.nan_to_num(r.detection_rate) * n).astype(int)
-    return np.array([established(int(a), int(b), 1 - level) for a, b in zip(k, n, strict=True)])
+    return np.array(
+        [established(int(k), int(n), 1 - level) for k, n in zip(r.exceedances, r.recorded, strict=True)]
+    )
 
 
 def _fill_zones(out: dict[str, np.ndarray], k: int, found: zn.Zones, ei: float) -> None:
@@ -427,13 +427,12 @@ def zone_variables(
     count = np.zeros(len(states), int)
     missed = np.zeros(len(states), int)
     false = np.zeros(len(states), int)
-    recorded = np.sum(np.all(np.isfinite(dm.test), axis=(2, 3)), axis=1)
     for k, st in enumerate(states):
         rng = np.random.default_rng(
             np.random.SeedSequence(int(seed), spawn_key=(DEFLECTION_ZONES_KEY, zlib.crc32(st.label.encode())))
         )
         problem = zn.Problem.of(
-            r.change[k], r.reference, r.templates, r.candidates, dm.baseline, int(recorded[k])
+            r.change[k], r.reference, r.templates, r.candidates, dm.baseline, int(r.complete[k])
         )
         found = zn.identify(problem, bool(seen[k]), rng, settings)
         count[k] = found.count
@@ -489,7 +488,7 @@ def deflection_variables(
     centres = [st.centres for st in states]
     # a state's location and extent are said only where its passages establish damage (more
     # exceedances than false alarms give) and its mean change is significant
-    evidence = _established(r, dm.test, level)
+    evidence = _established(r, level)
     seen = evidence & (r.pooled.statistic > r.threshold)
     pooled = np.where(seen, r.pooled.location, np.nan)
     per = r.passages.location
