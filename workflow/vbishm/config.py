@@ -472,8 +472,8 @@ def _check_acceleration(cfg: Mapping[str, Any], spec: DeflectionSpec) -> None:
 
 def _check_zones(cfg: Mapping[str, Any], setup: PassageSetup, spec: DeflectionSpec) -> None:
     """``detection.zones``: zones apart by more than the position grid, and no more than fit."""
-    zones = cfg["detection"].get("zones", {})
-    separation = float(zones.get("separation", SEPARATION_M))
+    zones = zone_settings(cfg["detection"])
+    separation = zones.separation_m
     if separation < 2 * spec.position_step:
         raise ParameterError(
             "detection.zones.separation",
@@ -481,10 +481,10 @@ def _check_zones(cfg: Mapping[str, Any], setup: PassageSetup, spec: DeflectionSp
             f">= {2 * spec.position_step:g} m (two position steps: closer zones are one template)",
         )
     limit = zones_limit(setup.bridge.span, separation)
-    if not 0 <= int(zones.get("max", MAX_ZONES)) <= limit:
+    if not 0 <= zones.max_zones <= limit:
         raise ParameterError(
             "detection.zones.max",
-            zones.get("max", MAX_ZONES),
+            zones.max_zones,
             f"0 to {limit}: zones {separation:g} m apart (detection.zones.separation) on the part of the "
             f"{setup.bridge.span:g} m span where a zone can be located",
         )

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -67,16 +67,22 @@ def upstream_attrs(passage_attrs: Mapping[str, Any]) -> dict[str, Any]:
 
 class CorruptFileError(OSError):
     """A stored file cannot be read, fails its checksum or a range check, or is not the file its
-    path names; ``paths`` lists every such input found (``path`` is the first)."""
+    path names; ``found`` maps every such input found to its reason (``path`` and ``reason``
+    are the first)."""
 
-    def __init__(self, path: str | os.PathLike, reason: str, paths: Sequence[str] = ()):
+    def __init__(self, path: str | os.PathLike, reason: str, more: Mapping[str, str] | None = None):
         self.path = str(path)
         self.reason = reason
-        self.paths = [str(p) for p in paths] or [self.path]
-        more = (
-            f" (and {len(self.paths) - 1} more: {', '.join(self.paths[1:])})" if len(self.paths) > 1 else ""
-        )
-        super().__init__(f"{path}: {reason}{more}")
+        self.found = {self.path: reason, **{str(p): why for p, why in (more or {}).items()}}
+        others = [p for p in self.found if p != self.path]
+        tail = f" (and {len(others)} more: {', '.join(others)})" if others else ""
+        super().__init__(f"{path}: {reason}{tail}")
+
+    @classmethod
+    def of(cls, found: Mapping[str, str]) -> CorruptFileError:
+        """One error for every bad input found (path -> reason)."""
+        (path, reason), *_ = found.items()
+        return cls(path, reason, found)
 
 
 def _fsync(path: Path, directory: bool = False) -> None:

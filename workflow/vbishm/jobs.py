@@ -95,14 +95,14 @@ def regenerate_if_corrupt(log: logging.Logger) -> Iterator[None]:
         yield
     except CorruptFileError as exc:
         # every bad input found is moved aside at once, so that one rerun heals them all
-        moved = [quarantine(path) for path in exc.paths]
-        for path, target in zip(exc.paths, moved, strict=True):
+        moved = {}
+        for path, reason in exc.found.items():
+            target = quarantine(path)
             log.error(
                 "input %s is corrupt (%s); moved to %s. Run the study again to regenerate it.",
                 path,
-                exc.reason,
+                reason,
                 target,
             )
-        raise CorruptFileError(
-            exc.path, f"{exc.reason}; moved to {moved[0]}: rerun to regenerate it", exc.paths
-        ) from None
+            moved[path] = f"{reason}; moved to {target}: rerun to regenerate it"
+        raise CorruptFileError.of(moved) from None

@@ -117,17 +117,16 @@ def check_identities(files: Sequence[Mapping[str, Any]]) -> None:
     """
     from collections import Counter
 
-    bad = [(f["path"], why) for f in files if (why := identity_mismatch(f["path"], f["attrs"]))]
+    bad = {f["path"]: why for f in files if (why := identity_mismatch(f["path"], f["attrs"]))}
     settings = [_study_settings(f["attrs"]) for f in files]
     common = Counter(settings).most_common(1)[0][0] if settings else ""
-    named = {p for p, _ in bad}
-    bad += [
-        (f["path"], "made with other study settings than the other inputs (another study's file?)")
-        for f, s in zip(files, settings, strict=True)
-        if s != common and f["path"] not in named
-    ]
+    for f, s in zip(files, settings, strict=True):
+        if s != common:
+            bad.setdefault(
+                f["path"], "made with other study settings than the other inputs (another study's file?)"
+            )
     if bad:
-        raise CorruptFileError(bad[0][0], bad[0][1], [p for p, _ in bad])
+        raise CorruptFileError.of(bad)
 
 
 def group_by_state(
@@ -285,7 +284,7 @@ def load_families(files: Any, test: str, states: Sequence[State], pad: bool = Fa
         except CorruptFileError as exc:
             bad.append(exc)
     if bad:
-        raise CorruptFileError(bad[0].path, bad[0].reason, [p for exc in bad for p in exc.paths])
+        raise CorruptFileError.of({p: why for exc in bad for p, why in exc.found.items()})
     return loaded[0], (loaded[1] if len(loaded) > 1 else None)
 
 
