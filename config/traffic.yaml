@@ -34,6 +34,10 @@ traffic:
       gross_weight:
         range: [1.4e+5, 4.4e+5]
         modes: [{share: 0.35, mean: 1.6e+5, std: 1.5e+4}, {share: 0.65, mean: 3.8e+5, std: 3.0e+4}]
+  flow:                        # heavy vehicles per hour and lane: another truck at times
+    following: 150.0           # in the passage's lane, at least 2 s behind (front to front)
+    opposing: 150.0            # in the other lane, from the far end
+    min_headway: 2.0
 roughness:
   k: 3                         # ISO 8608 A/B boundary, as the paper
   spatial_frequency: [0.02, 4.0]

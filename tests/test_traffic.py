@@ -310,12 +310,14 @@ def test_a_fleet_study_runs_and_each_passage_carries_its_vehicle_to_its_features
         c["traffic"] = copy.deepcopy(FLEET)
         c["traffic"]["speed"] = {"mean": 19.0, "std": 2.0, "range": [16.0, 22.0]}
         c["observations"] = {"baseline": 10, "test": 4, "seed": 7}
+        # other vehicles on the bridge at times (tests/test_several_vehicles.py checks the physics)
+        c["traffic"]["flow"] = {"following": 300.0, "opposing": 600.0}
 
     wd = make_workdir(tmp_path / "fleet", changed(fleet))
     snakemake(wd, "-j", "2")
     results = wd / "results" / "tiny"
     setup = passage_setup(Plan.from_file(wd / "config" / "config.yaml").config)
-    seen = {}
+    seen, shared = {}, {}
     for path in sorted((results / "passages").rglob("*.nc")):
         with netCDF4.Dataset(path) as ds:
             # what the file says crossed is what the seed draws for that passage, by the library's
@@ -329,6 +331,7 @@ def test_a_fleet_study_runs_and_each_passage_carries_its_vehicle_to_its_features
             np.testing.assert_allclose(np.atleast_1d(ds.passage_axle_spacings), -np.diff(want.offsets))
             assert float(ds.passage_speed) == pytest.approx(draw.speed, rel=1e-12)
             seen[(ds.case, ds.role, int(ds.seed))] = ds.passage_vehicle_class
+            shared[(ds.case, ds.role, int(ds.seed))] = int(ds.passage_vehicles) > 1
     # common random numbers: a test index crosses with the same vehicle in every state
     for i in range(4):
         assert seen[("healthy", "test", i)] == seen[("D1", "test", i)]
@@ -346,7 +349,10 @@ def test_a_fleet_study_runs_and_each_passage_carries_its_vehicle_to_its_features
         names = sorted({c for (_, role, _), c in seen.items() if role == "test"})
         want = "; ".join(f"{c} {counted.count(c)}" for c in names)
         assert row["vehicle_classes"] == want and row["conditioning_deflection"] == "influence_line", row
+        assert int(row["several_vehicles"]) == sum(shared[(state, "test", i)] for i in range(4)), row
+    assert any(shared.values()), "600 vehicles/h in the other lane should join some of 18 passages"
     assert "Traffic: a fleet" in (results / "report.rst").read_text()
+    assert "shared the bridge with another vehicle" in (results / "report.rst").read_text()
     # the deflection family: each passage conditioned on what its weigh-in-motion measured
     files = sorted((results / "deflection").rglob("*.nc"))
     assert len(files) == 10 + 2 * 4
@@ -355,7 +361,8 @@ def test_a_fleet_study_runs_and_each_passage_carries_its_vehicle_to_its_features
             assert ds.conditioning == "influence_line"
             np.testing.assert_array_equal(np.atleast_1d(ds.axle_loads), [1.0e5])
             true = np.atleast_1d(ds.passage_axle_loads)
-            error = np.atleast_1d(ds.measured_axle_loads) / true - 1
+            # its own vehicle's axles first (other vehicles' follow where they shared the bridge)
+            error = np.atleast_1d(ds.measured_axle_loads)[: true.size] / true - 1
             assert 0 < np.abs(error).max() < 5 * 0.05, (path, error)
             assert ds["position"][:].max() == pytest.approx(setup.bridge.span)
 

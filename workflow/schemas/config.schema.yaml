@@ -192,6 +192,18 @@ properties:
           range: {$ref: "#/$defs/pair_nonnegative"}
           mean: {type: number, exclusiveMinimum: 0}
           std: {type: number, minimum: 0, default: 0.0}
+      flow:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: >-
+          heavy vehicles per hour in each lane (vbishm.traffic.Flow): the first to arrive in a
+          lane while a passage's vehicle is on the bridge shares it; absent or 0: one vehicle per
+          passage
+        properties:
+          following: {type: number, minimum: 0, default: 0.0, description: "vehicles/h behind, in the passage's lane"}
+          opposing: {type: number, minimum: 0, default: 0.0, description: "vehicles/h in the other lane, the other way"}
+          min_headway: {type: number, exclusiveMinimum: 0, default: 2.0, description: "s, front to front in a lane"}
   sensors:
     type: array
     items: {type: number}

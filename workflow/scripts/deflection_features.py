@@ -9,7 +9,7 @@ with job_log(snakemake) as log:
     import numpy as np
 
     from vbishm.features.deflection import DeflectionSpec, measured_vehicle, position_grid, quasi_static
-    from vbishm.features.influence import REFERENCE_LOAD, influence_lines, under_reference
+    from vbishm.features.influence import REFERENCE_LOAD, conditioned_deflection
     from vbishm.files import deflection_file, passage_file, store
     from vbishm.physics import passage_setup, template_vehicle
 
@@ -26,25 +26,15 @@ with job_log(snakemake) as log:
         # are conditioned on their own axles; the grids follow from that, the same for each
         conditioned = spec.conditioned("passage_axle_loads" in attrs)
         template = ((0.0,), (REFERENCE_LOAD,)) if conditioned else template_vehicle(setup)
-        # the records on the front axle's positions until the rear axle left (a measured vehicle
-        # may be longer than the config's); the stored grid is the span, or that for every passage
-        longest = (
-            max(setup.vehicle_lengths[1], -min(seen.offsets)) if conditioned else setup.vehicle_lengths[1]
-        )
-        recorded = position_grid(span, longest, spec.position_step)
-        positions = position_grid(span, 0.0, spec.position_step) if conditioned else recorded
-        deflection = quasi_static(passage[spec.source], passage["time"], seen.speed, recorded, spec)
         if conditioned:
-            grid, lines = influence_lines(
-                deflection,
-                recorded,
-                seen.offsets,
-                seen.loads,
-                span,
-                spec.position_step,
-                spec.cutoff / seen.speed,
+            # fitted until the last axle left (a measured vehicle may be longer than the config's,
+            # and others may share the bridge), stored on the span
+            positions, deflection = conditioned_deflection(
+                passage[spec.source], passage["time"], seen, spec, span, setup.vehicle_lengths[1]
             )
-            deflection = under_reference(grid, lines, positions)
+        else:
+            positions = position_grid(span, setup.vehicle_lengths[1], spec.position_step)
+            deflection = quasi_static(passage[spec.source], passage["time"], seen.speed, positions, spec)
         stored = {
             **store.upstream_attrs(attrs),
             "source": source,
@@ -56,6 +46,7 @@ with job_log(snakemake) as log:
             "axle_loads": np.asarray(template[1], dtype=float),
             "measured_axle_offsets": np.asarray(seen.offsets, dtype=float),
             "measured_axle_loads": np.asarray(seen.loads, dtype=float),
+            **({"measured_axle_rates": np.asarray(seen.rates, dtype=float)} if seen.rates else {}),
             **job_meta,
         }
         deflection_file.write_deflection(output, passage["sensor_x"], positions, deflection, stored)

@@ -1,13 +1,16 @@
 """Coupled vehicle-bridge equations, integrated by Newmark-beta (average acceleration).
 
 Unknowns: the bridge's modal coordinates q (mass-normalised modes) followed by
-the vehicle's DOFs u, all displacements from static equilibrium, upward
-positive. For a contact j at x_j(t) = x_0 + offset_j + v t acting on vehicle
-DOF d with spring k_j and damper c_j to the road surface, the surface moves
-w_j = phi(x_j)^T q + r(x_j), and the downward force on the deck is
+the DOFs u of every vehicle on it, all displacements from static equilibrium,
+upward positive. Each vehicle drives along its lane at its speed v: a contact j
+is at s_j(t) = s_0 + offset_j + v t along the lane, which is x_j = s_j on the
+deck in the direction of x and x_j = span - s_j in the other (a second lane,
+modelled as a load path on the same beam: dx_j/dt = +-v). Acting on vehicle DOF
+d with spring k_j and damper c_j to the road surface r of its lane, the surface
+moves w_j = phi(x_j)^T q + r(s_j), and the downward force on the deck is
 
     P_j = W_j + k_j (w_j - u_d) + c_j (dw_j/dt - du_d/dt),
-    dw_j/dt = phi^T dq/dt + v phi'^T q + v r'(x_j),
+    dw_j/dt = phi^T dq/dt + (dx_j/dt) phi'^T q + v r'(s_j),
 
 while 0 <= x_j <= span (zero otherwise; the road still acts on the vehicle).
 The bridge obeys q'' + 2 zeta omega q' + omega^2 q = -sum_j phi(x_j) P_j and the
@@ -36,6 +39,31 @@ CHUNK_STEPS = 256
 """Steps whose operators are formed together (:func:`integrate`); any size gives the same bits."""
 
 
+@dataclass(frozen=True)
+class Crossing:
+    """One vehicle of an event: what it is, its lane's road, and when and which way it drives.
+
+    Parameters
+    ----------
+    vehicle : VehicleSystem
+    road : RoadProfile
+        Its lane's elevation, 0 at the lane's entrance to the bridge.
+    speed : float
+        m/s, constant, > 0.
+    entry_step : float
+        Steps (from the event's first) until its front contact reaches the lane's entrance;
+        it starts there minus ``entry_step * speed * time_step``, at rest in static equilibrium.
+    direction : int
+        +1: enters at x = 0 and drives toward x = span; -1: the other lane, from x = span.
+    """
+
+    vehicle: VehicleSystem
+    road: RoadProfile
+    speed: float
+    entry_step: float
+    direction: int = 1
+
+
 @dataclass(frozen=True, eq=False)
 class Response:
     """Histories of one passage at every integration step.
@@ -49,7 +77,7 @@ class Response:
     vehicle_displacement : ndarray, shape (n_steps, n_vehicle_dof)
         m (rad for pitch).
     contact_position : ndarray, shape (n_steps, n_contact)
-        m.
+        m along the deck (x), every vehicle's contacts in turn.
     """
 
     time: np.ndarray
@@ -68,7 +96,7 @@ def integrate(
     start_step: int,
     n_steps: int,
 ) -> Response:
-    """Integrate one passage.
+    """Integrate one passage of one vehicle (:func:`integrate_event` with one crossing).
 
     Parameters
     ----------
@@ -87,17 +115,36 @@ def integrate(
     n_steps : int
         Number of time points, the start included.
     """
+    return integrate_event(modes, (Crossing(vehicle, road, speed, start_step),), time_step, n_steps)
+
+
+def integrate_event(
+    modes: Modes, crossings: tuple[Crossing, ...], time_step: float, n_steps: int
+) -> Response:
+    """Integrate an event: one or more vehicles on the bridge, coupled through it.
+
+    Time 0 is when the first crossing's front contact reaches its lane's entrance.
+    """
+    vehicle = combined(tuple(c.vehicle for c in crossings))
     nm, nv = modes.frequencies.size, vehicle.n_dof
     n = nm + nv
     dt = time_step
     steps = np.arange(n_steps)
-    time = (steps - start_step) * dt
-    x0 = -start_step * speed * dt
-    pos = x0 + vehicle.offsets[None, :] + speed * dt * steps[:, None]  # (steps, contact)
-    r = np.stack([road.on_grid(x0 + o, speed * dt, n_steps) for o in vehicle.offsets], axis=1)
-    dr = np.stack([road.on_grid(x0 + o, speed * dt, n_steps, derivative=1) for o in vehicle.offsets], axis=1)
-    mass, damp, stiff, force = coupled_matrices(modes, vehicle, pos, r, dr, speed)
-    state = initial_state(vehicle, nm, mass, stiff, force, r)
+    time = (steps - crossings[0].entry_step) * dt
+    pos, rate, r, dr = [], [], [], []
+    for c in crossings:
+        s0 = -c.entry_step * c.speed * dt
+        lane = s0 + c.vehicle.offsets[None, :] + c.speed * dt * steps[:, None]  # (steps, contact)
+        pos.append(lane if c.direction > 0 else modes.span - lane)
+        rate.append(np.full(c.vehicle.offsets.size, c.direction * c.speed, dtype=float))
+        r += [c.road.on_grid(s0 + o, c.speed * dt, n_steps) for o in c.vehicle.offsets]
+        dr += [c.road.on_grid(s0 + o, c.speed * dt, n_steps, derivative=1) for o in c.vehicle.offsets]
+    pos = np.concatenate(pos, axis=1)
+    rate = np.concatenate(rate)
+    mass, damp, stiff, force = coupled_matrices(
+        modes, vehicle, pos, np.stack(r, axis=1), np.stack(dr, axis=1), rate
+    )
+    state = initial_state(vehicle, nm, mass, stiff, force, np.stack(r, axis=1))
     history = np.empty((n_steps, 3 * n))
     history[0] = state
     # the operators of a few hundred steps at a time: formed for all steps at once they are the
@@ -117,15 +164,52 @@ def integrate(
     )
 
 
+def combined(vehicles: tuple[VehicleSystem, ...]) -> VehicleSystem:
+    """Several vehicles as one system: their DOFs and contacts in turn, uncoupled but by the deck."""
+    if len(vehicles) == 1:
+        return vehicles[0]
+    first = np.cumsum([0] + [v.n_dof for v in vehicles[:-1]])
+    return VehicleSystem(
+        mass=block_diag(*(v.mass for v in vehicles)),
+        damping=block_diag(*(v.damping for v in vehicles)),
+        stiffness=block_diag(*(v.stiffness for v in vehicles)),
+        offsets=np.concatenate([v.offsets for v in vehicles]),
+        contact_dof=np.concatenate(
+            [
+                np.where(v.contact_dof >= 0, v.contact_dof + f, -1)
+                for v, f in zip(vehicles, first, strict=True)
+            ]
+        ),
+        contact_stiffness=np.concatenate([v.contact_stiffness for v in vehicles]),
+        contact_damping=np.concatenate([v.contact_damping for v in vehicles]),
+        static_loads=np.concatenate([v.static_loads for v in vehicles]),
+        dof_names=tuple(f"{i}.{name}" for i, v in enumerate(vehicles) for name in v.dof_names),
+    )
+
+
+def block_diag(*blocks: np.ndarray) -> np.ndarray:
+    """Square blocks on the diagonal, zeros elsewhere (scipy's, without importing scipy into
+    every simulation job)."""
+    n = sum(b.shape[0] for b in blocks)
+    out = np.zeros((n, n))
+    at = 0
+    for b in blocks:
+        out[at : at + b.shape[0], at : at + b.shape[0]] = b
+        at += b.shape[0]
+    return out
+
+
 def coupled_matrices(
-    modes: Modes, vehicle: VehicleSystem, pos: np.ndarray, r: np.ndarray, dr: np.ndarray, speed: float
+    modes: Modes, vehicle: VehicleSystem, pos: np.ndarray, r: np.ndarray, dr: np.ndarray, rate: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """M, C(t), K(t) and Q(t) of the coupled system at every step (seed Eqs. 23-27).
 
     Parameters
     ----------
     pos, r, dr : ndarray (steps, contact)
-        Contact positions (m), road elevation (m) and slope (-) under them.
+        Contact positions on the deck (m); elevation (m) and slope (-) of its lane's road.
+    rate : ndarray (contact,)
+        dx/dt on the deck, m/s (< 0 in the other lane); its speed along its lane is |rate|.
 
     Returns
     -------
@@ -140,22 +224,15 @@ def coupled_matrices(
     dphi = modes.shape(pos, derivative=1)
     on = (pos >= 0) & (pos <= modes.span)
     omega = modes.angular_frequencies
-    mass = np.zeros((n, n))
-    mass[:nm, :nm] = np.eye(nm)
-    mass[nm:, nm:] = vehicle.mass
-    damp0 = np.zeros((n, n))
-    damp0[:nm, :nm] = np.diag(2 * modes.damping_ratio * omega)
-    damp0[nm:, nm:] = vehicle.damping
-    stiff0 = np.zeros((n, n))
-    stiff0[:nm, :nm] = np.diag(omega**2)
-    stiff0[nm:, nm:] = vehicle.stiffness
-
+    mass = block_diag(np.eye(nm), vehicle.mass)
+    damp0 = block_diag(np.diag(2 * modes.damping_ratio * omega), vehicle.damping)
+    stiff0 = block_diag(np.diag(omega**2), vehicle.stiffness)
     stiff = np.broadcast_to(stiff0, (n_steps, n, n)).copy()
     damp = np.broadcast_to(damp0, (n_steps, n, n)).copy()
     force = np.zeros((n_steps, n))
     for j, d in enumerate(vehicle.contact_dof):
         k, c, w = vehicle.contact_stiffness[j], vehicle.contact_damping[j], vehicle.static_loads[j]
-        road_force = k * r[:, j] + c * speed * dr[:, j]
+        road_force = k * r[:, j] + c * abs(rate[j]) * dr[:, j]
         if d >= 0:
             force[:, nm + d] += road_force
         # the deck terms vanish while the contact is off the span: only its steps on it are added
@@ -170,9 +247,9 @@ def coupled_matrices(
             continue
         dof = nm + d
         stiff[at, :nm, :nm] += k * ph[:, :, None] * ph[:, None, :]
-        stiff[at, :nm, :nm] += c * speed * ph[:, :, None] * dph[:, None, :]
+        stiff[at, :nm, :nm] += c * rate[j] * ph[:, :, None] * dph[:, None, :]
         stiff[at, :nm, dof] -= k * ph
-        stiff[at, dof, :nm] -= k * ph + c * speed * dph
+        stiff[at, dof, :nm] -= k * ph + c * rate[j] * dph
         damp[at, :nm, :nm] += c * ph[:, :, None] * ph[:, None, :]
         damp[at, :nm, dof] -= c * ph
         damp[at, dof, :nm] -= c * ph

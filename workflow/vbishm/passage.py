@@ -27,11 +27,11 @@ import numpy as np
 from .bridge import Bridge, DamageZone, modal_analysis
 from .environment import Environment
 from .errors import ParameterError, require_nonnegative, require_positive
-from .interaction import integrate
-from .records import Passage, PassageVehicle, PassageWeather
+from .interaction import Crossing, integrate_event
+from .records import Passage, PassageCompanion, PassageVehicle, PassageWeather
 from .roughness import RoadProfile, Roughness, road_profile
 from .sampling import add_noise, decimate, decimation_factor, filter_half_length
-from .traffic import Traffic
+from .traffic import Companion, Draw, Traffic
 from .vehicle import HalfCar, VehicleModel
 
 ROLES = {"baseline": 0, "test": 1}
@@ -46,6 +46,8 @@ _PURPOSE = {
     "temperature": 5,
     "traffic": 6,
     "weigh_in_motion": 7,
+    "company": 8,
+    "company_measurement": 9,
 }
 ROAD_GRID = 0.01
 """Spacing of the stored roughness profile, m."""
@@ -176,6 +178,20 @@ class PassageSetup:
         """DOFs of the largest vehicle model."""
         return max(v.system().n_dof for v in self.vehicles)
 
+    @property
+    def lanes_with_flow(self) -> int:
+        """How many vehicles besides the passage's an event can hold (``traffic.flow``)."""
+        if self.traffic is None:
+            return 0
+        return int(self.traffic.flow.following > 0) + int(self.traffic.flow.opposing > 0)
+
+    def companion_seconds(self) -> float:
+        """How much longer than its vehicle's crossing an event may last, s: a companion that
+        enters as the passage's vehicle leaves and crosses at the lowest speed."""
+        if not self.lanes_with_flow:
+            return 0.0
+        return 2 * (self.bridge.span + self.vehicle_lengths[1]) / self.operation.min_speed
+
     def road_length(self) -> float:
         """Road a profile must cover for any passage of the study, m.
 
@@ -189,7 +205,7 @@ class PassageSetup:
             self.roughness.approach_length
             + 2 * wheelbase
             + self.bridge.span
-            + self.operation.max_speed * (self.simulation.free_vibration + pad)
+            + self.operation.max_speed * (self.simulation.free_vibration + pad + self.companion_seconds())
             + 2 * self.operation.max_speed * self.simulation.time_step
         )
 
@@ -201,9 +217,11 @@ def seed_sequence(study_seed: int, role: str, index: int, purpose: str) -> np.ra
     return np.random.SeedSequence(int(study_seed), spawn_key=(ROLES[role], int(index), _PURPOSE[purpose]))
 
 
-def study_road(setup: PassageSetup, study_seed: int) -> RoadProfile:
-    """The single road of a study with ``roughness.per_passage: false``."""
-    rng = np.random.default_rng(np.random.SeedSequence(int(study_seed), spawn_key=(_ROAD_KEY,)))
+def study_road(setup: PassageSetup, study_seed: int, lane: int = 0) -> RoadProfile:
+    """The single road of a study with ``roughness.per_passage: false``; ``lane`` 1 is the
+    other lane's (``traffic.flow.opposing``)."""
+    key = (_ROAD_KEY,) if lane == 0 else (_ROAD_KEY, lane)
+    rng = np.random.default_rng(np.random.SeedSequence(int(study_seed), spawn_key=key))
     return road_profile(setup.roughness, setup.road_length(), rng)
 
 
@@ -216,56 +234,63 @@ def simulate(
     index: int = 0,
 ) -> Passage:
     """Simulate the passage of (role, index) over the bridge in the given damage state."""
-    vehicle, speed, mass_factor, crossing = _vehicle(setup, study_seed, role, index)
+    vehicle, speed, mass_factor, crossing, companions = _vehicle(setup, study_seed, role, index)
     if setup.roughness.per_passage:
         rng_road = np.random.default_rng(seed_sequence(study_seed, role, index, "roughness"))
         road = road_profile(setup.roughness, setup.road_length(), rng_road)
+        # the other lane's road after this lane's, so that drawing it moves no other draw
+        roads = (road, road_profile(setup.roughness, setup.road_length(), rng_road) if companions else road)
     else:
-        road = study_road(setup, study_seed)
+        roads = (study_road(setup, study_seed), study_road(setup, study_seed, lane=1) if companions else None)
+    kwargs = {
+        "vehicle": vehicle,
+        "mass_factor": mass_factor,
+        "companions": companions,
+        "other_road": roads[1],
+    }
     noise_rng = np.random.default_rng(seed_sequence(study_seed, role, index, "noise"))
     if setup.environment is None:
-        passage = simulate_on_road(
-            setup, damage, road, speed, noise_rng, vehicle=vehicle, mass_factor=mass_factor
-        )
+        passage = simulate_on_road(setup, damage, roads[0], speed, noise_rng, **kwargs)
         return replace(passage, vehicle=crossing)
     weather = passage_weather(setup.environment, study_seed, role, index)
     # damage is a fraction of the local EI, so the damaged zones follow the same factor
     stiffer = replace(
         setup.bridge, flexural_rigidity=setup.bridge.flexural_rigidity * weather.stiffness_factor
     )
-    passage = simulate_on_road(
-        replace(setup, bridge=stiffer),
-        damage,
-        road,
-        speed,
-        noise_rng,
-        vehicle=vehicle,
-        mass_factor=mass_factor,
-    )
+    passage = simulate_on_road(replace(setup, bridge=stiffer), damage, roads[0], speed, noise_rng, **kwargs)
     return replace(passage, weather=weather, vehicle=crossing)
 
 
 def _vehicle(
     setup: PassageSetup, study_seed: int, role: str, index: int
-) -> tuple[VehicleModel, float, float, PassageVehicle | None]:
-    """The vehicle of passage (role, index), its speed and mass factor, and what a fleet's
-    passage records of it (None without a fleet)."""
+) -> tuple[VehicleModel, float, float, PassageVehicle | None, tuple[Companion, ...] | None]:
+    """The vehicle of passage (role, index), its speed and mass factor, what a fleet's passage
+    records of it (None without a fleet), and the other vehicles that join it on the bridge."""
     if setup.traffic is not None:
         draw = setup.traffic.draw(np.random.default_rng(seed_sequence(study_seed, role, index, "traffic")))
-        system = draw.model.system()
-        crossing = PassageVehicle(
-            draw.vehicle_class,
-            float(np.sum(system.static_loads)),
-            tuple(float(s) for s in -np.diff(system.offsets)),
-            tuple(float(w) for w in system.static_loads),
-        )
-        return draw.model, draw.speed, draw.mass_factor, crossing
+        companions: tuple[Companion, ...] | None = None
+        if setup.traffic.flow.any:
+            on_bridge = (setup.bridge.span + draw.model.system().length) / draw.speed
+            rng = np.random.default_rng(seed_sequence(study_seed, role, index, "company"))
+            companions = setup.traffic.companions(rng, draw, on_bridge)
+        return draw.model, draw.speed, draw.mass_factor, as_recorded(draw), companions
     op = setup.operation
     rng_op = np.random.default_rng(seed_sequence(study_seed, role, index, "operation"))
     speed = op.speed * (1 + op.speed_variation * rng_op.uniform(-1, 1))
     mass_factor = 1 + op.mass_variation * rng_op.uniform(-1, 1)
     vehicle = setup.vehicle.with_mass_factor(mass_factor) if mass_factor != 1 else setup.vehicle
-    return vehicle, speed, mass_factor, None
+    return vehicle, speed, mass_factor, None, None
+
+
+def as_recorded(draw: Draw) -> PassageVehicle:
+    """What a passage file records of a fleet's vehicle."""
+    system = draw.model.system()
+    return PassageVehicle(
+        draw.vehicle_class,
+        float(np.sum(system.static_loads)),
+        tuple(float(s) for s in -np.diff(system.offsets)),
+        tuple(float(w) for w in system.static_loads),
+    )
 
 
 def study_weather(environment: Environment, study_seed: int) -> np.ndarray:
@@ -289,6 +314,22 @@ def passage_weather(environment: Environment, study_seed: int, role: str, index:
     )
 
 
+def _crossings(
+    setup: PassageSetup, lead: Crossing, companions: tuple[Companion, ...], other_road: RoadProfile | None
+) -> tuple[tuple[Crossing, ...], float]:
+    """The event's vehicles as the integrator takes them, and when the last leaves the bridge (s
+    after the passage's vehicle entered)."""
+    dt = setup.simulation.time_step
+    crossings = [lead]
+    leaves = [(setup.bridge.span + lead.vehicle.length) / lead.speed]
+    for c in companions:
+        system = c.draw.model.system()
+        road, direction = (lead.road, 1) if c.lane == "following" else (other_road, -1)
+        crossings.append(Crossing(system, road, c.draw.speed, lead.entry_step + c.entry_time / dt, direction))
+        leaves.append(c.entry_time + (setup.bridge.span + system.length) / c.draw.speed)
+    return tuple(crossings), max(leaves)
+
+
 def simulate_on_road(
     setup: PassageSetup,
     damage: Sequence[DamageZone],
@@ -298,19 +339,23 @@ def simulate_on_road(
     *,
     vehicle: VehicleModel | None = None,
     mass_factor: float = 1.0,
+    companions: tuple[Companion, ...] | None = None,
+    other_road: RoadProfile | None = None,
 ) -> Passage:
-    """Simulate one passage with an explicit road, speed and noise stream."""
+    """Simulate one passage with an explicit road, speed and noise stream (``companions``
+    share the bridge, an opposing one on ``other_road``)."""
     sim = setup.simulation
     vsys = (vehicle or setup.vehicle).system()
     modes = modal_analysis(setup.bridge, damage)
     dt, factor = sim.time_step, sim.decimation
     half = filter_half_length(factor)
     start = int(round(setup.roughness.approach_length / (speed * dt)))
-    record_time = (setup.bridge.span + vsys.length) / speed + sim.free_vibration
+    crossings, leaves = _crossings(setup, Crossing(vsys, road, speed, start), companions or (), other_road)
+    record_time = leaves + sim.free_vibration
     # the last sample is the first at or after the end, so the exit lies inside the record
     count = int(np.ceil(record_time * sim.sampling_rate - 1e-9)) + 1
     last = start + (count - 1) * factor
-    response = integrate(modes, vsys, road, speed, dt, start, last + half + 1)
+    response = integrate_event(modes, crossings, dt, last + half + 1)
 
     # the bridge is at rest until the front contact arrives, so zeros are its true past
     lead = max(0, half - start)
@@ -328,7 +373,7 @@ def simulate_on_road(
         acceleration = add_noise(acceleration, sim.noise_ratio, noise_rng)
         displacement = add_noise(displacement, sim.displacement_noise_ratio, noise_rng)
 
-    x_start = response.contact_position[0].min()
+    x_start = response.contact_position[0, : vsys.offsets.size].min()
     x_end = response.contact_position[last, 0]
     n_road = int(np.floor((x_end - x_start) / ROAD_GRID)) + 2
     return Passage(
@@ -341,4 +386,9 @@ def simulate_on_road(
         natural_frequency=modes.frequencies.copy(),
         speed=float(speed),
         mass_factor=float(mass_factor),
+        companions=None if companions is None else tuple(map(_recorded_companion, companions)),
     )
+
+
+def _recorded_companion(c: Companion) -> PassageCompanion:
+    return PassageCompanion(c.lane, as_recorded(c.draw), float(c.draw.speed), float(c.entry_time))

@@ -35,6 +35,9 @@ class Passage:
         When it happened and the deck's temperature; None at the study's one temperature.
     vehicle : PassageVehicle or None
         Which vehicle of a fleet crossed; None where a study has one vehicle.
+    companions : tuple of PassageCompanion or None
+        The other vehicles on the bridge during the record (a fleet with ``traffic.flow``);
+        None where a study models no other vehicles.
     """
 
     time: np.ndarray
@@ -48,6 +51,7 @@ class Passage:
     mass_factor: float
     weather: PassageWeather | None = None
     vehicle: PassageVehicle | None = None
+    companions: tuple[PassageCompanion, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -93,3 +97,25 @@ class PassageVehicle:
     gross_weight: float
     axle_spacings: tuple[float, ...]
     axle_loads: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class PassageCompanion:
+    """Another vehicle on the bridge during a passage's record, as it truly was.
+
+    Attributes
+    ----------
+    lane : str
+        ``following`` (behind the passage's vehicle, in its lane) or ``opposing`` (the other
+        lane, driving from the far end).
+    vehicle : PassageVehicle
+    speed : float
+        m/s.
+    entry_time : float
+        s, when its front axle reached its lane's entrance (the passage's vehicle's: 0).
+    """
+
+    lane: str
+    vehicle: PassageVehicle
+    speed: float
+    entry_time: float

@@ -43,7 +43,7 @@ def simulation_memory_mb(setup: PassageSetup) -> float:
     doubles per step for n coupled DOFs, the dense eigen-solution about 3.5
     (2N + 2)^2 doubles, on top of 60 MB of interpreter and libraries; 25 % margin.
     """
-    n = setup.bridge.n_modes + setup.vehicle_dofs
+    n = setup.bridge.n_modes + setup.vehicle_dofs * (1 + setup.lanes_with_flow)
     steps = _record_seconds(setup, slowest=True) / setup.simulation.time_step
     dofs = 2 * setup.bridge.n_elements + 2
     return 1.25 * (60.0 + 8e-6 * (20 * n * n * steps + 3.5 * dofs * dofs))
@@ -55,7 +55,9 @@ def _record_seconds(setup: PassageSetup, slowest: bool) -> float:
     wheelbase = setup.vehicle_lengths[1 if slowest else 0]
     pad = (filter_half_length(setup.simulation.decimation) + 2) * setup.simulation.time_step
     approach = setup.roughness.approach_length / v if slowest else 0.0
-    return approach + (setup.bridge.span + wheelbase) / v + setup.simulation.free_vibration + pad
+    # with traffic.flow a slow companion may keep the record going (only the longest counts)
+    company = setup.companion_seconds() if slowest else 0.0
+    return approach + (setup.bridge.span + wheelbase) / v + setup.simulation.free_vibration + pad + company
 
 
 def record_samples(setup: PassageSetup) -> int:

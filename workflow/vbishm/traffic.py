@@ -9,11 +9,23 @@ payload's part of each axle load keeps the class's ratios.
 Every distribution is a truncated normal or a mixture of them, drawn by the inverse of its
 CDF from one uniform number each: a fixed count of draws per passage, so adding classes or
 changing a distribution's shape never shifts another stream.
+
+With a :class:`Flow` other vehicles can share the bridge with the passage's: heavy vehicles
+arrive in each lane as a Poisson process at the lane's flow (vehicles per hour), in the
+passage's lane no closer than a minimum time headway (a shifted exponential headway, the
+classical model of free-flowing traffic [1]_). The first arrival in each lane after the
+passage's vehicle entered joins the event if it enters while that vehicle is still on the
+bridge; an event thus starts on an empty bridge and holds at most one vehicle per lane
+besides the passage's.
+
+References
+----------
+.. [1] A. D. May, Traffic Flow Fundamentals, Prentice Hall, 1990, ch. 2 (headway distributions).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -124,6 +136,62 @@ class Draw:
     speed: float
 
 
+LANES = ("following", "opposing")
+"""The passage's own lane (behind its vehicle) and the other lane (driving the other way)."""
+
+
+@dataclass(frozen=True)
+class Flow:
+    """Heavy-vehicle flow per lane (the config's ``traffic.flow``).
+
+    Parameters
+    ----------
+    following, opposing : float
+        Vehicles per hour in the passage's lane and in the other lane; 0: none.
+    min_headway : float
+        s, front axle to front axle in the passage's lane.
+    """
+
+    following: float = 0.0
+    opposing: float = 0.0
+    min_headway: float = 2.0
+
+    def __post_init__(self) -> None:
+        for lane in LANES:
+            require_nonnegative(f"traffic.flow.{lane}", getattr(self, lane))
+        require_positive("traffic.flow.min_headway", self.min_headway)
+        if self.following > 0 and not 3600.0 / self.following > self.min_headway:
+            raise ParameterError(
+                "traffic.flow.min_headway",
+                self.min_headway,
+                f"shorter than the mean headway 3600 / traffic.flow.following = {3600 / self.following:g} s",
+            )
+
+    @property
+    def any(self) -> bool:
+        return self.following > 0 or self.opposing > 0
+
+    def gaps(self, u: np.ndarray) -> dict[str, float]:
+        """Each lane's first arrival after the passage's vehicle entered, s (inf without flow),
+        from one uniform number per lane."""
+        out = {}
+        for lane, v in zip(LANES, u, strict=True):
+            rate = getattr(self, lane) / 3600.0
+            floor = self.min_headway if lane == "following" else 0.0
+            out[lane] = floor - (1 / rate - floor) * float(np.log1p(-v)) if rate > 0 else np.inf
+        return out
+
+
+@dataclass(frozen=True)
+class Companion:
+    """Another vehicle in an event: its lane, what it is, and when its front axle reaches its
+    lane's entrance (s after the passage's vehicle's did)."""
+
+    lane: str
+    draw: Draw
+    entry_time: float
+
+
 @dataclass(frozen=True)
 class Traffic:
     """The fleet of a study (the config's ``traffic`` section).
@@ -133,10 +201,13 @@ class Traffic:
     classes : tuple of VehicleClass
     speed : TruncatedNormal
         m/s, the same for every class.
+    flow : Flow
+        Other vehicles on the bridge at once; the default has none.
     """
 
     classes: tuple[VehicleClass, ...]
     speed: TruncatedNormal
+    flow: Flow = Flow()
 
     @classmethod
     def from_config(cls, section: dict, model) -> Traffic:
@@ -161,7 +232,16 @@ class Traffic:
             )
             mixture = Mixture(tuple(float(m["share"]) for m in modes), dists)
             classes.append(VehicleClass(name, float(spec["share"]), vehicle, mixture))
-        return cls(tuple(classes), speed)
+        flow = Flow(**dict(section.get("flow", {})))
+        longest = max(c.model.system().length for c in classes)
+        if flow.following > 0 and not flow.min_headway > longest / speed.lower:
+            raise ParameterError(
+                "traffic.flow.min_headway",
+                flow.min_headway,
+                f"longer than the longest class takes to pass a point at the lowest speed "
+                f"({longest:g} m at {speed.lower:g} m/s: {longest / speed.lower:.3g} s), or vehicles overlap",
+            )
+        return cls(tuple(classes), speed, flow)
 
     @property
     def shares(self) -> np.ndarray:
@@ -175,3 +255,20 @@ class Traffic:
         weight = vclass.gross_weight.draw(u[1], u[2])
         model, factor = vclass.at_weight(weight)
         return Draw(vclass.name, model, weight, factor, self.speed.quantile(u[3]))
+
+    def companions(self, rng: np.random.Generator, lead: Draw, on_bridge: float) -> tuple[Companion, ...]:
+        """The other vehicles that enter while the passage's vehicle (``lead``) is on the bridge,
+        which it is for ``on_bridge`` seconds after its front axle entered.
+
+        Ten uniforms whatever joins (a gap and a vehicle per lane), so the count of draws
+        is fixed. A follower keeps the lead's speed (it cannot overtake in its lane).
+        """
+        gaps = self.flow.gaps(rng.uniform(size=2))
+        out = []
+        for lane in LANES:
+            draw = self.draw(rng)
+            if gaps[lane] < on_bridge:
+                if lane == "following":
+                    draw = replace(draw, speed=lead.speed)
+                out.append(Companion(lane, draw, gaps[lane]))
+        return tuple(out)

@@ -233,6 +233,10 @@ def traffic_sentence(rows: Sequence[Mapping[str, str]]) -> list[str]:
         "none": "not conditioned on the vehicle",
     }.get(healthy.get("conditioning_deflection", ""), "")
     tail = f"; the deflection family {how}" if how else ""
+    shared = healthy.get("several_vehicles", "")
+    if shared not in ("", None):
+        # every method takes them as recorded; only the conditioning knows the other vehicles' axles
+        tail += f"; {shared} of them shared the bridge with another vehicle"
     return [
         f"Traffic: a fleet, the healthy test passages {healthy['vehicle_classes'].replace(';', ',')}{tail}."
     ]

@@ -46,6 +46,9 @@ class ParameterMatrices:
     test_vehicle_class: np.ndarray | None = None
     """(state, observation): a fleet's class of each test passage ("" where a state has fewer
     passages); None where a study has one vehicle."""
+    test_vehicles: np.ndarray | None = None
+    """(state, observation): vehicles on the bridge in each test passage (0 where a state has
+    fewer passages); None where a study models no ``traffic.flow``."""
 
     @property
     def healthy(self) -> int:
@@ -76,6 +79,7 @@ class _Reader:
             raise ValueError(f"{path}: terms {f['term']} differ from {self.terms} in {self.first}")
         f["temperature"] = measured_temperature(f["attrs"])
         f["vehicle_class"] = str(f["attrs"].get("passage_vehicle_class", ""))
+        f["vehicles"] = int(f["attrs"].get("passage_vehicles", 0))
         return f
 
 
@@ -229,6 +233,7 @@ def load_matrices(
         baseline_temperature=base_t if weather else None,
         test_temperature=_padded(test, "temperature", np.nan) if weather else None,
         test_vehicle_class=_classes(test) if base[0]["vehicle_class"] else None,
+        test_vehicles=_padded(test, "vehicles", 0) if base[0]["vehicles"] else None,
     )
 
 

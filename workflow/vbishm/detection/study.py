@@ -85,6 +85,7 @@ METHOD_VARIABLES = {
     "temperature": ("degC", "measured deck temperature of each test passage"),
     "baseline_temperature": ("degC", "measured deck temperature of each baseline passage"),
     "test_passages_by_class": ("1", "test passages of each state by the fleet's vehicle class"),
+    "test_passages_several_vehicles": ("1", "test passages of each state with other vehicles on the bridge"),
     "temperature_outside_baseline": (None, "test passages measured outside the baseline's temperature range"),
     "detection_rate_uncompensated": (
         "1",
@@ -372,9 +373,10 @@ def _fleet(mats: ParameterMatrices) -> tuple[dict[str, Any], dict[str, tuple]]:
         return {}, {}
     names = sorted({c for c in mats.test_vehicle_class.ravel() if c})
     counts = [[int(np.sum(row == c)) for c in names] for row in mats.test_vehicle_class]
-    return {"vehicle_class": names}, _variables(
-        {"test_passages_by_class": (("state", "vehicle_class"), counts)}
-    )
+    variables = {"test_passages_by_class": (("state", "vehicle_class"), counts)}
+    if mats.test_vehicles is not None:
+        variables["test_passages_several_vehicles"] = (("state",), np.sum(mats.test_vehicles > 1, axis=1))
+    return {"vehicle_class": names}, _variables(variables)
 
 
 def _deflection_attrs(dm: DeflectionMatrices, zones: ZoneSettings) -> dict[str, Any]:

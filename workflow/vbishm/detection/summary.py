@@ -105,8 +105,11 @@ class, and how the deflection family took the vehicles into account."""
 
 
 def traffic_columns(ds) -> list[str]:
-    """The fleet columns of a detection dataset's summary (none with one vehicle)."""
-    return list(TRAFFIC_COLUMNS) if "test_passages_by_class" in ds else []
+    """The fleet columns of a detection dataset's summary (none with one vehicle), and with a
+    ``traffic.flow`` the count of test passages that other vehicles shared."""
+    if "test_passages_by_class" not in ds:
+        return []
+    return list(TRAFFIC_COLUMNS) + (["several_vehicles"] if "test_passages_several_vehicles" in ds else [])
 
 
 def _traffic(ds, k: int) -> dict[str, Any]:
@@ -114,10 +117,13 @@ def _traffic(ds, k: int) -> dict[str, Any]:
         return {}
     counts = ds.test_passages_by_class.values[k]
     names = [str(c) for c in ds.vehicle_class.values]
-    return {
+    out = {
         "vehicle_classes": "; ".join(f"{name} {int(n)}" for name, n in zip(names, counts, strict=True)),
         "conditioning_deflection": ds.attrs.get("deflection.conditioning", ""),
     }
+    if "test_passages_several_vehicles" in ds:
+        out["several_vehicles"] = int(ds.test_passages_several_vehicles.values[k])
+    return out
 
 
 def _weather(ds, k: int, h: int, s: int) -> dict[str, Any]:

@@ -90,11 +90,29 @@ class DeflectionSpec:
 @dataclass(frozen=True)
 class MeasuredVehicle:
     """What a deployment measures of a passage's vehicle: its speed (m/s) and its axles'
-    offsets behind the front axle (m, <= 0) and loads (N)."""
+    offsets behind the front axle (m, <= 0) and loads (N).
+
+    With other vehicles on the bridge (``traffic.flow``) their axles follow, each at deck
+    position ``offsets[j] + rates[j] * a`` when the passage's front axle is at ``a``: its own
+    axles have rate 1, a follower's its speed over the passage's, an opposing one's minus that.
+    """
 
     speed: float
     offsets: tuple[float, ...]
     loads: tuple[float, ...]
+    rates: tuple[float, ...] = ()
+    """Empty: every axle is the passage's vehicle's (rate 1)."""
+
+    def extent(self, span: float) -> float:
+        """How far past the span the front axle is when the last axle leaves the bridge, m
+        (the vehicle's length when it is alone)."""
+        if not self.rates:
+            return -min(self.offsets)
+        past = [
+            -c if r == 1 else ((span - c) / r if r > 0 else -c / r) - span
+            for c, r in zip(self.offsets, self.rates, strict=True)
+        ]
+        return max(past)
 
 
 def measured_vehicle(attrs: Mapping[str, Any], spec: DeflectionSpec, setup: PassageSetup) -> MeasuredVehicle:
@@ -106,7 +124,8 @@ def measured_vehicle(attrs: Mapping[str, Any], spec: DeflectionSpec, setup: Pass
     """
     speed = measured_speed(attrs, spec)
     if "passage_axle_loads" in attrs:
-        return MeasuredVehicle(speed, *measured_axles(attrs, spec, speed))
+        seen = MeasuredVehicle(speed, *measured_axles(attrs, spec, speed))
+        return with_companions(seen, attrs, spec, setup.bridge.span)
     nominal = setup.vehicle.system()
     return MeasuredVehicle(speed, tuple(map(float, nominal.offsets)), tuple(map(float, nominal.static_loads)))
 
@@ -145,6 +164,46 @@ def measured_axles(
         loads = loads * (1 + spec.axle_load_error * wim.standard_normal(loads.size))
     offsets = -np.concatenate([[0.0], np.cumsum(spacings)])
     return tuple(map(float, offsets)), tuple(map(float, loads))
+
+
+def with_companions(
+    seen: MeasuredVehicle, attrs: Mapping[str, Any], spec: DeflectionSpec, span: float
+) -> MeasuredVehicle:
+    """``seen`` with the axles of the passage's companions, as weighed in motion.
+
+    Each companion's speed, spacings and loads carry errors as the passage's vehicle's do,
+    from the passage's ``company_measurement`` stream (lanes in order); its entry time is
+    the detectors' timestamp, taken as exact.
+    """
+    from ..passage import seed_sequence
+    from ..traffic import LANES
+
+    lanes = [lane for lane in LANES if f"passage_{lane}_axle_loads" in attrs]
+    if not lanes:
+        return seen
+    draw = (int(attrs["observations.seed"]), attrs["role"], int(attrs["seed"]))
+    rng = np.random.default_rng(seed_sequence(*draw, "company_measurement"))
+    offsets, loads = list(seen.offsets), list(seen.loads)
+    rates = [1.0] * len(offsets)
+    for lane in lanes:
+        true_speed = float(attrs[f"passage_{lane}_speed"])
+        speed = true_speed * (1 + spec.speed_error * rng.standard_normal())
+        own = np.atleast_1d(np.asarray(attrs[f"passage_{lane}_axle_loads"], float))
+        spacings = np.atleast_1d(np.asarray(attrs[f"passage_{lane}_axle_spacings"], float))
+        own = own * (1 + spec.axle_load_error * rng.standard_normal(own.size))
+        behind = -np.concatenate([[0.0], np.cumsum(spacings * speed / true_speed)])
+        # along its lane the axle is at speed (a / seen.speed - entry) + behind
+        entry, rate = float(attrs[f"passage_{lane}_entry_time"]), speed / seen.speed
+        if lane == "following":
+            offsets += list(behind - speed * entry)
+            rates += [rate] * own.size
+        else:
+            offsets += list(span + speed * entry - behind)
+            rates += [-rate] * own.size
+        loads += list(own)
+    return MeasuredVehicle(
+        seen.speed, tuple(map(float, offsets)), tuple(map(float, loads)), tuple(map(float, rates))
+    )
 
 
 def position_grid(span: float, wheelbase: float, step: float) -> np.ndarray:

@@ -28,7 +28,12 @@ References
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from .deflection import DeflectionSpec, MeasuredVehicle
 
 REFERENCE_LOAD = 1.0e5
 """N: the one load a conditioned passage's deflection is expressed under."""
@@ -40,14 +45,18 @@ def nodes(span: float, node_step: float) -> np.ndarray:
     return np.linspace(0.0, span, count + 1)
 
 
-def design(positions: np.ndarray, offsets, loads, grid: np.ndarray) -> np.ndarray:
+def design(positions: np.ndarray, offsets, loads, grid: np.ndarray, rates=()) -> np.ndarray:
     """The matrix (position, node) that maps nodal influence-line ordinates to the deflection
-    under the axles at every front-axle position (linear interpolation; zero off the span)."""
+    under the axles at every front-axle position (linear interpolation; zero off the span).
+
+    An axle is at ``offsets[j] + rates[j] * position`` (``rates`` empty: all 1, one vehicle);
+    a vehicle in the other lane loads the same influence line (one beam, two load paths).
+    """
     h = grid[1] - grid[0]
     out = np.zeros((positions.size, grid.size))
     rows = np.arange(positions.size)
-    for o, w in zip(offsets, loads, strict=True):
-        x = positions + o
+    for o, w, r in zip(offsets, loads, rates or (1.0,) * len(loads), strict=True):
+        x = positions + o if r == 1 else o + r * positions
         on = (x >= grid[0]) & (x <= grid[-1])
         k = np.clip(np.floor((x - grid[0]) / h).astype(int), 0, grid.size - 2)
         t = (x - grid[k]) / h
@@ -64,6 +73,7 @@ def influence_lines(
     span: float,
     node_step: float,
     corner_per_m: float,
+    rates=(),
 ) -> tuple[np.ndarray, np.ndarray]:
     """Each sensor's influence line (m per N) on :func:`nodes`, from one passage.
 
@@ -75,6 +85,8 @@ def influence_lines(
         Front-axle positions, m.
     offsets, loads : sequence of float
         The passage's axles (m behind the front axle, <= 0; N), as measured.
+    rates : sequence of float
+        Other vehicles' axles with theirs (:class:`vbishm.features.deflection.MeasuredVehicle`).
     corner_per_m : float
         The records' low-pass corner in cycles per metre (cutoff over speed): the penalty's
         weight equals the data term's there.
@@ -86,7 +98,7 @@ def influence_lines(
     """
     grid = nodes(span, node_step)
     ok = np.all(np.isfinite(deflection), axis=0)
-    a = design(positions[ok], offsets, loads, grid)[:, 1:-1]  # zero at the supports
+    a = design(positions[ok], offsets, loads, grid, rates)[:, 1:-1]  # zero at the supports
     inner = grid.size - 2
     d2 = np.diff(np.eye(grid.size), n=2, axis=0)[:, 1:-1]
     # at a smooth function's wavenumber k, A'A ~ (points per node) (sum W)^2 and the penalty
@@ -107,3 +119,48 @@ def under_reference(
 ) -> np.ndarray:
     """The deflection (sensor, position) of ``load`` at each position, from influence lines."""
     return load * np.array([np.interp(positions, grid, row, left=0.0, right=0.0) for row in lines])
+
+
+def conditioned_deflection(
+    records: np.ndarray,
+    time: np.ndarray,
+    seen: MeasuredVehicle,
+    spec: DeflectionSpec,
+    span: float,
+    longest: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """One passage's deflection under the reference load, as its feature file stores it.
+
+    Parameters
+    ----------
+    records, time
+        As :func:`vbishm.features.deflection.quasi_static` takes them.
+    seen : MeasuredVehicle
+        Its vehicle (and any other on the bridge) as weighed in motion.
+    longest : float
+        The study's longest vehicle, m: the records are fitted until it, or the last of
+        ``seen``'s axles, has left.
+
+    Returns
+    -------
+    positions : ndarray (position,)
+        0 .. span, the reference load's.
+    deflection : ndarray (sensor, position)
+        m.
+    """
+    from .deflection import position_grid, quasi_static
+
+    recorded = position_grid(span, max(longest, seen.extent(span)), spec.position_step)
+    deflection = quasi_static(records, time, seen.speed, recorded, spec)
+    grid, lines = influence_lines(
+        deflection,
+        recorded,
+        seen.offsets,
+        seen.loads,
+        span,
+        spec.position_step,
+        spec.cutoff / seen.speed,
+        seen.rates,
+    )
+    positions = position_grid(span, 0.0, spec.position_step)
+    return positions, under_reference(grid, lines, positions)

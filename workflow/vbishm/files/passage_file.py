@@ -68,9 +68,27 @@ def write_passage(path: str | os.PathLike, passage: Passage, attrs: Mapping[str,
             ds.passage_gross_weight = v.gross_weight
             ds.passage_axle_spacings = np.asarray(v.axle_spacings, float)
             ds.passage_axle_loads = np.asarray(v.axle_loads, float)
+        if passage.companions is not None:
+            ds.passage_vehicles = 1 + len(passage.companions)
+        for c in passage.companions or ():
+            # one vehicle at most per lane besides the passage's (vbishm.traffic.Traffic.companions)
+            for key, value in companion_attrs(c).items():
+                ds.setncattr(key, value)
         ds.Conventions = "CF-1.8"
         label = " ".join(f"{k} {attrs.get(k)}" for k in ("case", "severity", "role", "seed"))
         ds.title = f"vbishm passage: {label}"
+
+
+def companion_attrs(c) -> dict[str, Any]:
+    """A companion's attributes, ``passage_<lane>_*``: what a passage file says of it."""
+    return {
+        f"passage_{c.lane}_vehicle_class": c.vehicle.vehicle_class,
+        f"passage_{c.lane}_gross_weight": c.vehicle.gross_weight,
+        f"passage_{c.lane}_axle_spacings": np.asarray(c.vehicle.axle_spacings, float),
+        f"passage_{c.lane}_axle_loads": np.asarray(c.vehicle.axle_loads, float),
+        f"passage_{c.lane}_speed": c.speed,
+        f"passage_{c.lane}_entry_time": c.entry_time,
+    }
 
 
 MAX_ACCELERATION = 1e3

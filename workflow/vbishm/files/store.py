@@ -50,6 +50,7 @@ IDENTITY_ATTRS = (
     "passage_gross_weight",
     "passage_axle_spacings",
     "passage_axle_loads",
+    "passage_vehicles",
 )
 """What a feature file keeps of its passage's attributes as attributes of its own (what detection
 reads and the range checks use); the rest travels as one JSON attribute, ``upstream``: a file

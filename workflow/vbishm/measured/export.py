@@ -110,7 +110,7 @@ def export(
         if "passage_temperature_measured" in p["attrs"]:
             row["temperature"] = repr(float(p["attrs"]["passage_temperature_measured"]))
         if "passage_axle_loads" in p["attrs"]:
-            row.update(_weighed(p["attrs"], spec))
+            row.update(_weighed(p["attrs"], spec, path))
         rows.append(row)
     with open(out / "manifest.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
@@ -128,11 +128,17 @@ def export(
     return out / "manifest.csv"
 
 
-def _weighed(attrs: dict, spec) -> dict[str, str]:
+def _weighed(attrs: dict, spec, path) -> dict[str, str]:
     """A fleet passage's weigh-in-motion columns: what the simulated study's deflection family
     measured of it (its speed and axle-load errors), the loads in kN."""
     from ..features.deflection import measured_axles, measured_speed
 
+    if int(attrs.get("passage_vehicles", 1)) > 1:
+        # a manifest row is one vehicle: the other's axles would be lost, and its conditioning wrong
+        raise ValueError(
+            f"{path}: other vehicles shared the bridge in this passage (traffic.flow), and a manifest "
+            "has no columns for them; export a study without traffic.flow"
+        )
     offsets, loads = measured_axles(attrs, spec, measured_speed(attrs, spec))
     return {
         "vehicle_class": str(attrs["passage_vehicle_class"]),
