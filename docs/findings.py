@@ -604,7 +604,15 @@ def traffic_block(study: Study) -> str:
         f"{obs['baseline']} baseline and {obs['test']} test passages per state, each a vehicle of the fleet "
         f"({classes}; the test passages {h['vehicle_classes'].replace(';', ',')}) at "
         f"{fleet.speed.lower:g}-{fleet.speed.upper:g} m/s, weighed in motion with "
-        f"{pct(spec['axle_load_error'])} per axle and its speed measured with {pct(spec['speed_error'])}. "
+        f"{pct(spec['axle_load_error'])} per axle and its speed measured with {pct(spec['speed_error'])}"
+        + (
+            f"; at {fleet.flow.following:g} heavy vehicles an hour behind and {fleet.flow.opposing:g} in the "
+            f"other lane, {h['several_vehicles']} of each state's {obs['test']} test passages shared the "
+            "bridge with another truck (conditioning fits every vehicle weighed)"
+            if fleet.flow.any
+            else ""
+        )
+        + ". "
         f"False alarms (healthy test passages flagged): ARIMA {num(h, 'false_alarm_rate'):.2f}, deflection "
         f"{num(h, 'false_alarm_rate_deflection'):.2f} conditioned and "
         f"{num(healthy(plain), 'false_alarm_rate_deflection'):.2f} unconditioned."
