@@ -3,6 +3,7 @@ closed form for forces in both lanes, the flow's draws against the Poisson arriv
 and the deflection family's conditioning on every vehicle weighed in motion."""
 
 import copy
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -213,3 +214,88 @@ def test_without_a_flow_a_passage_is_as_before_and_its_stream_is_untouched():
         draw = np.random.default_rng(seed_sequence(9, "baseline", index, "traffic"))
         assert busy.traffic.draw(draw).gross_weight == pytest.approx(b.vehicle.gross_weight, rel=1e-12)
         assert b.companions is not None
+
+
+def shared_study(tmp_path, sensors=(12.5, 25.0)):
+    """Feature files of a healthy and a damaged state; passages 2 and 5 of each (and baseline
+    3 and 8) had another vehicle on the bridge, with coefficients far off."""
+    from test_study import D1
+
+    from vbishm import io
+    from vbishm.features.arima import ArimaFit, ArimaSpec
+    from vbishm.states import HEALTHY_STATE
+
+    def write(name, seed, role, state, vehicles, shift):
+        rng = np.random.default_rng(seed + 100 * (role == "test") + 1000 * (state is D1))
+        fits = [
+            ArimaFit(
+                rng.normal(shift + 2.5 * (vehicles > 1), 0.5, 5),
+                0.0,
+                1.0,
+                -100.0,
+                214.0,
+                230.0,
+                True,
+                500,
+                "ok",
+            )
+            for _ in sensors
+        ]
+        attrs = {"seed": seed, "case": state.case, "severity": state.severity, "role": role}
+        attrs["passage_vehicles"] = vehicles
+        path = str(tmp_path / f"{name}.nc")
+        io.write_features(path, np.asarray(sensors), fits, np.zeros(len(sensors)), ArimaSpec(), attrs)
+        return path
+
+    base = [write(f"b{i}", i, "baseline", HEALTHY_STATE, 2 if i in (3, 8) else 1, 0.0) for i in range(14)]
+    tests = [
+        write(f"{state.case}{i}", i, "test", state, 2 if i in (2, 5) else 1, shift)
+        for state, shift in ((HEALTHY_STATE, 0.0), (D1, 1.0))
+        for i in range(8)
+    ]
+    return base, tests, [HEALTHY_STATE, D1]
+
+
+def test_excluding_shared_passages_from_arima_is_the_study_without_them(tmp_path):
+    from vbishm.detection import DetectionSettings, inputs, study, summary
+
+    base, tests, states = shared_study(tmp_path)
+    mats = inputs.load_matrices(base, tests, states)
+    assert list(mats.baseline_vehicles) == [1, 1, 1, 2, 1, 1, 1, 1, 2, 1, 1, 1, 1, 1]
+    excluded = study.build_dataset(inputs.without_shared(mats), DetectionSettings(), 25.0)
+    # the same study with those files never written: an independent path to the same numbers
+    shared = {"b3", "b8", "healthy2", "healthy5", "D12", "D15"}
+    keep = [p for p in base + tests if Path(p).stem not in shared]
+    alone = study.build_dataset(
+        inputs.load_matrices([p for p in keep if p in base], [p for p in keep if p not in base], states),
+        DetectionSettings(),
+        25.0,
+    )
+    np.testing.assert_allclose(excluded.threshold.values, alone.threshold.values, rtol=1e-12)
+    np.testing.assert_allclose(excluded.detection_rate.values, alone.detection_rate.values, rtol=1e-12)
+    np.testing.assert_allclose(excluded.auc.values, alone.auc.values, rtol=1e-12)
+    kept = [i for i in range(8) if i not in (2, 5)]
+    np.testing.assert_allclose(
+        excluded.mahalanobis_sq.values[:, kept], alone.mahalanobis_sq.values, rtol=1e-12
+    )
+    assert np.isnan(excluded.mahalanobis_sq.values[:, [2, 5]]).all()
+    # not failures, and said where a reader looks
+    assert excluded.attrs["failed_test_fits"] == 0 and excluded.attrs["failed_baseline_fits"] == 0
+    summary.write_summary(excluded, tmp_path / "summary.csv")
+    header = (tmp_path / "summary.csv").read_text().splitlines()
+    said = "2 baseline; test healthy/0 2; D1/0.4 2"
+    assert f"# left out of the ARIMA family (another vehicle on the bridge): {said}" in header
+    # kept, the far-off shared passages move the threshold: the option changes something
+    kept_all = study.build_dataset(mats, DetectionSettings(), 25.0)
+    assert not np.allclose(kept_all.threshold.values, excluded.threshold.values)
+
+
+def test_excluding_shared_passages_without_a_flow_is_refused_naming_the_key(tmp_path):
+    import yaml
+
+    from vbishm.plan import Plan
+
+    path = tmp_path / "c.yaml"
+    path.write_text(yaml.safe_dump({"study": "x", "detection": {"several_vehicles": "exclude"}}))
+    with pytest.raises(ParameterError, match=r"detection\.several_vehicles"):
+        Plan.from_file(path)

@@ -299,6 +299,13 @@ properties:
         default: false
         description: also evaluate with the in-sample reference (results/<study>/in_sample/), side by side
       covariance: {type: string, enum: [sample, ledoit_wolf], default: sample}
+      several_vehicles:
+        type: string
+        enum: [keep, exclude]
+        default: keep
+        description: >-
+          with traffic.flow: keep the passages another vehicle shared in the ARIMA family, or
+          exclude them (the deflection family fits every vehicle weighed and keeps them)
       threshold:
         type: object
         additionalProperties: false

@@ -16,6 +16,10 @@ with job_log(snakemake) as log:
     files = snakemake.input
     with regenerate_if_corrupt(log):
         mats, deflection = inputs.load_families(files, "test", states, pad=bool(snakemake.params.pad))
+    if det["several_vehicles"] == "exclude":
+        # ARIMA cannot tell another vehicle's response from the girder's; the deflection family
+        # fits every vehicle weighed and keeps them
+        mats = inputs.without_shared(mats)
     provenance = flatten({**snakemake.params.upstream, "detection": det})
     attrs = {**provenance, **job_metadata(snakemake)}
     if snakemake.params.excluded:

@@ -277,21 +277,20 @@ def step_operators(
     rhs[:, :, 3 * n] = force
     sol = np.linalg.solve(eff, rhs)
     gu, fu = sol[:, :, : 3 * n], sol[:, :, 3 * n]
-    eye = np.eye(n)
-    zeros = np.zeros((n, n))
-    e_u = np.concatenate([eye, zeros, zeros], axis=1)
-    e_v = np.concatenate([zeros, eye, zeros], axis=1)
-    e_a = np.concatenate([zeros, zeros, eye], axis=1)
+    # the identity blocks of Newmark's update touch only diagonals: written there alone, since
+    # these arrays are the passage's largest and every pass over them costs
+    i = np.arange(n)
     trans = np.empty((n_steps, 3 * n, 3 * n))  # rows: u, v, a at step k + 1
     trans[:, :n] = gu
-    ta = trans[:, 2 * n :]
-    np.subtract(gu, e_u, out=ta)
-    ta *= a0
-    ta -= a2 * e_v
-    ta -= a3 * e_a
-    tv = trans[:, n : 2 * n]
+    ta = trans[:, 2 * n :]  # a = a0 (u - u_k) - a2 v_k - a3 a_k
+    np.multiply(gu, a0, out=ta)
+    ta[:, i, i] = (gu[:, i, i] - 1) * a0
+    ta[:, i, n + i] -= a2
+    ta[:, i, 2 * n + i] -= a3
+    tv = trans[:, n : 2 * n]  # v = v_k + dt ((1 - gamma) a_k + gamma a)
     np.multiply(dt * GAMMA, ta, out=tv)
-    tv += e_v + dt * (1 - GAMMA) * e_a
+    tv[:, i, n + i] += 1
+    tv[:, i, 2 * n + i] += dt * (1 - GAMMA)
     offset = np.concatenate([fu, dt * GAMMA * a0 * fu, a0 * fu], axis=1)
     return trans, offset
 

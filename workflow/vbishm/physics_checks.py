@@ -17,6 +17,7 @@ from .passage import PassageSetup
 from .physics import case_geometry, passage_setup
 from .size import MAX_JOB_MEMORY_MB, record_samples, simulation_memory_mb
 from .states import HEALTHY, severity_label
+from .traffic import LANES
 
 MAX_SEVERITY = 0.9
 """Largest fraction of EI a zone may lose."""
@@ -151,7 +152,15 @@ VEHICLE_DEFAULTS = {"model": "half_car", "speed": 10.0, "speed_variation": 0.0, 
 
 def check_traffic(cfg: Mapping[str, Any]) -> None:
     """A study with a fleet takes its vehicles and speeds from ``traffic``: a key set in the
-    ``vehicle`` section too would be silently unused, so it is refused."""
+    ``vehicle`` section too would be silently unused, so it is refused; so is excluding
+    shared passages where no other vehicle crosses."""
+    flow = (cfg.get("traffic") or {}).get("flow", {})
+    if cfg["detection"].get("several_vehicles") == "exclude" and not any(flow.get(k) for k in LANES):
+        raise ParameterError(
+            "detection.several_vehicles",
+            "exclude",
+            "keep, unless traffic.flow puts other vehicles on the bridge (there are none to exclude)",
+        )
     if cfg.get("traffic") is None:
         return
     for key, value in cfg["vehicle"].items():

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -49,6 +49,25 @@ class ParameterMatrices:
     test_vehicles: np.ndarray | None = None
     """(state, observation): vehicles on the bridge in each test passage (0 where a state has
     fewer passages); None where a study models no ``traffic.flow``."""
+    baseline_vehicles: np.ndarray | None = None
+    """(baseline observation,): as ``test_vehicles``."""
+    shared_excluded: int = 0
+    """Fits (passage x sensor) flagged not valid by :func:`without_shared`, not for a failure."""
+
+    def shared_fits(self, role: str) -> int:
+        """Fits of ``role`` (``test``, ``baseline``) that :func:`without_shared` flagged: not failures."""
+        if not self.shared_excluded:
+            return 0
+        vehicles = self.test_vehicles if role == "test" else self.baseline_vehicles
+        return int(np.sum(vehicles > 1)) * self.sensor_x.size
+
+    def shared_passages(self) -> str:
+        """The passages :func:`without_shared` left out, by role and state, or ``none``."""
+        if not self.shared_excluded:
+            return "none"
+        counts = np.sum(self.test_vehicles > 1, axis=1)
+        tests = ", ".join(f"{st.label} {int(n)}" for st, n in zip(self.states, counts, strict=True))
+        return f"{int(np.sum(self.baseline_vehicles > 1))} baseline; test {tests}"
 
     @property
     def healthy(self) -> int:
@@ -234,7 +253,21 @@ def load_matrices(
         test_temperature=_padded(test, "temperature", np.nan) if weather else None,
         test_vehicle_class=_classes(test) if base[0]["vehicle_class"] else None,
         test_vehicles=_padded(test, "vehicles", 0) if base[0]["vehicles"] else None,
+        baseline_vehicles=stack(base, "vehicles") if base[0]["vehicles"] else None,
     )
+
+
+def without_shared(mats: ParameterMatrices) -> ParameterMatrices:
+    """The ARIMA family without the passages another vehicle shared (``detection.several_vehicles:
+    exclude``): their fits flagged not valid, as a fit that did not converge is, so that every
+    statistic leaves them out, and counted apart from failures. Common random numbers give each
+    state the same shared passage indices, so the states stay comparable."""
+    if mats.test_vehicles is None or mats.baseline_vehicles is None:
+        return mats
+    test = mats.test_ok & (mats.test_vehicles <= 1)[..., None]
+    base = mats.baseline_ok & (mats.baseline_vehicles <= 1)[:, None]
+    excluded = int((mats.test_ok & ~test).sum() + (mats.baseline_ok & ~base).sum())
+    return replace(mats, test_ok=test, baseline_ok=base, shared_excluded=mats.shared_excluded + excluded)
 
 
 def _classes(groups: Sequence[Sequence[Mapping[str, Any]]]) -> np.ndarray:

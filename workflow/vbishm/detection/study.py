@@ -344,8 +344,9 @@ def build_dataset(
         "threshold_level": settings.level,
         "existence_sensor": float(existence_sensor),
         "healthy_state": mats.states[healthy].label,
-        "failed_test_fits": int((~mats.test_ok).sum()),
-        "failed_baseline_fits": int((~mats.baseline_ok).sum()),
+        "failed_test_fits": int((~mats.test_ok).sum()) - mats.shared_fits("test"),
+        "failed_baseline_fits": int((~mats.baseline_ok).sum()) - mats.shared_fits("baseline"),
+        "shared_passages_excluded": mats.shared_passages(),
         "notes": "; ".join(res.notes) if res.notes else "none",
         **(attrs or {}),
     }

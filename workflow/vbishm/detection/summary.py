@@ -235,6 +235,13 @@ def write_summary(ds, path: str | os.PathLike) -> None:
         )
         if ds.attrs.get("notes", "none") != "none":
             fh.write(f"# notes: {ds.attrs['notes']}\n".replace(",", ";"))
+        if ds.attrs.get("shared_passages_excluded", "none") != "none":
+            shared = ds.attrs["shared_passages_excluded"]
+            fh.write(
+                f"# left out of the ARIMA family (another vehicle on the bridge): {shared}\n".replace(
+                    ",", ";"
+                )
+            )
         excluded = ds.attrs.get("excluded_records", [])
         for text in json.loads(excluded) if isinstance(excluded, str) else excluded:
             fh.write(f"# excluded record: {text}\n".replace(",", ";"))
