@@ -73,3 +73,6 @@ detection:
   reference: baseline
   covariance: sample
   threshold: {method: f, level: 0.99}
+  # the deflection family tests what the healthy fleet's own leading patterns cannot explain
+  # (a subspace detector: the fewest directions explaining 99 % of the baseline's scatter)
+  deflection_nuisance: {components: auto, variance_explained: 0.99}

@@ -299,6 +299,21 @@ properties:
         default: false
         description: also evaluate with the in-sample reference (results/<study>/in_sample/), side by side
       covariance: {type: string, enum: [sample, ledoit_wolf], default: sample}
+      deflection_nuisance:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: >-
+          the deflection family's subspace detector (vbishm.detection.subspace): the baseline's
+          leading healthy directions removed from every passage and template
+        properties:
+          components:
+            oneOf:
+              - {type: integer, minimum: 0}
+              - {type: string, enum: [auto]}
+            default: 0
+            description: "directions removed; 0: none; auto: the fewest explaining variance_explained"
+          variance_explained: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.99}
       several_vehicles:
         type: string
         enum: [keep, exclude]

@@ -7,6 +7,7 @@ with job_log(snakemake) as log:
     from vbishm.detection import zones as zn
     from vbishm.detection.compensation import Compensation
     from vbishm.detection.mahalanobis import DetectionSettings
+    from vbishm.detection.subspace import HealthyDirections, without_healthy_directions
     from vbishm.files.store import flatten, write_dataset
     from vbishm.states import State
 
@@ -16,6 +17,10 @@ with job_log(snakemake) as log:
     files = snakemake.input
     with regenerate_if_corrupt(log):
         mats, deflection = inputs.load_families(files, "test", states, pad=bool(snakemake.params.pad))
+    if deflection is not None:
+        # the healthy scatter's own leading directions as nuisance (detection.deflection_nuisance)
+        nuisance = HealthyDirections.from_config(det["deflection_nuisance"])
+        deflection = without_healthy_directions(deflection, nuisance)
     if det["several_vehicles"] == "exclude":
         # ARIMA cannot tell another vehicle's response from the girder's; the deflection family
         # fits every vehicle weighed and keeps them

@@ -8,6 +8,7 @@ with job_log(snakemake) as log:
     from vbishm.detection import inputs, monitoring
     from vbishm.detection.compensation import Compensation, for_matrices
     from vbishm.detection.mahalanobis import DetectionSettings
+    from vbishm.detection.subspace import HealthyDirections, without_healthy_directions
     from vbishm.files.store import flatten, write_dataset
     from vbishm.states import State
 
@@ -18,6 +19,9 @@ with job_log(snakemake) as log:
     unknown = [State("unknown", math.nan)]  # one "state": the records in order
     with regenerate_if_corrupt(log):
         mats, dm = inputs.load_families(files, "unknown", unknown, pad=True, sequence=True)
+    if dm is not None:
+        nuisance = HealthyDirections.from_config(snakemake.params.detection["deflection_nuisance"])
+        dm = without_healthy_directions(dm, nuisance)
     # the weather removed as detection removes it (detection.compensation)
     compensation = Compensation.from_config(snakemake.params.detection["compensation"])
     distances = for_matrices(mats, compensation)

@@ -151,6 +151,7 @@ def _check_deflection(cfg: Mapping[str, Any], setup: PassageSetup, warnings: lis
         )
     _check_acceleration(cfg, spec)
     _check_zones(cfg, setup, spec)
+    _check_nuisance(cfg)
     for case in cfg["damage"]["cases"]:
         centres, _ = case_geometry(cfg, case)
         near = [c for c in centres if not locatable(c, setup.bridge.span)]
@@ -159,6 +160,20 @@ def _check_deflection(cfg: Mapping[str, Any], setup: PassageSetup, warnings: lis
                 f"damage.cases.{case}: a zone at {near} m is too near a support for the deflection "
                 "family to locate (the moment influence line vanishes there); it is reported as not locatable"
             )
+
+
+def _check_nuisance(cfg: Mapping[str, Any]) -> None:
+    """Removing k healthy directions leaves n - 1 - k for the scatter the threshold is drawn from."""
+    from .detection.subspace import HealthyDirections
+
+    nuisance = HealthyDirections.from_config(cfg["detection"]["deflection_nuisance"])
+    n = int(cfg["observations"]["baseline"])
+    if nuisance.components != "auto" and not nuisance.components < n - 1:
+        raise ParameterError(
+            "detection.deflection_nuisance.components",
+            nuisance.components,
+            f"fewer than observations.baseline - 1 = {n - 1} (auto keeps at most half the baseline)",
+        )
 
 
 def _check_plots(cfg: Mapping[str, Any]) -> None:

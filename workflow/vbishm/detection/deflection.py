@@ -240,6 +240,17 @@ class DeflectionResult:
     complete: np.ndarray
 
 
+def _as_the_data(g: np.ndarray, positions: np.ndarray, cutoff_per_m: float, nuisance) -> np.ndarray:
+    """The templates filtered as the records were, and projected off the passages' nuisance."""
+    if cutoff_per_m > 0:
+        g = filtered(g, positions, cutoff_per_m)
+    if nuisance is None:
+        return g
+    from .subspace import project
+
+    return project(g.reshape(g.shape[0], -1), nuisance.reshape(nuisance.shape[0], -1)).reshape(g.shape)
+
+
 def assess(
     test: np.ndarray,
     baseline: np.ndarray,
@@ -251,6 +262,7 @@ def assess(
     healthy: int,
     rng: np.random.Generator,
     cutoff_per_m: float = 0.0,
+    nuisance: np.ndarray | None = None,
 ) -> DeflectionResult:
     """Fit the template to every test passage and to each state's mean change.
 
@@ -268,15 +280,16 @@ def assess(
     cutoff_per_m : float
         The records' low-pass corner per metre of travel: the templates are filtered as the
         records were (see :func:`filtered`); 0 leaves them as they are.
+    nuisance : ndarray (direction, sensor, position), optional
+        Directions the passages were projected off (:mod:`vbishm.detection.subspace`); the
+        templates are projected alike.
     """
     from .mahalanobis import roc_auc
 
     reference = np.nanmean(baseline, axis=0)
     scatter = float(np.nanmean(np.nanvar(baseline, axis=0, ddof=1)))
     x_d = candidates(span)
-    g = templates(x_d, sensor_x, positions, vehicle, span)
-    if cutoff_per_m > 0:
-        g = filtered(g, positions, cutoff_per_m)
+    g = _as_the_data(templates(x_d, sensor_x, positions, vehicle, span), positions, cutoff_per_m, nuisance)
     loo = fit_template(leave_one_out_changes(baseline), reference, g, x_d, scatter)
     threshold = null_threshold(baseline, reference, g, x_d, scatter, level, rng)
     passages = fit_template(test - reference, reference, g, x_d, scatter)

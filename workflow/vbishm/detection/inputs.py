@@ -298,6 +298,10 @@ class DeflectionMatrices:
     conditioning: str = "none"
     """``influence_line``: each passage re-expressed under one reference load
     (:mod:`vbishm.features.influence`); ``none``: as recorded."""
+    nuisance: np.ndarray | None = None
+    """(direction, sensor, position): healthy directions removed from every passage
+    (:func:`vbishm.detection.subspace.without_healthy_directions`), which the templates must
+    lose too; None: none."""
 
 
 def load_deflection(

@@ -245,7 +245,7 @@ def deflection_variables(
     rng = np.random.default_rng(np.random.SeedSequence(int(seed), spawn_key=(DEFLECTION_NULL_KEY,)))
     r = dfl.assess(
         dm.test, dm.baseline, dm.sensor_x, dm.positions, dm.vehicle, dm.span, level, healthy, rng,
-        dm.cutoff_per_m,
+        dm.cutoff_per_m, dm.nuisance,
     )  # fmt: skip
     centres = [st.centres for st in states]
     # a state's location and extent are said only where its passages establish damage (more
@@ -392,4 +392,5 @@ def _deflection_attrs(dm: DeflectionMatrices, zones: ZoneSettings) -> dict[str, 
         "deflection.flexural_rigidity": dm.flexural_rigidity,
         "deflection.cutoff_per_m": dm.cutoff_per_m,
         "deflection.conditioning": dm.conditioning,
+        "deflection.nuisance_components": 0 if dm.nuisance is None else int(dm.nuisance.shape[0]),
     }
