@@ -56,6 +56,24 @@ def test_no_location_without_established_damage():
     assert "12.75" not in text and text.count("does not detect it") == 2, text
 
 
+def test_a_family_flagging_a_state_no_more_than_the_healthy_one_does_not_detect_it():
+    # 3 of 10 is far above 1 % nominal, but the healthy state's passages were flagged as often
+    healthy = {
+        **ROW,
+        "case": "healthy",
+        "severity": "0",
+        "detection_rate": "0.3",
+        "detection_rate_deflection": "0",
+    }
+    row = {**ROW, "detection_rate": "0.3"}
+    text = verdict.sentence(row, "12.5", 10, 0.01, healthy)
+    assert "ARIMA does not detect it (3 of 10, no more than the healthy state's 3 of 10)" in text, text
+    assert "deflection detects 10 of 10" in text
+    # one more than the healthy state is a detection again (the binomial test is the other guard)
+    text = verdict.sentence({**row, "detection_rate": "0.4"}, "12.5", 10, 0.01, healthy)
+    assert "ARIMA detects 4 of 10" in text, text
+
+
 def test_the_table_marks_an_estimate_that_is_not_a_location():
     healthy = {**ROW, "case": "healthy", "severity": "0", "detection_rate": "0"}
     healthy.update(detection_rate_deflection="0", location_deflection_m="nan", location_arima_robust_m="nan")

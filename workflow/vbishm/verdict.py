@@ -168,9 +168,15 @@ def state_name(row: Mapping[str, str]) -> str:
     return name(row["case"], float(row["severity"]))
 
 
-def _family_clause(a: FamilyAnswer, true_extent: float) -> str:
+def _family_clause(a: FamilyAnswer, true_extent: float, healthy: FamilyAnswer | None = None) -> str:
     if not a.established:
         return f"{a.family} does not detect it ({a.detected} of {a.passages}, as false alarms give)"
+    if healthy is not None and a.detected * healthy.passages <= healthy.detected * a.passages:
+        # above the nominal rate, but no more often than in the healthy state: not a detection
+        return (
+            f"{a.family} does not detect it ({a.detected} of {a.passages}, no more than the healthy "
+            f"state's {healthy.detected} of {healthy.passages})"
+        )
     text = f"{a.family} detects {a.detected} of {a.passages}"
     if not a.located:
         return f"{text}, cannot locate it ({a.why_not_located()})"
@@ -186,14 +192,22 @@ def _family_clause(a: FamilyAnswer, true_extent: float) -> str:
     return text
 
 
-def sentence(row: Mapping[str, str], centres: str, passages: int, false_alarm: float) -> str:
-    """One state's answer in one sentence, every family, the one that works first."""
+def sentence(
+    row: Mapping[str, str],
+    centres: str,
+    passages: int,
+    false_alarm: float,
+    healthy: Mapping[str, str] | None = None,
+) -> str:
+    """One state's answer in one sentence, every family, the one that works first; with the
+    ``healthy`` row, a family flagging no more of a state than of the healthy one detects nothing."""
     found = answers(row, passages, false_alarm)
     if row["case"] == HEALTHY:
         alarms = ", ".join(f"{a.detected} of {a.passages} ({a.family})" for a in found)
         return f"Healthy: false alarms {alarms}, against {false_alarm:.0%} nominal."
     where = f" (true {centres} m)" if centres else ""
-    clauses = "; ".join(_family_clause(a, _number(row, "true_extent_m")) for a in found)
+    alarms = {a.family: a for a in answers(healthy, passages, false_alarm)} if healthy else {}
+    clauses = "; ".join(_family_clause(a, _number(row, "true_extent_m"), alarms.get(a.family)) for a in found)
     return f"{state_name(row)}{where}: {clauses}."
 
 
@@ -202,7 +216,8 @@ def sentences(
 ) -> list[str]:
     """The verdict of every state, healthy first; ``centres`` maps a state's name to its true
     centres. A study with weather says how its ARIMA distances were compensated, last."""
-    said = [sentence(r, centres.get(state_name(r), ""), passages, false_alarm) for r in rows]
+    healthy = next((r for r in rows if r["case"] == HEALTHY), None)
+    said = [sentence(r, centres.get(state_name(r), ""), passages, false_alarm, healthy) for r in rows]
     return said + weather_sentence(rows) + traffic_sentence(rows)
 
 
