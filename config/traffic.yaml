@@ -56,7 +56,7 @@ damage:
   severities: [0.4]
 observations:
   baseline: 40
-  test: 20
+  test: 100                    # per state: false alarms near 1 % need more than 20 to be seen
   seed: 2024
 features:
   arima: {order: [3, 0, 2], trend: c, engine: kalman}
