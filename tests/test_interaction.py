@@ -89,3 +89,29 @@ def test_newmark_converges_at_second_order():
     assert 1.7 < order < 2.3
     # halving the default 1 ms step changes midspan acceleration by < 1 % of its peak
     assert e2 < 0.01 * np.abs(acc[5e-4]).max()
+
+
+def test_the_step_operators_block_elimination_equals_the_full_solve():
+    """The vehicles' block of the effective stiffness is constant, so each step is solved by its
+    Schur complement; the same operators must follow from the full n x n solve."""
+    from vbishm.interaction import coupled_matrices, step_operators
+    from vbishm.trucks import ArticulatedTruck
+
+    bridge = Bridge(n_modes=4)
+    modes = modal_analysis(bridge)
+    truck = ArticulatedTruck().system()
+    road = road_profile(Roughness(k=3), 200.0, np.random.default_rng(1))
+    speed, dt, n_steps = 20.0, 1e-3, 600
+    steps = np.arange(n_steps)
+    pos = -5.0 + truck.offsets[None, :] + speed * dt * steps[:, None]
+    r = np.stack([road.on_grid(-5.0 + o, speed * dt, n_steps) for o in truck.offsets], axis=1)
+    dr = np.stack([road.on_grid(-5.0 + o, speed * dt, n_steps, derivative=1) for o in truck.offsets], axis=1)
+    rate = np.full(truck.offsets.size, speed)
+    mass, damp, stiff, force = coupled_matrices(modes, truck, pos, r, dr, rate)
+    nm = modes.frequencies.size
+    assert np.all(stiff[:, nm:, nm:] == stiff[0, nm:, nm:]), "the vehicles' block varies"
+    assert np.all(damp[:, nm:, nm:] == damp[0, nm:, nm:]), "the vehicles' block varies"
+    fast, fast_offset = step_operators(mass, damp, stiff, force, dt, nm)
+    full, full_offset = step_operators(mass, damp, stiff, force, dt, mass.shape[0])
+    np.testing.assert_allclose(fast, full, rtol=0, atol=1e-9 * np.abs(full).max())
+    np.testing.assert_allclose(fast_offset, full_offset, rtol=0, atol=1e-9 * np.abs(full_offset).max())

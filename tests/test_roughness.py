@@ -66,6 +66,20 @@ def test_grid_evaluation_matches_direct_cosine_sum():
     np.testing.assert_allclose(slope, (p.at(x + h) - p.at(x - h)) / (2 * h), atol=1e-7)
 
 
+def test_several_contacts_on_one_grid_match_the_direct_sum():
+    """A vehicle's contacts share one chirp transform; each column must still be its own road."""
+    p = road_profile(Roughness(k=4), 80.0, np.random.default_rng(5))
+    starts, spacing, count = np.array([-20.0, -23.3, -31.77, -32.13]), 0.0221, 3000
+    elevation, slope = p.along(starts, spacing, count)
+    assert elevation.shape == slope.shape == (count, starts.size)
+    h = 1e-6
+    for j, start in enumerate(starts):
+        x = start + spacing * np.arange(count)
+        np.testing.assert_allclose(elevation[:, j], p.at(x), atol=1e-12, err_msg=f"contact {j}")
+        fd = (p.at(x + h) - p.at(x - h)) / (2 * h)
+        np.testing.assert_allclose(slope[:, j], fd, atol=1e-7, err_msg=f"slope of contact {j}")
+
+
 def test_smooth_road_is_flat():
     p = road_profile(Roughness(k=None, smooth=True), 80.0, np.random.default_rng(0))
     assert np.all(p.on_grid(0.0, 0.01, 100) == 0)

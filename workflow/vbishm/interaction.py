@@ -137,21 +137,20 @@ def integrate_event(
         lane = s0 + c.vehicle.offsets[None, :] + c.speed * dt * steps[:, None]  # (steps, contact)
         pos.append(lane if c.direction > 0 else modes.span - lane)
         rate.append(np.full(c.vehicle.offsets.size, c.direction * c.speed, dtype=float))
-        r += [c.road.on_grid(s0 + o, c.speed * dt, n_steps) for o in c.vehicle.offsets]
-        dr += [c.road.on_grid(s0 + o, c.speed * dt, n_steps, derivative=1) for o in c.vehicle.offsets]
+        elevation, slope = c.road.along(s0 + c.vehicle.offsets, c.speed * dt, n_steps)
+        r.append(elevation)
+        dr.append(slope)
     pos = np.concatenate(pos, axis=1)
-    rate = np.concatenate(rate)
-    mass, damp, stiff, force = coupled_matrices(
-        modes, vehicle, pos, np.stack(r, axis=1), np.stack(dr, axis=1), rate
-    )
-    state = initial_state(vehicle, nm, mass, stiff, force, np.stack(r, axis=1))
+    r, dr = np.concatenate(r, axis=1), np.concatenate(dr, axis=1)
+    mass, damp, stiff, force = coupled_matrices(modes, vehicle, pos, r, dr, np.concatenate(rate))
+    state = initial_state(vehicle, nm, mass, stiff, force, r)
     history = np.empty((n_steps, 3 * n))
     history[0] = state
     # the operators of a few hundred steps at a time: formed for all steps at once they are the
     # passage's largest arrays, and allocating them cost more than the arithmetic
     for first in range(1, n_steps, CHUNK_STEPS):
         last = min(first + CHUNK_STEPS, n_steps)
-        trans, offset = step_operators(mass, damp[first:last], stiff[first:last], force[first:last], dt)
+        trans, offset = step_operators(mass, damp[first:last], stiff[first:last], force[first:last], dt, nm)
         for k in range(last - first):
             state = trans[k] @ state + offset[k]
             history[first + k] = state
@@ -220,49 +219,46 @@ def coupled_matrices(
     nm, nv = modes.frequencies.size, vehicle.n_dof
     n = nm + nv
     n_steps = pos.shape[0]
-    phi = modes.shape(pos)  # (steps, contact, modes); zero off the span
+    # the shapes vanish off the span, so the deck terms of a contact there are zero unmasked
+    phi = modes.shape(pos)  # (steps, contact, modes)
     dphi = modes.shape(pos, derivative=1)
-    on = (pos >= 0) & (pos <= modes.span)
     omega = modes.angular_frequencies
     mass = block_diag(np.eye(nm), vehicle.mass)
     damp0 = block_diag(np.diag(2 * modes.damping_ratio * omega), vehicle.damping)
     stiff0 = block_diag(np.diag(omega**2), vehicle.stiffness)
     stiff = np.broadcast_to(stiff0, (n_steps, n, n)).copy()
     damp = np.broadcast_to(damp0, (n_steps, n, n)).copy()
+    k, c = vehicle.contact_stiffness, vehicle.contact_damping
+    road_force = k * r + c * np.abs(rate) * dr  # (steps, contact)
     force = np.zeros((n_steps, n))
-    for j, d in enumerate(vehicle.contact_dof):
-        k, c, w = vehicle.contact_stiffness[j], vehicle.contact_damping[j], vehicle.static_loads[j]
-        road_force = k * r[:, j] + c * abs(rate[j]) * dr[:, j]
-        if d >= 0:
-            force[:, nm + d] += road_force
-        # the deck terms vanish while the contact is off the span: only its steps on it are added
-        # to (a contact crosses once, so they are one run of steps)
-        steps_on = np.flatnonzero(on[:, j])
-        if steps_on.size == 0:
-            continue
-        at = slice(steps_on[0], steps_on[-1] + 1)
-        ph, dph = phi[at, j], dphi[at, j]
-        force[at, :nm] -= ph * (w + road_force[at])[:, None]
-        if d < 0:
-            continue
-        dof = nm + d
-        stiff[at, :nm, :nm] += k * ph[:, :, None] * ph[:, None, :]
-        stiff[at, :nm, :nm] += c * rate[j] * ph[:, :, None] * dph[:, None, :]
-        stiff[at, :nm, dof] -= k * ph
-        stiff[at, dof, :nm] -= k * ph + c * rate[j] * dph
-        damp[at, :nm, :nm] += c * ph[:, :, None] * ph[:, None, :]
-        damp[at, :nm, dof] -= c * ph
-        damp[at, dof, :nm] -= c * ph
+    force[:, :nm] = -np.einsum("sj,sjm->sm", vehicle.static_loads + road_force, phi)
+    sprung = np.flatnonzero(vehicle.contact_dof >= 0)  # the others are moving forces
+    ph, dph = phi[:, sprung], dphi[:, sprung]
+    ks, cs, vs = k[sprung, None], c[sprung, None], rate[sprung, None]
+    # sum over contacts of k phi phi' + c v phi dphi' and of c phi phi', as (steps, modes, modes)
+    stiff[:, :nm, :nm] += ph.transpose(0, 2, 1) @ (ks * ph + cs * vs * dph)
+    damp[:, :nm, :nm] += ph.transpose(0, 2, 1) @ (cs * ph)
+    for j, p, dp in zip(sprung, ph.transpose(1, 0, 2), dph.transpose(1, 0, 2), strict=True):
+        dof = nm + vehicle.contact_dof[j]
+        force[:, dof] += road_force[:, j]
+        stiff[:, :nm, dof] -= k[j] * p
+        stiff[:, dof, :nm] -= k[j] * p + c[j] * rate[j] * dp
+        damp[:, :nm, dof] -= c[j] * p
+        damp[:, dof, :nm] -= c[j] * p
     return mass, damp, stiff, force
 
 
 def step_operators(
-    mass: np.ndarray, damp: np.ndarray, stiff: np.ndarray, force: np.ndarray, dt: float
+    mass: np.ndarray, damp: np.ndarray, stiff: np.ndarray, force: np.ndarray, dt: float, n_varying: int
 ) -> tuple[np.ndarray, np.ndarray]:
     """Newmark's step as an affine map of the state (u, v, a): state[k] = T[k] state[k-1] + f[k].
 
     Formed for all steps at once with batched LAPACK, so the time loop is a
-    3n x 3n matrix-vector recursion.
+    3n x 3n matrix-vector recursion. The effective stiffness varies only in its first
+    ``n_varying`` rows and columns (the deck's modes and their coupling to the vehicles); the
+    rest, the vehicles' own block D, is the same at every step. So each step's solve goes
+    through the Schur complement A - B D^-1 C, of the size of the modes, with D inverted once:
+    the vehicles' size then costs matrix products, not factorisations.
     """
     n, n_steps = mass.shape[0], stiff.shape[0]
     a0, a1 = 1 / (BETA * dt**2), GAMMA / (BETA * dt)
@@ -275,7 +271,7 @@ def step_operators(
     for block, (cm, cc) in enumerate(((a0, a1), (a2, a4), (a3, a5))):
         rhs[:, :, block * n : (block + 1) * n] = cm * mass + cc * damp
     rhs[:, :, 3 * n] = force
-    sol = np.linalg.solve(eff, rhs)
+    sol = _solve_bordered(eff, rhs, n_varying)
     gu, fu = sol[:, :, : 3 * n], sol[:, :, 3 * n]
     # the identity blocks of Newmark's update touch only diagonals: written there alone, since
     # these arrays are the passage's largest and every pass over them costs
@@ -293,6 +289,18 @@ def step_operators(
     tv[:, i, 2 * n + i] += dt * (1 - GAMMA)
     offset = np.concatenate([fu, dt * GAMMA * a0 * fu, a0 * fu], axis=1)
     return trans, offset
+
+
+def _solve_bordered(eff: np.ndarray, rhs: np.ndarray, m: int) -> np.ndarray:
+    """eff[k]^-1 rhs[k] for every k, where eff[k][m:, m:] is the same for all k (block elimination)."""
+    if m >= eff.shape[1]:
+        return np.linalg.solve(eff, rhs)
+    d_inv = np.linalg.inv(eff[0, m:, m:])
+    a, b, c = eff[:, :m, :m], eff[:, :m, m:], eff[:, m:, :m]
+    e = d_inv @ c
+    y = d_inv @ rhs[:, m:]
+    top = np.linalg.solve(a - b @ e, rhs[:, :m] - b @ y)
+    return np.concatenate([top, y - e @ top], axis=1)
 
 
 def initial_state(

@@ -131,31 +131,47 @@ class RoadProfile:
 
     def on_grid(self, start: float, spacing: float, count: int, derivative: int = 0) -> np.ndarray:
         """Elevation (m) or slope (m/m) at ``start + spacing * arange(count)``, exactly."""
+        if derivative not in (0, 1):
+            raise ValueError("derivative must be 0 or 1")
+        elevation, slope = self.along(np.array([start], dtype=float), spacing, count)
+        return (elevation if derivative == 0 else slope)[:, 0]
+
+    def along(self, starts: np.ndarray, spacing: float, count: int) -> tuple[np.ndarray, np.ndarray]:
+        """Elevation (m) and slope (m/m) at ``starts[j] + spacing * arange(count)``, exactly.
+
+        One grid spacing for every start (the contacts of one vehicle), so the chirp transform
+        is shared and only the coefficients differ.
+
+        Returns
+        -------
+        elevation, slope : ndarray, shape (count, starts.size)
+        """
+        starts = np.asarray(starts, dtype=float)
         if self.frequencies.size == 0 or count == 0:
-            return np.zeros(count)
+            return np.zeros((count, starts.size)), np.zeros((count, starts.size))
         # r(x_k) = Re sum_i c_i w^(i k): c_i carries amplitude, phase and the grid origin
-        c = self.amplitudes * np.exp(1j * (self.phases + 2 * np.pi * self.frequencies * start))
-        if derivative == 1:
-            c = c * (2j * np.pi * self.frequencies)
+        origin = 2 * np.pi * np.multiply.outer(starts, self.frequencies)
+        c = self.amplitudes * np.exp(1j * (self.phases + origin))
+        c = np.concatenate([c, c * (2j * np.pi * self.frequencies)])  # elevations, then slopes
         base = np.exp(2j * np.pi * self.frequencies[0] * spacing * np.arange(count))
-        values = _chirp_sum(c, self.step * spacing, count) * base
-        return values.real
+        values = (_chirp_sum(c, self.step * spacing, count) * base).real.T
+        return values[:, : starts.size], values[:, starts.size :]
 
 
 def _chirp_sum(c: np.ndarray, cycles: float, count: int) -> np.ndarray:
-    """y_k = sum_i c_i exp(2 pi 1j cycles i k), k < count, by Bluestein's algorithm."""
-    n = c.size
+    """y[j, k] = sum_i c[j, i] exp(2 pi 1j cycles i k), k < count, by Bluestein's algorithm."""
+    n = c.shape[-1]
     m = np.arange(max(n, count))
     # reduce m^2 cycles / 2 modulo 1 in integer arithmetic where possible, for accuracy
     frac = np.mod((m.astype(np.float64) ** 2) * (cycles / 2), 1.0)
     chirp = np.exp(2j * np.pi * frac)
     size = 1 << int(np.ceil(np.log2(n + count - 1)))
-    a = np.zeros(size, complex)
-    a[:n] = c * chirp[:n]
+    a = np.zeros((c.shape[0], size), complex)
+    a[:, :n] = c * chirp[:n]
     b = np.zeros(size, complex)
     b[:count] = np.conj(chirp[:count])
     b[size - n + 1 :] = np.conj(chirp[1:n][::-1])
-    conv = np.fft.ifft(np.fft.fft(a) * np.fft.fft(b))[:count]
+    conv = np.fft.ifft(np.fft.fft(a, axis=-1) * np.fft.fft(b), axis=-1)[:, :count]
     return chirp[:count] * conv
 
 
