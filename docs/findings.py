@@ -575,25 +575,54 @@ TRAFFIC_COMMAND = (
 
 
 def traffic_block(study: Study) -> str:
-    """Per state: the ARIMA family, and the deflection family conditioned and not."""
+    """Per state: the ARIMA family, and the deflection family conditioned and not; then per class."""
     rows = study.rows()
     plain = STUDIES["traffic-unconditioned"].rows()
     h = healthy(rows)
 
-    def within(r: Mapping[str, str]) -> str:
-        return "-" if r["case"] == HEALTHY else pct(num(r, "within_2_5m_deflection"))
+    def within(r: Mapping[str, str], key: str = "within_2_5m_deflection") -> str:
+        return "-" if r["case"] == HEALTHY else pct(num(r, key))
+
+    def located(r: Mapping[str, str]) -> str:
+        if r["case"] == HEALTHY:
+            return "-"
+        if not math.isfinite(num(r, "location_deflection_m")):
+            return "not located"
+        return f"{num(r, 'location_deflection_m'):g} m ({num(r, 'location_error_deflection_m'):g} m)"
+
+    def twin(r: Mapping[str, str], of: Rows = plain) -> Mapping[str, str]:
+        return next(x for x in of if x["case"] == r["case"] and x["severity"] == r["severity"])
 
     lines = [
         f"| state | ARIMA at {num(h, 'sensor_x'):g} m: rate / AUC | deflection conditioned: rate / AUC / "
-        "passages within 2.5 m | unconditioned: rate / AUC / within 2.5 m |",
-        "| --- | --- | --- | --- |",
+        "passages within 2.5 m | conditioned location (error) | unconditioned: rate / AUC / within 2.5 m |",
+        "| --- | --- | --- | --- | --- |",
     ]
     for r in rows:
-        p = next(x for x in plain if x["case"] == r["case"] and x["severity"] == r["severity"])
+        p = twin(r)
         lines.append(
             f"| {verdict.state_name(r)} | {num(r, 'detection_rate'):.2f} / {num(r, 'auc'):.2f} | "
             f"{num(r, 'detection_rate_deflection'):.2f} / {num(r, 'auc_deflection'):.2f} / {within(r)} | "
+            f"{located(r)} | "
             f"{num(p, 'detection_rate_deflection'):.2f} / {num(p, 'auc_deflection'):.2f} / {within(p)} |"
+        )
+    damaged = [r for r in rows if r["case"] != HEALTHY]
+    states = " / ".join(["false alarms", *(verdict.state_name(r) for r in damaged)])
+    per_class = [
+        f"| class: test passages per state | ARIMA: {states} | deflection conditioned: {states} | "
+        f"within 2.5 m: {' / '.join(r['case'] for r in damaged)} | unconditioned: {states} |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    counts = dict(part.rsplit(" ", 1) for part in h["vehicle_classes"].split("; "))
+    for c, n in counts.items():
+
+        def rates(of: Rows, key: str, c: str = c) -> str:
+            return " / ".join(f"{num(twin(r, of), f'{key}_{c}'):.2f}" for r in [h, *damaged])
+
+        near = " / ".join(within(r, f"within_2_5m_deflection_{c}") for r in damaged)
+        per_class.append(
+            f"| {c}: {n} | {rates(rows, 'detection_rate')} | {rates(rows, 'detection_rate_deflection')} | "
+            f"{near} | {rates(plain, 'detection_rate_deflection')} |"
         )
     cfg = study.cfg()
     fleet = passage_setup(cfg).traffic
@@ -602,7 +631,7 @@ def traffic_block(study: Study) -> str:
     obs = cfg["observations"]
     text = (
         f"{obs['baseline']} baseline and {obs['test']} test passages per state, each a vehicle of the fleet "
-        f"({classes}; the test passages {h['vehicle_classes'].replace(';', ',')}) at "
+        f"({classes}) at "
         f"{fleet.speed.lower:g}-{fleet.speed.upper:g} m/s, weighed in motion with "
         f"{pct(spec['axle_load_error'])} per axle and its speed measured with {pct(spec['speed_error'])}"
         + (
@@ -615,9 +644,10 @@ def traffic_block(study: Study) -> str:
         + ". "
         f"False alarms (healthy test passages flagged): ARIMA {num(h, 'false_alarm_rate'):.2f}, deflection "
         f"{num(h, 'false_alarm_rate_deflection'):.2f} conditioned and "
-        f"{num(healthy(plain), 'false_alarm_rate_deflection'):.2f} unconditioned."
+        f"{num(healthy(plain), 'false_alarm_rate_deflection'):.2f} unconditioned. Per class (the "
+        "healthy state's rate is its false alarms):"
     )
-    return "\n".join([*lines, "", para(text)])
+    return "\n".join([*lines, "", para(text), "", *per_class])
 
 
 # -- the location benchmark ----------------------------------------------------------------------

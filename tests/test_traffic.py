@@ -351,6 +351,23 @@ def test_a_fleet_study_runs_and_each_passage_carries_its_vehicle_to_its_features
         assert row["vehicle_classes"] == want and row["conditioning_deflection"] == "influence_line", row
         assert int(row["several_vehicles"]) == sum(shared[(state, "test", i)] for i in range(4)), row
     assert any(shared.values()), "600 vehicles/h in the other lane should join some of 18 passages"
+    # each family's rates per class, counted here from detection.nc's per-passage statistics and
+    # the classes the passage files name
+    import xarray as xr
+
+    rows = {r["case"]: r for r in csv.DictReader(lines)}
+    with xr.open_dataset(results / "detection.nc") as det:
+        s = int(np.argmin(np.abs(det.sensor_x.values - float(det.attrs["existence_sensor"]))))
+        for k, case in enumerate(det.case.values):
+            state = "healthy" if case == "healthy" else "D1"
+            cls = np.array([seen[(state, "test", int(i))] for i in det.seed.values])
+            d2, stat = det.mahalanobis_sq.values[k, :, s], det.deflection_statistic.values[k]
+            for c in set(cls):
+                of = cls == c
+                got = float(rows[str(case)][f"detection_rate_deflection_{c}"])
+                assert got == pytest.approx(np.mean(stat[of] > float(det.deflection_threshold))), (case, c)
+                arima = np.sum(d2[of] > float(det.threshold.values[s])) / np.sum(np.isfinite(d2[of]))
+                assert float(rows[str(case)][f"detection_rate_{c}"]) == pytest.approx(arima), (case, c)
     assert "Traffic: a fleet" in (results / "report.rst").read_text()
     assert "shared the bridge with another vehicle" in (results / "report.rst").read_text()
     # the deflection family: each passage conditioned on what its weigh-in-motion measured
@@ -429,3 +446,16 @@ def test_the_template_with_a_measured_three_axle_layout_recovers_a_synthetic_dam
     # extent s/(1 - s) x the girder actually damaged (whole elements)
     extent = 0.4 / 0.6 * damaged_length(bridge, zone)
     assert float(fit.amplitude) * bridge.flexural_rigidity == pytest.approx(extent, rel=0.2)
+
+
+def test_rates_per_class_pool_to_the_overall_rate():
+    from vbishm.detection.by_class import rate_by_class
+
+    rng = np.random.default_rng(3)
+    classes = rng.choice(np.array(["a", "b", "c"], dtype=object), size=(3, 50), p=[0.6, 0.4, 0.0])
+    hit, counted = rng.random((3, 50)) < 0.3, rng.random((3, 50)) < 0.9
+    rates = rate_by_class(classes, ["a", "b", "c"], hit, counted)
+    n = np.stack([(counted & (classes == c)).sum(axis=1) for c in "ab"], axis=1)
+    pooled = np.sum(rates[:, :2] * n, axis=1) / n.sum(axis=1)
+    np.testing.assert_allclose(pooled, (hit & counted).sum(axis=1) / counted.sum(axis=1), rtol=1e-12)
+    assert np.all(np.isnan(rates[:, 2])), "a class with no passage has no rate"

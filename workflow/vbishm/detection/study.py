@@ -17,6 +17,7 @@ from ..states import State
 from . import compensation as cmp
 from . import deflection as dfl
 from . import zones as zn
+from .by_class import fleet_variables
 from .compensation import Compensation
 from .evidence import LOCATION_TOLERANCE_M, established
 from .inputs import DeflectionMatrices, ParameterMatrices
@@ -86,6 +87,9 @@ METHOD_VARIABLES = {
     "baseline_temperature": ("degC", "measured deck temperature of each baseline passage"),
     "test_passages_by_class": ("1", "test passages of each state by the fleet's vehicle class"),
     "test_passages_several_vehicles": ("1", "test passages of each state with other vehicles on the bridge"),
+    "detection_rate_by_class": ("1", "ARIMA detection rate at the existence sensor per vehicle class"),
+    "detection_rate_by_class_deflection": ("1", "deflection family's detection rate per vehicle class"),
+    "within_2_5m_by_class_deflection": ("1", "share of each class's passages located within 2.5 m"),
     "temperature_outside_baseline": (None, "test passages measured outside the baseline's temperature range"),
     "detection_rate_uncompensated": (
         "1",
@@ -356,28 +360,21 @@ def build_dataset(
     extra = arima_location_variables(mats, res, est, err)
     extra.update(_variables(cmp.weather_variables(mats, res, settings, compensation)))
     ds.attrs["compensation"] = compensation.method
-    coords, fleet = _fleet(mats)
-    extra.update(fleet)
+    coords = {}
     if deflection is not None:
-        more, defl_coords = deflection_variables(
+        more, coords = deflection_variables(
             deflection, mats.states, healthy, settings.level, deflection.seed, zones
         )
         extra.update(more)
-        coords.update(defl_coords)
         ds.attrs.update(_deflection_attrs(deflection, zones))
-    return ds.assign_coords(coords).assign(extra)
-
-
-def _fleet(mats: ParameterMatrices) -> tuple[dict[str, Any], dict[str, tuple]]:
-    """(coords, variables) of a fleet: each state's test passages by vehicle class (none with one vehicle)."""
-    if mats.test_vehicle_class is None:
-        return {}, {}
-    names = sorted({c for c in mats.test_vehicle_class.ravel() if c})
-    counts = [[int(np.sum(row == c)) for c in names] for row in mats.test_vehicle_class]
-    variables = {"test_passages_by_class": (("state", "vehicle_class"), counts)}
-    if mats.test_vehicles is not None:
-        variables["test_passages_several_vehicles"] = (("state",), np.sum(mats.test_vehicles > 1, axis=1))
-    return {"vehicle_class": names}, _variables(variables)
+    s = int(np.argmin(np.abs(mats.sensor_x - existence_sensor)))
+    per_passage = None
+    if deflection is not None:
+        error = nearest_error(extra["location_passage_deflection_m"][1], centres)
+        per_passage = (extra["deflection_statistic"][1], float(extra["deflection_threshold"][1]), error)
+    fleet_coords, fleet = fleet_variables(mats, res.mahalanobis_sq[:, :, s], res.threshold[s], per_passage)
+    extra.update(_variables(fleet))
+    return ds.assign_coords(coords | fleet_coords).assign(extra)
 
 
 def _deflection_attrs(dm: DeflectionMatrices, zones: ZoneSettings) -> dict[str, Any]:

@@ -104,12 +104,25 @@ TRAFFIC_COLUMNS = ("vehicle_classes", "conditioning_deflection")
 class, and how the deflection family took the vehicles into account."""
 
 
+BY_CLASS = {
+    "detection_rate_by_class": "detection_rate",
+    "detection_rate_by_class_deflection": "detection_rate_deflection",
+    "within_2_5m_by_class_deflection": "within_2_5m_deflection",
+}
+"""A fleet's rates per class in detection.nc -> their columns' stem in summary.csv,
+``<stem>_<class>`` for each class (the healthy row's detection rates are its false alarms)."""
+
+
 def traffic_columns(ds) -> list[str]:
-    """The fleet columns of a detection dataset's summary (none with one vehicle), and with a
-    ``traffic.flow`` the count of test passages that other vehicles shared."""
+    """The fleet columns of a detection dataset's summary (none with one vehicle): with a
+    ``traffic.flow`` the count of test passages that other vehicles shared, then each family's
+    rates per vehicle class."""
     if "test_passages_by_class" not in ds:
         return []
-    return list(TRAFFIC_COLUMNS) + (["several_vehicles"] if "test_passages_several_vehicles" in ds else [])
+    names = [str(c) for c in ds.vehicle_class.values]
+    per_class = [f"{stem}_{c}" for var, stem in BY_CLASS.items() if var in ds for c in names]
+    shared = ["several_vehicles"] if "test_passages_several_vehicles" in ds else []
+    return [*TRAFFIC_COLUMNS, *shared, *per_class]
 
 
 def _traffic(ds, k: int) -> dict[str, Any]:
@@ -123,6 +136,9 @@ def _traffic(ds, k: int) -> dict[str, Any]:
     }
     if "test_passages_several_vehicles" in ds:
         out["several_vehicles"] = int(ds.test_passages_several_vehicles.values[k])
+    for var, stem in BY_CLASS.items():
+        if var in ds:
+            out.update({f"{stem}_{c}": float(v) for c, v in zip(names, ds[var].values[k], strict=True)})
     return out
 
 
