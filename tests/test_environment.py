@@ -303,6 +303,17 @@ def test_a_simulated_timeline_charts_its_test_passages_in_time_order_with_the_da
     assert {r["onset_record"] for r in rows} == {"5"}
     assert all(r["alarms_before_onset"] == "0" for r in rows), rows
     assert (results / "figures/monitoring.png").stat().st_size > 5000
+    from pathlib import Path
+
+    # the chart's deflection statistic of a record is detection's for that passage: the same
+    # baseline, the same threshold draws and the templates filtered as the records were
+    with xr.open_dataset(results / "monitoring.nc") as mon, xr.open_dataset(results / "detection.nc") as det:
+        assert float(mon.threshold_deflection.values[0]) == pytest.approx(float(det.deflection_threshold))
+        for i, path in enumerate(sources):
+            k = list(det.case.values).index("D1" if "/D1/" in path else "healthy")
+            seed = int(Path(path).stem)
+            stat = det.deflection_statistic.values[k, list(det.seed.values).index(seed)]
+            assert float(mon.statistic_deflection.values[i, 0]) == pytest.approx(stat, rel=1e-9), path
 
 
 def test_the_weather_is_a_grid_axis_of_a_detectability_map():

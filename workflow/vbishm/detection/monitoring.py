@@ -145,7 +145,7 @@ def deflection_chart(dm, unknown: np.ndarray, level: float, seed: int, rule: Ala
     rng = np.random.default_rng(np.random.SeedSequence(int(seed), spawn_key=(DEFLECTION_NULL_KEY,)))
     r = dfl.assess(
         unknown[None], dm.baseline, dm.sensor_x, dm.positions, dm.vehicle, dm.span, level, 0, rng,
-        nuisance=dm.nuisance,
+        dm.cutoff_per_m, dm.nuisance,
     )  # fmt: skip
     return Chart(r.passages.statistic[0][:, None], np.array([r.threshold]), level, rule)
 
