@@ -15,6 +15,8 @@ import numpy as np
 
 from .evidence import LOCATION_TOLERANCE_M
 from .inputs import ParameterMatrices
+from .location import nearest_error
+from .mahalanobis import DetectionResult
 
 
 def rate_by_class(classes: np.ndarray, names: list[str], hit: np.ndarray, counted: np.ndarray) -> np.ndarray:
@@ -93,3 +95,22 @@ def fleet_variables(
     if mats.test_vehicles is not None:
         out["test_passages_several_vehicles"] = (("state",), np.sum(mats.test_vehicles > 1, axis=1))
     return {"vehicle_class": names}, out
+
+
+def fleet_of(
+    mats: ParameterMatrices,
+    res: DetectionResult,
+    existence_sensor: float,
+    deflection: dict[str, tuple] | None = None,
+) -> tuple[dict[str, Any], dict[str, tuple]]:
+    """:func:`fleet_variables` of a study: the ARIMA distances at the existence sensor (m) and,
+    given the deflection family's variables (name -> (dims, values, ...)), its per-passage
+    statistics and their location errors."""
+    s = int(np.argmin(np.abs(mats.sensor_x - existence_sensor)))
+    per_passage = None
+    if deflection is not None:
+        centres = [st.centres for st in mats.states]
+        error = nearest_error(deflection["location_passage_deflection_m"][1], centres)
+        threshold = float(deflection["deflection_threshold"][1])
+        per_passage = (deflection["deflection_statistic"][1], threshold, error)
+    return fleet_variables(mats, res.mahalanobis_sq[:, :, s], res.threshold[s], per_passage)

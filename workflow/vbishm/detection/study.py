@@ -17,7 +17,7 @@ from ..states import State
 from . import compensation as cmp
 from . import deflection as dfl
 from . import zones as zn
-from .by_class import fleet_variables
+from .by_class import fleet_of
 from .compensation import Compensation
 from .evidence import LOCATION_TOLERANCE_M, established
 from .inputs import DeflectionMatrices, ParameterMatrices
@@ -367,12 +367,7 @@ def build_dataset(
         )
         extra.update(more)
         ds.attrs.update(_deflection_attrs(deflection, zones))
-    s = int(np.argmin(np.abs(mats.sensor_x - existence_sensor)))
-    per_passage = None
-    if deflection is not None:
-        error = nearest_error(extra["location_passage_deflection_m"][1], centres)
-        per_passage = (extra["deflection_statistic"][1], float(extra["deflection_threshold"][1]), error)
-    fleet_coords, fleet = fleet_variables(mats, res.mahalanobis_sq[:, :, s], res.threshold[s], per_passage)
+    fleet_coords, fleet = fleet_of(mats, res, existence_sensor, extra if deflection is not None else None)
     extra.update(_variables(fleet))
     return ds.assign_coords(coords | fleet_coords).assign(extra)
 
