@@ -303,7 +303,7 @@ def test_fleet_nonsense_is_refused_before_any_job_naming_the_key(tmp_path, chang
 
 def test_a_fleet_study_runs_and_each_passage_carries_its_vehicle_to_its_features(tmp_path):
     import netCDF4
-    from test_workflow import changed, make_workdir, snakemake
+    from test_workflow import REPO, changed, make_workdir, snakemake
 
     def fleet(c):
         c.pop("vehicle")
@@ -368,6 +368,21 @@ def test_a_fleet_study_runs_and_each_passage_carries_its_vehicle_to_its_features
                 assert got == pytest.approx(np.mean(stat[of] > float(det.deflection_threshold))), (case, c)
                 arima = np.sum(d2[of] > float(det.threshold.values[s])) / np.sum(np.isfinite(d2[of]))
                 assert float(rows[str(case)][f"detection_rate_{c}"]) == pytest.approx(arima), (case, c)
+    # docs/arima_conditioning.py, the check behind the findings' ARIMA sentence: with no
+    # conditioning its distance is the workflow's, so its rates must be the summary's
+    import subprocess
+    import sys
+
+    sensor = float(det.attrs["existence_sensor"])
+    script = REPO / "docs" / "arima_conditioning.py"
+    cmd = [sys.executable, str(script), str(results), "--sensor", f"{sensor}"]
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, f"docs/arima_conditioning.py failed:\n{out.stderr}"
+    printed = {line.split("  ")[0].strip(): line for line in out.stdout.splitlines()}
+    assert set(printed) == {"none", "class", "weight", "weight + speed", "class + weight + speed"}, out.stdout
+    healthy_rate, d1_rate = float(rows["healthy"]["false_alarm_rate"]), float(rows["D1"]["detection_rate"])
+    want = f"false alarms {healthy_rate:.2f}  D1: rate {d1_rate:.2f}"
+    assert want in printed["none"], (printed["none"], want)
     assert "Traffic: a fleet" in (results / "report.rst").read_text()
     assert "shared the bridge with another vehicle" in (results / "report.rst").read_text()
     # the deflection family: each passage conditioned on what its weigh-in-motion measured
