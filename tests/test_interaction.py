@@ -115,3 +115,16 @@ def test_the_step_operators_block_elimination_equals_the_full_solve():
     full, full_offset = step_operators(mass, damp, stiff, force, dt, mass.shape[0])
     np.testing.assert_allclose(fast, full, rtol=0, atol=1e-9 * np.abs(full).max())
     np.testing.assert_allclose(fast_offset, full_offset, rtol=0, atol=1e-9 * np.abs(full_offset).max())
+
+
+@pytest.mark.parametrize("constant", [True, False])
+def test_the_bordered_solve_is_the_full_solve_whether_or_not_the_trailing_block_varies(constant):
+    from vbishm.interaction import _solve_bordered
+
+    rng = np.random.default_rng(4)
+    steps, m, n = 50, 3, 8
+    eff = rng.normal(size=(steps, n, n)) + 6 * np.eye(n)
+    if constant:
+        eff[:, m:, m:] = eff[0, m:, m:]
+    rhs = rng.normal(size=(steps, n, 2 * n + 1))
+    np.testing.assert_allclose(_solve_bordered(eff, rhs, m), np.linalg.solve(eff, rhs), rtol=0, atol=1e-10)

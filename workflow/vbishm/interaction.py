@@ -292,8 +292,10 @@ def step_operators(
 
 
 def _solve_bordered(eff: np.ndarray, rhs: np.ndarray, m: int) -> np.ndarray:
-    """eff[k]^-1 rhs[k] for every k, where eff[k][m:, m:] is the same for all k (block elimination)."""
-    if m >= eff.shape[1]:
+    """eff[k]^-1 rhs[k] for every k: by block elimination where eff[k][m:, m:] is the same for
+    all k, by the full solve otherwise (a model whose vehicle block varied would still be right)."""
+    d = eff[:, m:, m:]
+    if m >= eff.shape[1] or not np.array_equal(d, np.broadcast_to(d[0], d.shape)):
         return np.linalg.solve(eff, rhs)
     d_inv = np.linalg.inv(eff[0, m:, m:])
     a, b, c = eff[:, :m, :m], eff[:, :m, m:], eff[:, m:, :m]
