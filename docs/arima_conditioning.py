@@ -72,12 +72,11 @@ def main() -> None:
     parser.add_argument("--sensor", type=float, default=25.0, help="sensor position, m")
     parser.add_argument("--level", type=float, default=0.99)
     args = parser.parse_args()
-    first = next((args.results / "features").rglob("*.nc"))
-    import netCDF4
+    from vbishm.files.feature_file import read_features
 
-    with netCDF4.Dataset(first) as ds:
-        sensor = int(np.argmin(np.abs(ds["sensor_x"][:] - args.sensor)))
-        cases = sorted({p.parts[-4] for p in (args.results / "features").rglob("test/*.nc")})
+    tests = sorted((args.results / "features").rglob("test/*.nc"))
+    sensor = int(np.argmin(np.abs(read_features(tests[0])["sensor_x"] - args.sensor)))
+    cases = sorted({p.parts[-4] for p in tests})
     base = [r for r in passages(args.results, "healthy", "baseline", sensor) if r["ok"]]
     tests = {c: [r for r in passages(args.results, c, "test", sensor) if r["ok"]] for c in cases}
     classes = sorted({r["class"] for r in base})

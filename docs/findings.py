@@ -613,16 +613,17 @@ def traffic_block(study: Study) -> str:
         f"within 2.5 m: {' / '.join(r['case'] for r in damaged)} | unconditioned: {states} |",
         "| --- | --- | --- | --- | --- |",
     ]
+
+    def rates(of: Rows, key: str) -> str:
+        return " / ".join(f"{num(twin(r, of), key):.2f}" for r in [h, *damaged])
+
     counts = dict(part.rsplit(" ", 1) for part in h["vehicle_classes"].split("; "))
     for c, n in counts.items():
-
-        def rates(of: Rows, key: str, c: str = c) -> str:
-            return " / ".join(f"{num(twin(r, of), f'{key}_{c}'):.2f}" for r in [h, *damaged])
-
         near = " / ".join(within(r, f"within_2_5m_deflection_{c}") for r in damaged)
         per_class.append(
-            f"| {c}: {n} | {rates(rows, 'detection_rate')} | {rates(rows, 'detection_rate_deflection')} | "
-            f"{near} | {rates(plain, 'detection_rate_deflection')} |"
+            f"| {c}: {n} | {rates(rows, f'detection_rate_{c}')} | "
+            f"{rates(rows, f'detection_rate_deflection_{c}')} | "
+            f"{near} | {rates(plain, f'detection_rate_deflection_{c}')} |"
         )
     cfg = study.cfg()
     fleet = passage_setup(cfg).traffic

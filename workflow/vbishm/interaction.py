@@ -297,7 +297,7 @@ def _solve_bordered(eff: np.ndarray, rhs: np.ndarray, m: int) -> np.ndarray:
     d = eff[:, m:, m:]
     if m >= eff.shape[1] or not np.array_equal(d, np.broadcast_to(d[0], d.shape)):
         return np.linalg.solve(eff, rhs)
-    d_inv = np.linalg.inv(eff[0, m:, m:])
+    d_inv = np.linalg.inv(d[0])
     a, b, c = eff[:, :m, :m], eff[:, :m, m:], eff[:, m:, :m]
     e = d_inv @ c
     y = d_inv @ rhs[:, m:]

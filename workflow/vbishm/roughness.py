@@ -133,8 +133,10 @@ class RoadProfile:
         """Elevation (m) or slope (m/m) at ``start + spacing * arange(count)``, exactly."""
         if derivative not in (0, 1):
             raise ValueError("derivative must be 0 or 1")
-        elevation, slope = self.along(np.array([start], dtype=float), spacing, count)
-        return (elevation if derivative == 0 else slope)[:, 0]
+        c = self._coefficients(np.array([start], dtype=float))
+        if derivative == 1:
+            c = c * (2j * np.pi * self.frequencies)
+        return self._on_grid(c, spacing, count)[:, 0]
 
     def along(self, starts: np.ndarray, spacing: float, count: int) -> tuple[np.ndarray, np.ndarray]:
         """Elevation (m) and slope (m/m) at ``starts[j] + spacing * arange(count)``, exactly.
@@ -147,15 +149,23 @@ class RoadProfile:
         elevation, slope : ndarray, shape (count, starts.size)
         """
         starts = np.asarray(starts, dtype=float)
-        if self.frequencies.size == 0 or count == 0:
-            return np.zeros((count, starts.size)), np.zeros((count, starts.size))
-        # r(x_k) = Re sum_i c_i w^(i k): c_i carries amplitude, phase and the grid origin
-        origin = 2 * np.pi * np.multiply.outer(starts, self.frequencies)
-        c = self.amplitudes * np.exp(1j * (self.phases + origin))
-        c = np.concatenate([c, c * (2j * np.pi * self.frequencies)])  # elevations, then slopes
-        base = np.exp(2j * np.pi * self.frequencies[0] * spacing * np.arange(count))
-        values = (_chirp_sum(c, self.step * spacing, count) * base).real.T
+        c = self._coefficients(starts)
+        values = self._on_grid(np.concatenate([c, c * (2j * np.pi * self.frequencies)]), spacing, count)
         return values[:, : starts.size], values[:, starts.size :]
+
+    def _coefficients(self, starts: np.ndarray) -> np.ndarray:
+        """(start, frequency): r(x_k) = Re sum_i c_i w^(i k), c_i carrying amplitude, phase and
+        the grid's origin."""
+        return self.amplitudes * np.exp(
+            1j * (self.phases + 2 * np.pi * np.multiply.outer(starts, self.frequencies))
+        )
+
+    def _on_grid(self, c: np.ndarray, spacing: float, count: int) -> np.ndarray:
+        """(count, row) real parts of each row of coefficients ``c`` summed on the grid."""
+        if self.frequencies.size == 0 or count == 0:
+            return np.zeros((count, c.shape[0]))
+        base = np.exp(2j * np.pi * self.frequencies[0] * spacing * np.arange(count))
+        return (_chirp_sum(c, self.step * spacing, count) * base).real.T
 
 
 def _chirp_sum(c: np.ndarray, cycles: float, count: int) -> np.ndarray:

@@ -98,19 +98,16 @@ def fleet_variables(
 
 
 def fleet_of(
-    mats: ParameterMatrices,
-    res: DetectionResult,
-    existence_sensor: float,
-    deflection: dict[str, tuple] | None = None,
+    mats: ParameterMatrices, res: DetectionResult, existence_sensor: float, variables: dict[str, tuple]
 ) -> tuple[dict[str, Any], dict[str, tuple]]:
     """:func:`fleet_variables` of a study: the ARIMA distances at the existence sensor (m) and,
-    given the deflection family's variables (name -> (dims, values, ...)), its per-passage
-    statistics and their location errors."""
+    where the study's ``variables`` (name -> (dims, values, ...)) hold the deflection family's,
+    its per-passage statistics and their location errors."""
     s = int(np.argmin(np.abs(mats.sensor_x - existence_sensor)))
     per_passage = None
-    if deflection is not None:
+    if "deflection_statistic" in variables:
         centres = [st.centres for st in mats.states]
-        error = nearest_error(deflection["location_passage_deflection_m"][1], centres)
-        threshold = float(deflection["deflection_threshold"][1])
-        per_passage = (deflection["deflection_statistic"][1], threshold, error)
+        error = nearest_error(variables["location_passage_deflection_m"][1], centres)
+        threshold = float(variables["deflection_threshold"][1])
+        per_passage = (variables["deflection_statistic"][1], threshold, error)
     return fleet_variables(mats, res.mahalanobis_sq[:, :, s], res.threshold[s], per_passage)

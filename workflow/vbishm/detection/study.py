@@ -367,7 +367,7 @@ def build_dataset(
         )
         extra.update(more)
         ds.attrs.update(_deflection_attrs(deflection, zones))
-    fleet_coords, fleet = fleet_of(mats, res, existence_sensor, extra if deflection is not None else None)
+    fleet_coords, fleet = fleet_of(mats, res, existence_sensor, extra)
     extra.update(_variables(fleet))
     return ds.assign_coords(coords | fleet_coords).assign(extra)
 
