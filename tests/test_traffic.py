@@ -16,7 +16,8 @@ from vbishm.physics import passage_setup, traffic
 from vbishm.plan import Plan
 from vbishm.roughness import Roughness, road_profile
 from vbishm.trucks import ArticulatedTruck, RigidTruck
-from vbishm.vehicle import GRAVITY, HalfCar
+from vbishm.constants import GRAVITY
+from vbishm.vehicle import HalfCar
 
 SMOOTH = Roughness(k=None, smooth=True, approach_length=0.0)
 

@@ -5,7 +5,7 @@ runs in a circle (``tests/test_house.py`` checks both from the import statements
 """
 
 FLOORS: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("foundations", ("errors", "states", "records", "layout", "provenance", "digests")),
+    ("foundations", ("constants", "errors", "states", "records", "layout", "provenance", "digests")),
     (
         "models",
         ("bridge", "vehicle", "trucks", "traffic", "roughness", "environment", "sampling", "interaction"),

@@ -31,7 +31,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .errors import ParameterError, require_nonnegative, require_positive
-from .vehicle import GRAVITY, VehicleSystem
+from .constants import GRAVITY
+from .vehicle import VehicleSystem
 
 
 def _numbers(name: str, value, count: int | None = None) -> tuple[float, ...]:

@@ -20,10 +20,8 @@ from typing import Protocol
 
 import numpy as np
 
+from .constants import GRAVITY
 from .errors import ParameterError, require_nonnegative, require_positive
-
-GRAVITY = 9.81
-"""m s^-2; with it the H20-44 axle loads come out at 35.6 kN and 142.3 kN."""
 
 
 @dataclass(frozen=True, eq=False)

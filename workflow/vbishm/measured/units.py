@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-G = 9.80665
-"""m s-2 per g (standard gravity, CGPM 1901)."""
+from ..constants import GRAVITY as G
 
 FACTORS: dict[str, dict[str, float]] = {
     "acceleration": {
