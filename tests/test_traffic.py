@@ -9,6 +9,7 @@ import yaml
 from scipy import stats
 
 from vbishm.bridge import Bridge, modal_analysis
+from vbishm.constants import GRAVITY
 from vbishm.errors import ParameterError
 from vbishm.interaction import integrate
 from vbishm.passage import PassageSetup, Simulation, seed_sequence, simulate, simulate_on_road
@@ -16,7 +17,6 @@ from vbishm.physics import passage_setup, traffic
 from vbishm.plan import Plan
 from vbishm.roughness import Roughness, road_profile
 from vbishm.trucks import ArticulatedTruck, RigidTruck
-from vbishm.constants import GRAVITY
 from vbishm.vehicle import HalfCar
 
 SMOOTH = Roughness(k=None, smooth=True, approach_length=0.0)

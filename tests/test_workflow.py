@@ -802,17 +802,23 @@ def test_corrupt_feature_file_is_named_and_regenerated(copy_of, studies):
     assert_same_arrays({"f": again}, {"f": original})
 
 
-def test_valid_files_that_are_not_theirs_are_named_and_healed_in_one_rerun(copy_of, studies):
+@pytest.fixture(scope="module")
+def other_seed(tmp_path_factory):
+    """The tiny study under its own name with another seed, as another checkout would hold it."""
+    wd = make_workdir(tmp_path_factory.mktemp("seed8"), changed(lambda c: c["observations"].update(seed=8)))
+    snakemake(wd, "-j", "2", "detection")
+    return wd
+
+
+def test_valid_files_that_are_not_theirs_are_named_and_healed_in_one_rerun(copy_of, studies, other_seed):
     """A baseline feature file copied over another and a deflection file of another study pass
     every checksum; their attributes give them away, both are moved aside by one failing run,
     and the next run regenerates them bit for bit."""
     wd = copy_of()
     features = wd / "results/tiny/features/nominal/healthy/0/baseline"
     shutil.copy(features / "001.nc", features / "000.nc")
-    other = make_workdir(wd.parent / "other", changed(lambda c: c["observations"].update(seed=8)))
-    snakemake(other, "-j", "2", "features")
     foreign = "results/tiny/deflection/nominal/D1/0.4/test/001.nc"
-    shutil.copy(other / foreign, wd / foreign)
+    shutil.copy(other_seed / foreign, wd / foreign)
     out = snakemake(wd, "-j", "2", check=False)
     said = out.stdout + out.stderr
     assert out.returncode != 0
@@ -830,6 +836,43 @@ def test_valid_files_that_are_not_theirs_are_named_and_healed_in_one_rerun(copy_
         {"d": netcdf_arrays(wd / "results")["tiny/detection.nc"]},
         {"d": netcdf_arrays(studies["2"] / "results")["tiny/detection.nc"]},
     )
+
+
+def test_a_healthy_feature_file_over_a_damaged_one_is_named_and_healed(copy_of, studies):
+    wd = copy_of()
+    features = wd / "results/tiny/features/nominal"
+    shutil.copy(features / "healthy/0/test/001.nc", features / "D1/0.4/test/001.nc")
+    out = snakemake(wd, "-j", "2", check=False)
+    said = out.stdout + out.stderr
+    assert out.returncode != 0 and "D1/0.4/test/001.nc" in said, said[-3000:]
+    assert "its attributes say healthy/0/test/1, its path D1/0.4/test/1" in said, said[-3000:]
+    assert (features / "D1/0.4/test/001.nc.corrupt").exists()
+    snakemake(wd, "-j", "2")
+    assert_same_arrays(netcdf_arrays(studies["2"] / "results"), netcdf_arrays(wd / "results"))
+
+
+@pytest.mark.parametrize("name", ["detection.nc", "summary.csv"])
+def test_another_studys_detection_file_is_refused_and_made_again(copy_of, studies, other_seed, name):
+    """Another study's detection.nc or summary.csv, at this study's path with every checksum
+    sound: the figures and the report page refuse it, it is moved aside, and one plain run
+    makes the study again, captions included (the report page embeds the figures, whose
+    metadata name the folder they were drawn in)."""
+    wd = copy_of()
+    shutil.copy(other_seed / "results/tiny" / name, wd / "results/tiny" / name)
+    found = scrub(wd)  # the scrub says so too, from the study's run record
+    listed = f"results/tiny/{name}: not this study's file"
+    assert found.returncode == 1 and listed in found.stdout, found.stdout
+    out = snakemake(wd, "-j2", check=False)
+    said = out.stdout + out.stderr
+    assert out.returncode != 0 and name in said and "not this study's file" in said, said[-3000:]
+    assert (wd / "results/tiny" / f"{name}.corrupt").exists(), f"{name} was not moved aside"
+    snakemake(wd, "-j2")
+    assert_same_arrays(netcdf_arrays(studies["2"] / "results"), netcdf_arrays(wd / "results"))
+    captions = [p.relative_to(wd) for p in (wd / "results/tiny/figures").glob("*.rst")]
+    assert len(captions) >= 3
+    for rel in captions:
+        assert (wd / rel).read_text() == (studies["2"] / rel).read_text(), f"{rel} is not the clean run's"
+    assert planned_jobs(wd) == {}
 
 
 def test_a_passage_copied_over_another_is_resimulated_not_fitted(copy_of, studies):

@@ -10,6 +10,7 @@ LIBRARY = os.path.join(workflow.basedir, "workflow")
 sys.path.insert(0, LIBRARY)
 from vbishm import digests, guards
 from vbishm.plan import NOMINAL, Plan, canonical
+from vbishm.plan_identity import detection_settings, expected_settings
 from vbishm.plots import DETECTABILITY_FIGURES, DETECTION_FIGURES
 
 guards.use_library(LIBRARY)
@@ -68,3 +69,8 @@ def detect_input(wildcards):
 def monitor_input(wildcards):
     """Feature files of the healthy baseline and of the unknown records, in order."""
     return PLAN.monitoring_inputs()
+
+
+def aggregate_settings(wildcards, input):
+    """The settings digest the job's detection or detectability input must carry."""
+    return expected_settings(PLAN, os.path.relpath(input[0], PLAN.results))

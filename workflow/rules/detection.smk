@@ -20,7 +20,7 @@ rule detect:
         runtime=30,
     params:
         states=[st.as_dict() for st in PLAN.states],
-        detection=canonical(config["detection"]),
+        detection=detection_settings(PLAN),
         upstream=upstream_params,
         # measured states have as many records as were measured: shorter ones are padded
         pad=PLAN.measured,
@@ -51,7 +51,7 @@ use rule detect as detect_in_sample with:
     params:
         states=[st.as_dict() for st in PLAN.states],
         # the paper's protocol: the reference passages are the scored healthy ones
-        detection=canonical({**config["detection"], "reference": "in_sample"}),
+        detection=detection_settings(PLAN, in_sample=True),
         upstream=upstream_params,
         pad=PLAN.measured,
         excluded=PLAN.records.excluded_text() if PLAN.measured else [],
@@ -74,6 +74,8 @@ rule detectability:
     params:
         labels=list(PLAN.cells),
         overrides=[canonical(v) for v in PLAN.cells.values()],
+        # each cell's file is checked to be the study's
+        settings=[expected_settings(PLAN, f"cells/{c}/detection.nc") for c in PLAN.cells],
         code=CODE["detectability"],
     script:
         "../scripts/detectability.py"

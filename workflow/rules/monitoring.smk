@@ -20,7 +20,7 @@ rule monitor:
         mem_mb=2000,
         runtime=30,
     params:
-        detection=canonical(config["detection"]),
+        detection=detection_settings(PLAN),
         monitoring=canonical(config["monitoring"]),
         records=PLAN.monitored_records(),
         onset=PLAN.onset(),

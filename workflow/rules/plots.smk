@@ -35,6 +35,8 @@ rule plot_detection:
         runtime=5,
     params:
         style=canonical(config["plots"]),
+        # another study's detection file is refused (moved aside and made again)
+        settings=aggregate_settings,
         code=CODE["plot_detection"],
     script:
         "../scripts/plot_detection.py"
@@ -137,6 +139,7 @@ rule report_front:
         baseline=len(PLAN.baseline_keys()),
         # a measured study's records, by role (the description says what was measured)
         measured=PLAN.measured_description(),
+        settings=aggregate_settings,
         code=CODE["report_front"],
     script:
         "../scripts/report_front.py"

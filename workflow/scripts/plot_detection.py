@@ -8,6 +8,6 @@ with job_log(snakemake) as log:
 
     name = snakemake.wildcards.figure
     with regenerate_if_corrupt(log):
-        ds = open_dataset(snakemake.input[0])
+        ds = open_dataset(snakemake.input[0], settings=snakemake.params.settings)
     plots.FIGURES[name](ds, snakemake.output[0], plots.Style.from_config(snakemake.params.style))
     write_rst(snakemake.output[1], report.CAPTIONS[name](ds))

@@ -9,10 +9,12 @@ with job_log(snakemake) as log:
     from vbishm.detection.summary import read_summary
     from vbishm.files.store import open_dataset, read_all, write_rst
 
+    settings = snakemake.params.settings  # what the study's detection files must say they are
+    summary = snakemake.input.summary
     with regenerate_if_corrupt(log):  # every bad input moved aside at once
         ds, rows, monitoring = read_all(
-            lambda: open_dataset(snakemake.input.detection),
-            lambda: read_summary(snakemake.input.summary) if snakemake.input.summary else [],
+            lambda: open_dataset(snakemake.input.detection, settings=settings),
+            lambda: read_summary(summary, settings=settings) if summary else [],
             lambda: read_summary(snakemake.input.monitoring[0]) if snakemake.input.monitoring else None,
         )
     figures = {Path(f).stem: Path(f).read_bytes() for f in snakemake.input.figures}

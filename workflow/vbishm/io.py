@@ -12,6 +12,7 @@ would rerun every simulation.
 from .files.deflection_file import read_deflection, write_deflection
 from .files.detection_file import DETECTION_VARIABLES, LOCATION_VARIABLES, detection_dataset
 from .files.feature_file import FIT_VARIABLES, read_features, write_features
+from .files.identity import LAYOUT_ROLES, identity_mismatch
 from .files.passage_file import (
     MAX_ACCELERATION,
     PASSAGE_VARIABLES,
@@ -24,14 +25,12 @@ from .files.store import (
     COMPRESSION,
     FORMAT,
     IDENTITY_ATTRS,
-    LAYOUT_ROLES,
     OWN_ATTRS,
     CorruptFileError,
     atomic_path,
     checked,
     content_digest,
     flatten,
-    identity_mismatch,
     open_dataset,
     quarantine,
     upstream_attrs,

@@ -30,8 +30,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .errors import ParameterError, require_nonnegative, require_positive
 from .constants import GRAVITY
+from .errors import ParameterError, require_nonnegative, require_positive
 from .vehicle import VehicleSystem
 
 

@@ -9,7 +9,9 @@ unnoticed, and Snakemake trusts modification times, which bit rot keeps. The
 scrub reads everything: netCDF files through their content digest and every
 variable's Fletcher-32 checksum, the per-passage files also through their
 readers' range and identity checks; CSV tables and reStructuredText outputs
-through their digest line; PNG figures through every chunk's CRC. After
+through their digest line; PNG figures through every chunk's CRC; and the aggregates
+(``detection.nc``, ``summary.csv``, ``detectability.nc``) through the settings digest the
+study's plan gives them, rebuilt from its run record (``study.yaml``). After
 ``--quarantine`` a plain ``snakemake -j2`` makes the moved files again.
 """
 
@@ -24,7 +26,7 @@ from pathlib import Path
 from .files.deflection_file import read_deflection
 from .files.feature_file import read_features
 from .files.passage_file import read_passage
-from .files.store import CorruptFileError, check_rst, checked, quarantine, read_table
+from .files.store import CorruptFileError, check_rst, checked, open_dataset, quarantine, read_table
 
 SKIPPED = ("logs", "benchmarks")
 """Folders of a study that hold no results (a job's log and its timing)."""
@@ -72,6 +74,37 @@ def checker(path: Path) -> Callable[[Path], object] | None:
     return {".csv": read_table, ".rst": check_rst, ".png": check_png}.get(path.suffix)
 
 
+AGGREGATES = ("detection.nc", "summary.csv", "detectability.nc")
+"""The files whose settings must be the study's (a cell's, the in-sample pair, the map)."""
+
+
+def expected_settings(results: Path) -> Callable[[str], str] | None:
+    """The settings digest of each aggregate (by its path under ``results``), from the study's
+    plan as its run record gives it; None where there is no record, or it no longer plans
+    (a measured study's manifest moved away)."""
+    import yaml
+
+    from .errors import ParameterError
+    from .guards import RECORD
+    from .plan import Plan
+    from .plan_identity import expected_settings as of
+
+    try:
+        plan = Plan.from_config(yaml.safe_load((results / RECORD).read_text())["config"])
+    except (OSError, KeyError, TypeError, ValueError, ParameterError, yaml.YAMLError):
+        return None
+    return lambda relative: of(plan, relative)
+
+
+def _check_settings(path: Path, relative: str, settings: Callable[[str], str]) -> None:
+    from .detection.summary import read_summary
+
+    if path.suffix == ".nc":
+        open_dataset(path, settings=settings(relative))
+    else:
+        read_summary(path, settings=settings(relative))
+
+
 def study_files(results: Path) -> Iterator[Path]:
     """Every stored result of a study, in path order."""
     for path in sorted(results.rglob("*")):
@@ -83,8 +116,9 @@ def study_files(results: Path) -> Iterator[Path]:
 def scrub(results: str | Path) -> dict[str, str]:
     """Every bad file of a study (path -> why): corrupt, not the file its path names, or moved
     aside by an earlier check (``.corrupt``) and not made again yet."""
-    bad = {}
-    for path in study_files(Path(results)):
+    bad, results = {}, Path(results)
+    settings = expected_settings(results)
+    for path in study_files(results):
         if path.suffix == ".corrupt":  # moved aside earlier: bad until a run makes the file again
             if not path.with_suffix("").exists():
                 bad[str(path.with_suffix(""))] = f"missing: moved aside to {path.name}; a run makes it again"
@@ -94,6 +128,8 @@ def scrub(results: str | Path) -> dict[str, str]:
             continue
         try:
             check(path)
+            if settings is not None and path.name in AGGREGATES:
+                _check_settings(path, path.relative_to(results).as_posix(), settings)
         except CorruptFileError as exc:
             bad.update(exc.found)
     return bad

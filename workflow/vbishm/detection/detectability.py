@@ -5,8 +5,6 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from ..files.store import open_dataset
-
 CELL_METHOD_VARIABLES = (
     "location_error_arima_sum_m",
     "location_error_arima_robust_m",
@@ -20,9 +18,10 @@ CELL_METHOD_VARIABLES = (
 
 
 def gather_cells(
-    paths: Sequence[str], labels: Sequence[str], overrides: Sequence[Mapping[str, Any]], attrs=None
+    cells: Sequence[Any], labels: Sequence[str], overrides: Sequence[Mapping[str, Any]], attrs=None
 ):
-    """Stack per-cell detection files along ``cell`` (grid values as coordinates).
+    """Stack per-cell detection datasets (as :func:`vbishm.files.store.open_dataset` reads
+    them) along ``cell`` (grid values as coordinates).
 
     Keeps what a detectability map needs: AUC and detection rate per state and
     sensor, the threshold, and the states' case, severity and damage length.
@@ -30,8 +29,7 @@ def gather_cells(
     import xarray as xr
 
     parts = []
-    for path in paths:
-        ds = open_dataset(path)
+    for ds in cells:
         keep = ["auc", "detection_rate", "threshold", "damage_index", "n_valid"]
         keep += [v for v in CELL_METHOD_VARIABLES if v in ds]
         parts.append(ds[keep])

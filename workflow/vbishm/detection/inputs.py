@@ -16,7 +16,8 @@ import numpy as np
 
 from ..files.deflection_file import read_deflection
 from ..files.feature_file import read_features
-from ..files.store import CorruptFileError, identity_mismatch
+from ..files.identity import identity_mismatch
+from ..files.store import CorruptFileError
 from ..states import HEALTHY, State, severity_label
 from . import deflection as dfl
 

@@ -5,11 +5,13 @@ from __future__ import annotations
 import csv
 import json
 import os
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..files.store import read_table, writing_table
+from ..files.identity import SETTINGS_MARK, dataset_settings, settings_mismatch, table_settings
+from ..files.store import CorruptFileError, read_table, writing_table
 from ..states import existence_sensor, healthy_row
 
 SUMMARY_COLUMNS = (
@@ -269,6 +271,7 @@ def write_summary(ds, path: str | os.PathLike) -> None:
             ]
             if items:
                 fh.write(f"# {group}: " + "; ".join(items).replace(",", " ") + "\n")
+        fh.write(f"{SETTINGS_MARK}{dataset_settings(ds)}\n")  # its readers check it is the study's
         fh.write(
             f"# made by vbishm {ds.attrs.get('vbishm.version', '?')} "
             f"(git {ds.attrs.get('vbishm.git_commit', '?')}); damaged_length_m is the girder length "
@@ -282,7 +285,15 @@ def write_summary(ds, path: str | os.PathLike) -> None:
             writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
 
 
-def read_summary(path: str | os.PathLike, sealed: bool = True) -> list[dict[str, str]]:
+def read_summary(
+    path: str | os.PathLike, sealed: bool = True, settings: str | None = None
+) -> list[dict[str, str]]:
     """The rows of a summary CSV written by :func:`write_summary` (or by the monitoring), checked
-    against its digest line (``sealed``: a copy kept without its comments has none)."""
-    return read_table(path, sealed=sealed)
+    against its digest line (``sealed``: a copy kept without its comments has none) and, with
+    ``settings``, that its detection was made with the settings of that digest (the study's)."""
+    rows = read_table(path, sealed=sealed)
+    if settings is not None:
+        found = table_settings(Path(path).read_text(encoding="utf-8"))
+        if why := settings_mismatch(found, settings):
+            raise CorruptFileError(path, why)
+    return rows

@@ -8,7 +8,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .store import checked, flatten, identity_mismatch, require, set_attrs, variable, writing
+from .identity import identity_mismatch
+from .store import checked, flatten, require, set_attrs, variable, writing
 
 if TYPE_CHECKING:
     from ..records import Passage

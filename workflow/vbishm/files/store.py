@@ -29,8 +29,6 @@ from typing import Any
 
 import numpy as np
 
-from ..states import severity_label
-
 FORMAT = "NETCDF4"
 COMPRESSION = {"zlib": True, "complevel": 4, "shuffle": True, "fletcher32": True}
 CHECKSUM_ATTR = "content_sha256"
@@ -249,26 +247,6 @@ def variable(ds, name, dtype, dims, data, units=None, long_name=None, **extra):
     return var
 
 
-LAYOUT_ROLES = ("baseline", "test", "unknown")
-
-
-def identity_mismatch(path: str | os.PathLike, attrs: Mapping[str, Any]) -> str:
-    """How a passage's or feature file's own identity (case, severity, role, passage index)
-    differs from what its path names in the contract's ``<case>/<severity>/<role>/<seed>.nc``,
-    or "" (also for a path outside that layout, or a file that does not say)."""
-    p = Path(path)
-    if len(p.parts) < 4 or p.parts[-2] not in LAYOUT_ROLES or not p.stem.isdigit():
-        return ""
-    if not all(k in attrs for k in ("case", "severity", "role", "seed")):
-        return ""
-    named = (p.parts[-4], p.parts[-3], p.parts[-2], int(p.stem))
-    own = (str(attrs["case"]), severity_label(attrs["severity"]), str(attrs["role"]), int(attrs["seed"]))
-    if named == own:
-        return ""
-    said, path_says = "/".join(map(str, own)), "/".join(map(str, named))
-    return f"not the file its path names: its attributes say {said}, its path {path_says}"
-
-
 def write_dataset(ds, path: str | os.PathLike) -> None:
     """Write an xarray dataset (detection, detectability) with checksums, safely."""
     encoding = {
@@ -282,15 +260,21 @@ def write_dataset(ds, path: str | os.PathLike) -> None:
         seal(tmp)
 
 
-def open_dataset(path: str | os.PathLike):
-    """A detection or detectability file, checked (digest and Fletcher-32), loaded into memory."""
+def open_dataset(path: str | os.PathLike, settings: str | None = None):
+    """A detection or detectability file, checked (digest and Fletcher-32), loaded into memory;
+    with ``settings``, also that it was made with the settings of that digest (the study's)."""
     import xarray as xr
+
+    from .identity import dataset_settings, settings_mismatch
 
     with checked(path) as ds:
         for var in ds.variables.values():
             var[:]  # reading verifies every chunk's Fletcher-32
     with xr.open_dataset(path) as ds:
-        return ds.load()
+        ds = ds.load()
+    if settings is not None and (why := settings_mismatch(dataset_settings(ds), settings)):
+        raise CorruptFileError(path, why)
+    return ds
 
 
 def read_all(*readers: Callable[[], Any]) -> list[Any]:
