@@ -2,7 +2,7 @@
 
 Simulates the default study's passages in-process (20 baseline, 10 test per state), for the
 shipped cases at 40 % and 20 % and for positions and lengths that are not shipped, and fits the
-template as the workflow does (``vbishm.detection.study.deflection_variables``). Also with the
+template as the workflow does (``vbishm.detection.deflection_variables``). Also with the
 accelerometers' 5 % noise on the displacement sensors, and with double-integrated
 accelerations as the source. Prints one row per state with the target beside it.
 """
@@ -58,8 +58,8 @@ def _study(variant: str):
 def run(n_baseline: int = 20, n_test: int = 10) -> list[dict]:
     from vbishm.bridge import DamageZone, damaged_length
     from vbishm.detection import deflection as dfl
+    from vbishm.detection.deflection_variables import deflection_variables
     from vbishm.detection.inputs import DeflectionMatrices
-    from vbishm.detection.study import deflection_variables
     from vbishm.features.deflection import quasi_static
     from vbishm.passage import simulate
     from vbishm.states import HEALTHY_STATE, State

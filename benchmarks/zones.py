@@ -3,7 +3,7 @@
 Simulates the default study's passages in-process (20 baseline and 10 test passages per state,
 2 % displacement noise) for ``seeds`` study seeds, with two-zone, one-zone and healthy states
 that no shipped study contains, and runs the deflection family as the workflow does
-(``vbishm.detection.study.deflection_variables``). Prints one row per target with met or missed.
+(``vbishm.detection.deflection_variables``). Prints one row per target with met or missed.
 """
 
 from __future__ import annotations
@@ -46,8 +46,8 @@ def one_seed(seed: int, n_baseline: int = 20, n_test: int = 10) -> tuple[dict, f
 
     from vbishm import physics
     from vbishm.detection import deflection as dfl
+    from vbishm.detection.deflection_variables import deflection_variables
     from vbishm.detection.inputs import DeflectionMatrices
-    from vbishm.detection.study import deflection_variables
     from vbishm.features.deflection import quasi_static
     from vbishm.passage import simulate
 

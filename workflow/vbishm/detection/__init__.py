@@ -1,8 +1,16 @@
 """Detection: how far damaged passages' features lie from the healthy reference, and what follows.
 
 - :mod:`.mahalanobis`: reference statistics, distances, thresholds, rates and AUC;
-- :mod:`.location`: the location rules;
-- :mod:`.study`: a study's feature files grouped by state name, and the detection dataset.
+- :mod:`.compensation`: the weather taken out of the ARIMA family's distances;
+- :mod:`.location`: the ARIMA family's location rules;
+- :mod:`.deflection`, :mod:`.zones`, :mod:`.subspace`: the deflection family's existence,
+  location and extent, its zones with their intervals, and its healthy directions;
+- :mod:`.evidence`: when a state's passages establish damage;
+- :mod:`.inputs`: a study's feature files read, checked and grouped by state;
+- :mod:`.study`, :mod:`.variables`, :mod:`.deflection_variables`, :mod:`.by_class`: the
+  detection dataset;
+- :mod:`.summary`, :mod:`.detectability`, :mod:`.monitoring`: summary.csv, a grid's map,
+  and the control chart of unknown records.
 """
 
 from .mahalanobis import (

@@ -140,7 +140,7 @@ def deflection_chart(dm, unknown: np.ndarray, level: float, seed: int, rule: Ala
     """The deflection family's statistic of each unknown record (record, sensor, position)
     against its existence threshold, drawn as detection draws it (same seed, same baseline)."""
     from . import deflection as dfl
-    from .study import DEFLECTION_NULL_KEY
+    from .deflection_variables import DEFLECTION_NULL_KEY
 
     rng = np.random.default_rng(np.random.SeedSequence(int(seed), spawn_key=(DEFLECTION_NULL_KEY,)))
     r = dfl.assess(

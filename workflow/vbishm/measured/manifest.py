@@ -28,35 +28,24 @@ Every problem is a :class:`ManifestError` naming the manifest's row and file.
 from __future__ import annotations
 
 import csv
-import math
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
-from datetime import datetime
 from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-from ..errors import ParameterError
 from ..states import HEALTHY, State, severity_label
+from . import fields as fld
 from .declaration import spec
+from .fields import UNKNOWN, ManifestError
 
-UNKNOWN = "unknown"
-"""State label of monitoring records: distances are charted, not scored against a truth."""
 COLUMNS = (
     "file", "state", "role", "order", "speed", "weight", "temperature",
     "vehicle_class", "axle_spacings", "axle_loads",
 )  # fmt: skip
 REQUIRED = ("file", "state", "role", "order")
 ROLES = ("baseline", "test")
-
-
-class ManifestError(ParameterError):
-    """A manifest row, or the record it names, that cannot be ingested."""
-
-    def __init__(self, where: str, problem: str):
-        ValueError.__init__(self, f"{where}: {problem}")
-        self.name, self.value, self.allowed = where, None, problem
 
 
 @dataclass(frozen=True)
@@ -153,49 +142,6 @@ def _rows(path: Path) -> list[tuple[int, dict[str, Any]]]:
     return [(lines[i + 1][0], row) for i, row in enumerate(reader)]
 
 
-def _number(value: Any, where: str, name: str, positive: bool = True) -> float | None:
-    if value is None or str(value).strip() == "":
-        return None
-    try:
-        x = float(value)
-    except ValueError:
-        raise ManifestError(where, f"{name} {value!r} is not a number") from None
-    if not math.isfinite(x) or (positive and x <= 0):
-        raise ManifestError(where, f"{name} {value!r} must be a finite number > 0")
-    return x
-
-
-def _order(value: Any, where: str) -> tuple[str, float, str]:
-    """(text, sort key, kind): a number, or an ISO 8601 time (key: POSIX seconds)."""
-    text = str(value).strip()
-    try:
-        return text, float(text), "number"
-    except ValueError:
-        pass
-    try:
-        return text, datetime.fromisoformat(text.replace("Z", "+00:00")).timestamp(), "time"
-    except ValueError:
-        raise ManifestError(where, f"order {text!r} is neither a number nor an ISO 8601 time") from None
-
-
-def _state(text: str, where: str) -> tuple[str, float]:
-    text = str(text).strip()
-    if text in (HEALTHY, UNKNOWN):
-        return text, 0.0 if text == HEALTHY else math.nan
-    case, _, sev = text.partition("/")
-    try:
-        severity = float(sev)
-    except ValueError:
-        severity = math.nan
-    if not case or not 0 < severity < 1 or case in (HEALTHY, UNKNOWN) or not case[0].isalpha():
-        raise ManifestError(
-            where,
-            f"state {text!r} must be {HEALTHY!r}, {UNKNOWN!r} or <case>/<severity> with a case name "
-            "starting with a letter and a severity in (0, 1), e.g. D1/0.3",
-        )
-    return case, severity
-
-
 def plan(section: Mapping[str, Any]) -> Plan:
     """Read and check the manifest; apply the ``select`` rules; label the records.
 
@@ -251,71 +197,20 @@ def _record(path: Path, row: int, fields: Mapping[str, Any]) -> tuple[Record, st
     target = path.parent / file
     if not file or not target.is_file():
         raise ManifestError(where, f"file {str(target)!r} does not exist")
-    case, severity = _state(fields["state"], where)
+    case, severity = fld.state(fields["state"], where)
     role = str(fields["role"]).strip()
     if role not in ROLES:
         raise ManifestError(where, f"role {role!r} must be one of {ROLES}")
     if role == "baseline" and case != HEALTHY:
         raise ManifestError(where, f"a baseline record is {HEALTHY!r} (this one is {fields['state']!r})")
-    order, key, kind = _order(fields["order"], where)
-    speed, weight = (_number(fields.get(k), where, k) for k in ("speed", "weight"))
-    temperature = _temperature(fields, where)
+    order, key, kind = fld.order(fields["order"], where)
+    speed, weight = (fld.number(fields.get(k), where, k) for k in ("speed", "weight"))
+    temperature = fld.temperature(fields, where)
     resolved = os.path.normpath(str(target))
     vehicle_class = str(fields.get("vehicle_class") or "").strip() or None
-    spacings, loads = _axles(fields, where)
+    spacings, loads = fld.axles(fields, where)
     record = Record(row, file, resolved, case, severity, role, order, key, speed, weight, temperature)
     return replace(record, vehicle_class=vehicle_class, axle_spacings=spacings, axle_loads=loads), kind
-
-
-def _axles(
-    fields: Mapping[str, Any], where: str
-) -> tuple[tuple[float, ...] | None, tuple[float, ...] | None]:
-    """The row's weigh-in-motion axle spacings (m) and loads (kN); None where the manifest has neither."""
-    present = [k for k in ("axle_spacings", "axle_loads") if k in fields]
-    if not present:
-        return None, None
-    if len(present) == 1:
-        raise ManifestError(
-            where, f"{present[0]} without {({'axle_spacings', 'axle_loads'} - set(present)).pop()}"
-        )
-    lists = []
-    for key in ("axle_spacings", "axle_loads"):
-        value = fields[key]
-        text = " ".join(str(v) for v in value) if isinstance(value, list | tuple) else str(value or "")
-        words = text.replace(";", " ").split()
-        if not words:
-            raise ManifestError(where, f"{key} missing: a manifest with axle columns needs them on every row")
-        numbers = [_number(w, where, key) for w in words]
-        lists.append(tuple(numbers))
-    spacings, loads = lists
-    if len(loads) != len(spacings) + 1:
-        raise ManifestError(
-            where,
-            f"{len(loads)} axle loads and {len(spacings)} spacings: a load per axle, one more than spacings",
-        )
-    return spacings, loads
-
-
-TEMPERATURE_RANGE_C = (-60.0, 60.0)
-"""°C: a deck temperature outside it is a unit or sign mistake (vbishm.environment's range)."""
-
-
-def _temperature(fields: Mapping[str, Any], where: str) -> float | None:
-    """The row's measured deck temperature, °C; None where the manifest has no such column."""
-    if "temperature" not in fields:
-        return None
-    value = fields["temperature"]
-    t = _number(value, where, "temperature", positive=False)
-    if t is None:
-        raise ManifestError(
-            where, "temperature missing: a manifest with a temperature column needs it on every row"
-        )
-    lo, hi = TEMPERATURE_RANGE_C
-    if not lo <= t <= hi:
-        raise ManifestError(
-            where, f"temperature {value!r} °C outside [{lo:g}, {hi:g}] (a unit or sign mistake?)"
-        )
-    return t
 
 
 def _excluded(record: Record, select: Mapping[str, tuple[float, float]]) -> str | None:
