@@ -85,9 +85,13 @@ def settings_mismatch(found: str | None, expected: str) -> str:
     """Why an aggregate made with settings ``found`` is not the study's (``expected``), or ""."""
     if found == expected:
         return ""
-    said = f"made with settings {found}" if found else "no settings digest"
+    if not found:
+        return (
+            f"not this study's file as far as it says: it has no settings digest (this study's "
+            f"is {expected}); made by an older vbishm or copied in from elsewhere"
+        )
     return (
-        f"not this study's file: {said}, this study's are {expected} "
+        f"not this study's file: made with settings {found}, this study's are {expected} "
         "(another study's file, or one copied in from elsewhere)"
     )
 

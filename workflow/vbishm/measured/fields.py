@@ -70,9 +70,7 @@ def state(text: str, where: str) -> tuple[str, float]:
     return case, severity
 
 
-def axles(
-    fields: Mapping[str, Any], where: str
-) -> tuple[tuple[float, ...] | None, tuple[float, ...] | None]:
+def axles(fields: Mapping[str, Any], where: str) -> tuple[tuple[float, ...] | None, tuple[float, ...] | None]:
     """The row's weigh-in-motion axle spacings (m) and loads (kN); None where the manifest has neither."""
     present = [k for k in ("axle_spacings", "axle_loads") if k in fields]
     if not present:
