@@ -114,3 +114,19 @@ def test_a_stale_kernel_build_is_detected(tmp_path):
         fh.write("\n/* an edit */\n")
     out = run(check, tmp_path, **env).stdout
     assert "stale" in out and "_arma.c" in out, out
+
+
+def test_a_wheel_holds_every_module_of_the_library(no_compiler, tmp_path):
+    """``pip install .`` (not editable) installs from a wheel: every module of the library must
+    be in it (a hand-kept package list once left vbishm.files and vbishm.plots out)."""
+    src = checkout_without_kernel(tmp_path / "src")
+    wheel_of = [no_compiler["python"], "-m", "pip", "wheel", "--no-deps", "-w", tmp_path, src]
+    out = run(wheel_of, tmp_path, 600, CC="no-such-cc", PATH=no_compiler["path"])
+    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
+    import zipfile
+
+    (wheel,) = tmp_path.glob("vbishm-*.whl")
+    held = {n for n in zipfile.ZipFile(wheel).namelist() if n.startswith("vbishm/") and n.endswith(".py")}
+    library = src / "workflow"
+    sources = {p.relative_to(library).as_posix() for p in (library / "vbishm").rglob("*.py")}
+    assert sources - held == set(), f"modules missing from the wheel: {sorted(sources - held)}"
