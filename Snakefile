@@ -22,6 +22,15 @@ report: "workflow/report/workflow.rst"
 include: "workflow/rules/common.smk"
 
 
+# who owns the results folder (results/<study>/study.yaml); at the end, the answer per state
+onstart:
+    guards.record_run(config, PLAN.results, workflow)
+
+
+onsuccess:
+    print(guards.headline(PLAN.results))
+
+
 wildcard_constraints:
     cell=r"[A-Za-z0-9_.=,+-]+",
     case=r"[A-Za-z][A-Za-z0-9_-]*",
@@ -52,7 +61,8 @@ include: "workflow/rules/plots.smk"
 rule all:
     default_target: True
     input:
-        rules.passages.input,
+        # the records too, unless they are dropped once fitted (keep_records: false)
+        rules.passages.input if config["keep_records"] else [],
         rules.features.input,
         results("order_selection.csv"),
         PLAN.cell_outputs,

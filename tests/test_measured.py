@@ -691,3 +691,10 @@ def test_an_exported_fleet_study_gives_the_same_conditioned_deflection(tmp_path)
         ):
             # kN in the manifest: the loads come back within a rounding of the simulated study's
             np.testing.assert_allclose(a[name].values, b[name].values, rtol=1e-6, err_msg=name)
+
+
+def test_the_export_refuses_a_study_that_drops_its_records(tmp_path):
+    from vbishm.measured.export import export
+
+    with pytest.raises(SystemExit, match=r"keep_records: false.*keep_records: true"):
+        export(tmp_path / "results/tiny", tmp_path / "out", {"keep_records": False})

@@ -533,6 +533,40 @@ def test_two_studies_run_side_by_side_in_one_checkout_as_alone(studies, other_al
     assert_same_arrays({k: v for k, v in arrays.items() if k.startswith("tiny-b/")}, other_alone)
 
 
+def test_the_predicted_disk_is_the_studys_within_a_fifth(studies):
+    """The study-size line's disk, from the config alone, against the files the tiny study wrote
+    (another bridge, speed and sensor count than the default study the model was fitted on)."""
+    from vbishm import config
+    from vbishm.plan import Plan
+
+    predicted, _ = config.validate(Plan.from_file(studies["2"] / "config/config.yaml").config)
+    results = studies["2"] / "results/tiny"
+    files = [p for d in ("passages", "features", "deflection") for p in (results / d).rglob("*.nc")]
+    stored = sum(p.stat().st_size for p in files)
+    assert predicted.disk_mb == pytest.approx(stored / 1e6, rel=0.2), (predicted.disk_mb, stored / 1e6)
+
+
+def test_a_study_that_drops_its_records_gives_the_same_results_and_heals(studies, tmp_path):
+    """keep_records: false: every passage file is gone once fitted, the results are the kept
+    study's bytes, a plain rerun does nothing, and a feature file moved aside is made again
+    from its passage simulated anew."""
+    wd = make_workdir(tmp_path / "dropped", changed(lambda c: c.update(keep_records=False)))
+    out = snakemake(wd, "-j2")
+    assert "(records dropped once fitted)" in out.stdout + out.stderr
+    results = wd / "results/tiny"
+    assert not list((results / "passages").rglob("*.nc")), "passage files were kept"
+    kept = netcdf_arrays(studies["2"] / "results/tiny")
+    dropped = netcdf_arrays(results)
+    assert_same_arrays(dropped, {k: v for k, v in kept.items() if not k.startswith("passages/")})
+    assert planned_jobs(wd) == {}
+    feature = results / "features/nominal/D1/0.4/test/001.nc"
+    feature.rename(feature.with_name("001.nc.corrupt"))
+    assert planned_jobs(wd).get("simulate_passage") == 1
+    snakemake(wd, "-j2")
+    assert_same_arrays(netcdf_arrays(results), dropped)
+    assert not list((results / "passages").rglob("*.nc"))
+
+
 def test_grid_study_runs_and_growing_the_grid_runs_only_new_cells(tmp_path):
     import xarray as xr
 

@@ -33,12 +33,9 @@ def results(path):
     return PLAN.path(path)
 
 
-onstart:
-    guards.record_run(config, PLAN.results, workflow)
-
-
-onsuccess:
-    print(guards.headline(PLAN.results))
+def records(paths):
+    """Passage files: kept, or with ``keep_records: false`` temporary (made again on demand)."""
+    return paths if config["keep_records"] else temp(paths)
 
 
 def physics_params(wildcards):

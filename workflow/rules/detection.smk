@@ -75,7 +75,9 @@ rule detectability:
         labels=list(PLAN.cells),
         overrides=[canonical(v) for v in PLAN.cells.values()],
         # each cell's file is checked to be the study's
-        settings=[expected_settings(PLAN, f"cells/{c}/detection.nc") for c in PLAN.cells],
+        settings=[
+            expected_settings(PLAN, f"cells/{c}/detection.nc") for c in PLAN.cells
+        ],
         code=CODE["detectability"],
     script:
         "../scripts/detectability.py"

@@ -7,7 +7,7 @@ rule ingest_record:
     input:
         lambda wildcards: record(wildcards).path,
     output:
-        results("passages/{cell}/{case}/{severity}/{role}/{seed}.nc"),
+        records(results("passages/{cell}/{case}/{severity}/{role}/{seed}.nc")),
     log:
         results("logs/ingest/{cell}/{case}/{severity}/{role}/{seed}.log"),
     benchmark:

@@ -8,8 +8,10 @@ for bundle in PLAN.bundles():
         name:
             f"simulate_passage{bundle.suffix}"
         output:
-            bundle.outputs(
-                results("passages/{cell}/{case}/{severity}/{role}/{seed}.nc")
+            records(
+                bundle.outputs(
+                    results("passages/{cell}/{case}/{severity}/{role}/{seed}.nc")
+                )
             ),
         log:
             bundle.log(

@@ -442,6 +442,13 @@ properties:
       passages simulated (and fitted) per job. 1: one job, and one cached rerun, per passage;
       more: bundles of one state's consecutive passages, for clusters, where every job costs
       seconds. Changes no result (top level, so that `--config passages_per_job=50` is a number)
+  keep_records:
+    type: boolean
+    default: true
+    description: >-
+      keep every passage file (the simulated or ingested records). false: a passage file is
+      deleted once its features are fitted (Snakemake temp()), and made again when a rerun
+      needs it; the features, detection and figures are kept (top level, for --config)
   plots:
     type: object
     additionalProperties: false

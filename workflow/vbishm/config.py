@@ -30,8 +30,12 @@ from .size import (
     AGGREGATE_JOBS,
     MAX_JOBS,
     StudySize,
+    passage_cpu_s,
     passage_file_mb,
     passage_stages,
+    study_cpu_s,
+    study_disk_mb,
+    typical_samples,
 )
 from .weather_checks import check_weather
 
@@ -239,25 +243,7 @@ def validate(cfg: Mapping[str, Any]) -> tuple[StudySize, list[str]]:
         )
     _check_plots(cfg)
     _check_engine(spec)
-    obs = cfg["observations"]
-    n_states = 1 + len(cfg["damage"]["cases"]) * len(cfg["damage"]["severities"])
-    passages = len(cells) * (obs["baseline"] + n_states * obs["test"])
-    # one job per passage and stage, or per bundle of passages_per_job passages
-    per_job = int(cfg.get("passages_per_job", 1))
-    bundles = len(cells) * (-(-obs["baseline"] // per_job) + n_states * -(-obs["test"] // per_job))
-    stages = passage_stages(cfg["features"].get("deflection", {}).get("enabled", False))
-    # a cell's detection and summary each, and the aggregates
-    jobs = stages * bundles + 2 * len(cells) + AGGREGATE_JOBS
-    if jobs > MAX_JOBS:
-        raise ParameterError(
-            "observations.baseline / observations.test / grid",
-            f"{passages} passages, {jobs} jobs",
-            f"a study of at most {MAX_JOBS} jobs (split it into several studies)",
-        )
-    samples = min(c[1] for c in checked)
-    disk = passages * passage_file_mb(samples, len(setup.sensors))
-    size = StudySize(len(cells), n_states, passages, jobs, samples, max(c[2] for c in checked), disk)
-    return size, warnings
+    return study_size(cfg, len(cells), checked, setup), warnings
 
 
 def check_duplicate_keys(path: str) -> None:
@@ -295,3 +281,29 @@ def check_duplicate_keys(path: str) -> None:
                 exc.problem,
                 "plain YAML (numbers, strings, lists, mappings): tags such as !!python/object are refused",
             ) from None
+
+
+def study_size(cfg: Mapping[str, Any], n_cells: int, checked: list, setup: PassageSetup) -> StudySize:
+    """A simulated study's passages, jobs, memory, disk and time (``checked``: each cell's
+    :func:`~vbishm.physics_checks.check_cell`), refused beyond :data:`~vbishm.size.MAX_JOBS`."""
+    obs = cfg["observations"]
+    n_states = 1 + len(cfg["damage"]["cases"]) * len(cfg["damage"]["severities"])
+    passages = n_cells * (obs["baseline"] + n_states * obs["test"])
+    # one job per passage and stage, or per bundle of passages_per_job passages
+    per_job = int(cfg.get("passages_per_job", 1))
+    bundles = n_cells * (-(-obs["baseline"] // per_job) + n_states * -(-obs["test"] // per_job))
+    stages = passage_stages(cfg["features"].get("deflection", {}).get("enabled", False))
+    # a cell's detection and summary each, and the aggregates
+    jobs = stages * bundles + 2 * n_cells + AGGREGATE_JOBS
+    if jobs > MAX_JOBS:
+        raise ParameterError(
+            "observations.baseline / observations.test / grid",
+            f"{passages} passages, {jobs} jobs",
+            f"a study of at most {MAX_JOBS} jobs (split it into several studies)",
+        )
+    samples, deflection = min(c[1] for c in checked), stages == passage_stages(True)
+    passage_mb = passage_file_mb(typical_samples(setup), len(setup.sensors), setup.road_length())
+    keep = bool(cfg.get("keep_records", True))
+    cpu = study_cpu_s(passages, jobs, n_cells, passage_cpu_s(setup, deflection))
+    memory, disk = max(c[2] for c in checked), study_disk_mb(passages, passage_mb, keep)
+    return StudySize(n_cells, n_states, passages, jobs, samples, memory, disk, cpu, keep)

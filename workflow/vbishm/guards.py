@@ -134,10 +134,25 @@ def check_study(cfg: Mapping[str, Any], results: str, workflow) -> Any:
             hold_study(cfg["study"])
             remove_stale_locks()
         check_results_owner(cfg, Path(results), _config_files(workflow))
-        _say(size.describe(cfg["study"]))
+        _say(size.describe(cfg["study"], _cores(workflow)))
         for text in warnings:
             _say(f"Warning: {text}")
     return size
+
+
+def _cores(workflow) -> int | None:
+    """How many jobs the run may run at once, as Snakemake knows it when it parses the
+    workflow (Snakemake 9 holds ``-j N`` as ``_nodes``, ``--cores N`` as ``_cores``)."""
+    counts = []
+    for name in ("_cores", "_nodes"):
+        try:
+            value = workflow.global_resources[name]
+        except (AttributeError, KeyError, TypeError):
+            continue
+        value = getattr(value, "value", value)
+        if isinstance(value, int) and value > 0:
+            counts.append(value)
+    return max(counts) if counts else None
 
 
 def _config_files(workflow) -> list[str]:

@@ -1,4 +1,4 @@
-"""What a study will cost, predicted from its config before any job runs: jobs, memory, disk."""
+"""What a study will cost, predicted from its config before any job runs: jobs, memory, disk, time."""
 
 from __future__ import annotations
 
@@ -26,13 +26,31 @@ class StudySize:
     job_memory_mb: float
     """Peak memory of the largest simulation job."""
     disk_mb: float
+    """The study's stored files when it is complete (without the records: ``keep_records``)."""
+    cpu_s: float = 0.0
+    """CPU time of all its jobs on this project's reference machine (0: not predicted)."""
+    keeps_records: bool = True
 
-    def describe(self, name: str) -> str:
-        return (
+    def describe(self, name: str, cores: int | None = None) -> str:
+        """The study-size line printed before any job; with ``cores``, the wall time at -j cores."""
+        records = "" if self.keeps_records else " (records dropped once fitted)"
+        text = (
             f"study {name}: {self.cells} cell(s) x {self.states} states, {self.passages} passages, "
             f"{self.jobs} jobs; records of >= {self.samples} samples; "
             f"passage jobs need <= {self.job_memory_mb:.0f} MB; about {self.disk_mb:.0f} MB on disk"
+            f"{records}"
         )
+        if self.cpu_s > 0:
+            text += f"; about {_duration(self.cpu_s)} of CPU"
+            if cores:
+                text += f", {_duration(self.cpu_s / cores)} at -j{cores}"
+        return text
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    return f"{seconds / 60:.0f} min" if seconds < 5400 else f"{seconds / 3600:.1f} h"
 
 
 def simulation_memory_mb(setup: PassageSetup) -> float:
@@ -67,10 +85,16 @@ def record_samples(setup: PassageSetup) -> int:
     return int(seconds * sim.sampling_rate) + 1
 
 
-PASSAGE_FILE_OVERHEAD_BYTES = 40_000
-"""A passage file's fixed size (metadata, coordinates, road profile), measured on the default study."""
-COMPRESSION_RATIO = 2.0
-"""zlib level 4 with shuffle on the records: about 2x."""
+PASSAGE_FILE_OVERHEAD_BYTES = 31_000
+"""A passage file's fixed size (metadata, coordinates, modes)."""
+RECORD_BYTES_PER_SAMPLE = 7.0
+"""Stored bytes per float64 sample of a noisy record: zlib with shuffle keeps about 87 %."""
+ROAD_BYTES_PER_M = 800.0
+"""The stored road profile: a random float64 elevation every ``passage.ROAD_GRID`` (0.01 m),
+which zlib cannot shrink. These three fit the passage files of six shipped studies (3-9
+sensors, 219-561 samples, 64-96 m of road) within 1.5 %."""
+FEATURE_FILES_BYTES = 70_000
+"""A passage's feature and deflection files (42 + 28 kB on the default study)."""
 AGGREGATE_JOBS = 10
 """Jobs beyond the passage stages: order selection, detection, figures, the report."""
 
@@ -82,9 +106,57 @@ def passage_stages(deflection: bool) -> int:
 
 def records_mb(samples: int, n_sensor: int) -> float:
     """Stored size of one passage's records, MB: acceleration and displacement, float64, compressed."""
-    return 8 * 2 * n_sensor * samples / COMPRESSION_RATIO / 1e6
+    return RECORD_BYTES_PER_SAMPLE * 2 * n_sensor * samples / 1e6
 
 
-def passage_file_mb(samples: int, n_sensor: int) -> float:
-    """Stored size of one passage file, MB."""
-    return records_mb(samples, n_sensor) + PASSAGE_FILE_OVERHEAD_BYTES / 1e6
+def passage_file_mb(samples: int, n_sensor: int, road_m: float = 0.0) -> float:
+    """Stored size of one passage file, MB: its records, its road profile (``road_m`` long, m)
+    and its fixed part."""
+    return records_mb(samples, n_sensor) + (ROAD_BYTES_PER_M * road_m + PASSAGE_FILE_OVERHEAD_BYTES) / 1e6
+
+
+def study_disk_mb(passages: int, passage_mb: float, keep_records: bool) -> float:
+    """A complete study's stored files, MB: per passage its features, and its records if kept."""
+    return passages * ((passage_mb if keep_records else 0.0) + FEATURE_FILES_BYTES / 1e6)
+
+
+JOB_START_S = 0.25
+"""CPU time of one job before and after its work: a fresh Python with numpy, netCDF4 and the
+script's preamble (``benchmarks/run.py --only jobs``: 0.23-0.24 s a job on the reference
+machine, the 2-core one these numbers were measured on)."""
+SIMULATION_S_PER_DOF_STEP = 1.3e-6
+"""The integrator's CPU time per time step and coupled DOF (the default passage: 0.078 s for
+7,400 steps of 8 DOFs; the five-axle truck's 12 DOFs take 1.65x, this model says 1.5x)."""
+SIMULATION_PASSAGE_S = 0.12
+"""A simulation's work besides the integrator: the modes, the road, the file written."""
+FIT_S_PER_SENSOR = 0.02
+"""One sensor's ARIMA fit and ADF tests with the kalman engine, its share of the file I/O."""
+DEFLECTION_S = 0.06
+"""One passage's quasi-static deflection feature: the record read, filtered and written."""
+AGGREGATE_S = 30.0
+"""Order selection, detection, figures and the report of a one-cell study.
+
+The per-passage numbers are the jobs' own wall times (``results/<study>/benchmarks/``) of
+the default, seasons, traffic and detectability studies, less :data:`JOB_START_S` a job."""
+
+
+def passage_cpu_s(setup: PassageSetup, deflection: bool) -> float:
+    """CPU time of one passage's work at the study's nominal speed, job start-ups left out."""
+    seconds = (setup.roughness.approach_length + setup.bridge.span + sum(setup.vehicle_lengths) / 2) / (
+        setup.operation.speed
+    ) + setup.simulation.free_vibration
+    dofs = setup.bridge.n_modes + setup.vehicle_dofs * (1 + setup.lanes_with_flow)
+    simulate = SIMULATION_PASSAGE_S + SIMULATION_S_PER_DOF_STEP * dofs * seconds / setup.simulation.time_step
+    return simulate + FIT_S_PER_SENSOR * len(setup.sensors) + (DEFLECTION_S if deflection else 0.0)
+
+
+def study_cpu_s(passages: int, jobs: int, cells: int, passage_s: float) -> float:
+    """CPU time of a whole study: every passage's work, every job's start-up, the aggregates."""
+    return passages * passage_s + jobs * JOB_START_S + cells * AGGREGATE_S
+
+
+def typical_samples(setup: PassageSetup) -> int:
+    """Samples of a record at the study's nominal speed and mean wheelbase (for disk)."""
+    sim, wheelbase = setup.simulation, sum(setup.vehicle_lengths) / 2
+    seconds = (setup.bridge.span + wheelbase) / setup.operation.speed + sim.free_vibration
+    return int(seconds * sim.sampling_rate) + 1

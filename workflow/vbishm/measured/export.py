@@ -84,6 +84,11 @@ def export(
 
     spec = DeflectionSpec.from_config(cfg.get("features", {}).get("deflection", {}))
 
+    if cfg.get("keep_records") is False:
+        raise SystemExit(
+            f"{results}: the study drops its records once fitted (keep_records: false); run it "
+            "with keep_records: true to export them"
+        )
     passages = _passages(results)
     if not passages:
         raise SystemExit(f"{results}: no passages under passages/nominal (run the simulated study first)")

@@ -83,7 +83,7 @@ def validate(cfg: Mapping[str, Any]):
     from ..features.arima import ArimaSpec, minimum_samples
     from ..features.deflection import DeflectionSpec
     from ..physics import passage_setup
-    from ..size import AGGREGATE_JOBS, StudySize, passage_stages, records_mb
+    from ..size import AGGREGATE_JOBS, StudySize, passage_stages, records_mb, study_disk_mb
 
     if cfg.get("grid"):
         raise ParameterError("grid", dict(cfg["grid"]), "empty in a measured study (one bridge was measured)")
@@ -118,9 +118,11 @@ def validate(cfg: Mapping[str, Any]):
             )
     samples = min(c.samples for c in found.values())
     n = len(p.records)
-    disk = sum(records_mb(c.samples, len(s.sensor_x)) for c in found.values())
+    keep = bool(cfg.get("keep_records", True))
+    records = sum(records_mb(c.samples, len(s.sensor_x)) for c in found.values()) if keep else 0.0
+    disk = records + study_disk_mb(n, 0.0, keep_records=False)  # the features of every record
     jobs = passage_stages(deflection.enabled) * n + AGGREGATE_JOBS
-    size = StudySize(1, len(states), n, jobs, samples, INGEST_MEMORY_MB, disk)
+    size = StudySize(1, len(states), n, jobs, samples, INGEST_MEMORY_MB, disk, keeps_records=keep)
     warnings = (
         [f"{len(p.excluded)} record(s) excluded by measured.select (listed in summary.csv):"]
         if p.excluded
