@@ -155,47 +155,63 @@ def location_methods(ds, path: str | os.PathLike, style: Style = DEFAULT_STYLE) 
 
 
 def deflection_change(ds, path: str | os.PathLike, style: Style = DEFAULT_STYLE) -> None:
-    """One damaged state's mean deflection change across positions and sensors, beside the fitted template."""
+    """One damaged state's mean deflection change across positions and sensors, beside the model
+    fitted to it: every zone found, each its template scaled by its extent (the state with
+    the most zones found, then the farthest off midspan)."""
     from ..detection.deflection import Vehicle, filtered, templates
 
     states = [k for k in damaged_rows(ds) if np.isfinite(ds.location_deflection_m.values[k])]
     span = float(ds.attrs.get("deflection.span", 50.0))
 
-    def off_midspan(i):  # an off-midspan case shows what the ARIMA features cannot
+    def off_midspan(i):  # several zones, or one off midspan, show what the ARIMA features cannot
         centres = [float(c) for c in str(ds.damage_centres.values[i]).split(",") if c]
-        return (max(abs(c - span / 2) for c in centres) if centres else 0.0, float(ds.severity.values[i]))
+        found = int(ds.zones_deflection.values[i]) if "zones_deflection" in ds else 0
+        off = max(abs(c - span / 2) for c in centres) if centres else 0.0
+        return (found, off, float(ds.severity.values[i]))
 
     k = max(states or damaged_rows(ds), key=off_midspan)
     fig, axes = _figure(style, 1, 2, sharey=True)
     change = ds.deflection_change.values[k] * 1e3
     x, pos = ds.sensor_x.values, ds.position.values
-    est = float(ds.location_deflection_m.values[k])
-    if np.isfinite(est):
+    centres, extents = _fitted_zones(ds, k)
+    if centres.size:
         veh = Vehicle(
             tuple(np.atleast_1d(ds.attrs["deflection.axle_offsets"])),
             tuple(np.atleast_1d(ds.attrs["deflection.axle_loads"])),
         )
-        g = templates(np.array([est]), x, pos, veh, float(ds.attrs["deflection.span"]))
+        g = templates(centres, x, pos, veh, float(ds.attrs["deflection.span"]))
         cutoff = float(ds.attrs.get("deflection.cutoff_per_m", 0.0))
-        g = (filtered(g, pos, cutoff) if cutoff > 0 else g)[0]
-        amp = float(ds.extent_deflection_m.values[k]) / float(ds.attrs["deflection.flexural_rigidity"])
-        fitted = amp * g * 1e3
+        g = filtered(g, pos, cutoff) if cutoff > 0 else g
+        # the model the zones were fitted with: each zone's template scaled by its extent
+        amplitudes = extents / float(ds.attrs["deflection.flexural_rigidity"])
+        fitted = np.tensordot(amplitudes, g, axes=1) * 1e3
     else:
         fitted = np.full_like(change, np.nan)
     for i in range(x.size):
         colour = PALETTE[i % len(PALETTE)]
         axes[0, 0].plot(pos, change[i], color=colour, lw=1, label=f"{x[i]:g} m")
         axes[0, 1].plot(pos, fitted[i], color=colour, lw=1)
-    axes[0, 0].set_title(
-        f"{ds.case.values[k]} {float(ds.severity.values[k]):.0%}: mean change of "
-        f"{ds.sizes['observation']} test passages",
-        fontsize="small",
-    )
-    axes[0, 1].set_title(f"template at {est:.2f} m (true {ds.damage_centres.values[k]} m)", fontsize="small")
+    state = f"{ds.case.values[k]} {float(ds.severity.values[k]):.0%}"
+    axes[0, 0].set_title(f"{state}: mean of {ds.sizes['observation']} test passages", fontsize="small")
+    where = ", ".join(f"{c:.1f}" for c in centres) or "none"
+    what = "fitted zone" if centres.size < 2 else f"{centres.size} fitted zones"
+    axes[0, 1].set_title(f"{what} at {where} m (true {ds.damage_centres.values[k]})", fontsize="small")
     for ax in axes[0]:
         ax.set_xlabel("front axle position (m)")
     axes[0, 0].set_ylabel("deflection change from healthy mean (mm)")
     _finish(fig, axes, None, path, style, ds.attrs, legend_title="sensor")
+
+
+def _fitted_zones(ds, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """State ``k``'s fitted zones: centres and extents (m), the zones found where the dataset
+    has them, else the single-zone answer; empty where nothing was located."""
+    n = int(ds.zones_deflection.values[k]) if "zones_deflection" in ds else 0
+    if n:
+        return ds.zone_centre_deflection_m.values[k, :n], ds.zone_extent_deflection_m.values[k, :n]
+    est = float(ds.location_deflection_m.values[k])
+    if not np.isfinite(est):
+        return np.array([]), np.array([])
+    return np.array([est]), np.array([float(ds.extent_deflection_m.values[k])])
 
 
 def zones(ds, path: str | os.PathLike, style: Style = DEFAULT_STYLE) -> None:
