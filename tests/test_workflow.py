@@ -872,13 +872,20 @@ def test_valid_files_that_are_not_theirs_are_named_and_healed_in_one_rerun(copy_
     )
 
 
+def failing_run(wd: Path) -> str:
+    """A plain ``snakemake -j2`` that must fail; what it printed."""
+    out = snakemake(wd, "-j2", check=False)
+    said = out.stdout + out.stderr
+    assert out.returncode != 0, f"the run did not fail: {said[-3000:]}"
+    return said
+
+
 def test_a_healthy_feature_file_over_a_damaged_one_is_named_and_healed(copy_of, studies):
     wd = copy_of()
     features = wd / "results/tiny/features/nominal"
     shutil.copy(features / "healthy/0/test/001.nc", features / "D1/0.4/test/001.nc")
-    out = snakemake(wd, "-j", "2", check=False)
-    said = out.stdout + out.stderr
-    assert out.returncode != 0 and "D1/0.4/test/001.nc" in said, said[-3000:]
+    said = failing_run(wd)
+    assert "D1/0.4/test/001.nc" in said, said[-3000:]
     assert "its attributes say healthy/0/test/1, its path D1/0.4/test/1" in said, said[-3000:]
     assert (features / "D1/0.4/test/001.nc.corrupt").exists()
     snakemake(wd, "-j", "2")
@@ -896,9 +903,8 @@ def test_another_studys_detection_file_is_refused_and_made_again(copy_of, studie
     found = scrub(wd)  # the scrub says so too, from the study's run record
     listed = f"results/tiny/{name}: not this study's file"
     assert found.returncode == 1 and listed in found.stdout, found.stdout
-    out = snakemake(wd, "-j2", check=False)
-    said = out.stdout + out.stderr
-    assert out.returncode != 0 and name in said and "not this study's file" in said, said[-3000:]
+    said = failing_run(wd)
+    assert name in said and "not this study's file" in said, said[-3000:]
     assert (wd / "results/tiny" / f"{name}.corrupt").exists(), f"{name} was not moved aside"
     snakemake(wd, "-j2")
     assert_same_arrays(netcdf_arrays(studies["2"] / "results"), netcdf_arrays(wd / "results"))
