@@ -269,7 +269,8 @@ def paper_block(study: Study) -> str:
         f"{span([num(r, 'auc') for r in damaged(held)])}, and at the best sensor of each state "
         f"{span([num(r, 'best_auc') for r in damaged(held)])}.",
         f"The F limit for a new observation at level {level:g} is {sci(threshold)}: {healthy_k} healthy "
-        f"passages exceed it in either protocol, and {k_in} damaged passage{'s' * (k_in != 1)} of {total} "
+        f"{'passage exceeds' if healthy_k == 1 else 'passages exceed'} it in either protocol, and "
+        f"{k_in} damaged passage{'s' * (k_in != 1)} of {total} "
         f"in-sample ({k_held} held out) at {x:g} m.",
         f"The largest summed D^2 sits at {largest(held)} m held out and at {largest(ins)} m in-sample, "
         f"whatever the damage (true centres {true} m); Spearman's rho of the DI against severity at "
