@@ -550,6 +550,8 @@ def test_a_study_that_drops_its_records_gives_the_same_results_and_heals(studies
     """keep_records: false: every passage file is gone once fitted, the results are the kept
     study's bytes, a plain rerun does nothing, and a feature file moved aside is made again
     from its passage simulated anew."""
+    typed = snakemake(make_workdir(tmp_path / "typed", TINY), "-n", "--config", "keep_records=false")
+    assert "(records dropped once fitted)" in typed.stdout + typed.stderr, "--config keep_records=false"
     wd = make_workdir(tmp_path / "dropped", changed(lambda c: c.update(keep_records=False)))
     out = snakemake(wd, "-j2")
     assert "(records dropped once fitted)" in out.stdout + out.stderr

@@ -69,6 +69,10 @@ def check_config_file(path: str) -> None:
         raise StudyError(f"Invalid config: {exc}") from None
 
 
+TOP_LEVEL_BOOLEANS = ("keep_records",)
+"""Top-level switches, meant to be set with ``--config <key>=true|false``."""
+
+
 def prepare_config(cfg: dict[str, Any]) -> None:
     """What a config implies before the schema fills its defaults (a measured study's sensors),
     and a campaign start written as a bare YAML date (``2025-06-01``), which YAML reads as a date,
@@ -80,6 +84,10 @@ def prepare_config(cfg: dict[str, Any]) -> None:
     campaign = (cfg.get("environment") or {}).get("campaign") or {}
     if isinstance(campaign.get("start"), datetime.date):
         campaign["start"] = campaign["start"].isoformat()
+    # --config keep_records=false arrives as text (Snakemake parses numbers there, not booleans)
+    for key in TOP_LEVEL_BOOLEANS:
+        if str(cfg.get(key)).lower() in ("true", "false"):
+            cfg[key] = str(cfg[key]).lower() == "true"
     try:
         prepare(cfg)
     except ParameterError as exc:
