@@ -26,7 +26,8 @@ class StudySize:
     job_memory_mb: float
     """Peak memory of the largest simulation job."""
     disk_mb: float
-    """The study's stored files when it is complete (without the records: ``keep_records``)."""
+    """The study's passage and feature files when it is complete (without the passage files
+    with ``keep_records: false``); figures, logs and the report add a few MB."""
     cpu_s: float = 0.0
     """CPU time of all its jobs on this project's reference machine (0: not predicted)."""
     keeps_records: bool = True
