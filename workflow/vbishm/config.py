@@ -292,7 +292,8 @@ def study_size(cfg: Mapping[str, Any], n_cells: int, checked: list, setup: Passa
     # one job per passage and stage, or per bundle of passages_per_job passages
     per_job = int(cfg.get("passages_per_job", 1))
     bundles = n_cells * (-(-obs["baseline"] // per_job) + n_states * -(-obs["test"] // per_job))
-    stages = passage_stages(cfg["features"].get("deflection", {}).get("enabled", False))
+    deflection = bool(cfg["features"].get("deflection", {}).get("enabled", False))
+    stages = passage_stages(deflection)
     # a cell's detection and summary each, and the aggregates
     jobs = stages * bundles + 2 * n_cells + AGGREGATE_JOBS
     if jobs > MAX_JOBS:
@@ -301,9 +302,9 @@ def study_size(cfg: Mapping[str, Any], n_cells: int, checked: list, setup: Passa
             f"{passages} passages, {jobs} jobs",
             f"a study of at most {MAX_JOBS} jobs (split it into several studies)",
         )
-    samples, deflection = min(c[1] for c in checked), stages == passage_stages(True)
+    samples = min(c[1] for c in checked)
     passage_mb = passage_file_mb(typical_samples(setup), len(setup.sensors), setup.road_length())
     keep = bool(cfg.get("keep_records", True))
     cpu = study_cpu_s(passages, jobs, n_cells, passage_cpu_s(setup, deflection))
-    memory, disk = max(c[2] for c in checked), study_disk_mb(passages, passage_mb, keep)
+    memory, disk = max(c[2] for c in checked), study_disk_mb(passages, passages * passage_mb, keep)
     return StudySize(n_cells, n_states, passages, jobs, samples, memory, disk, cpu, keep)

@@ -116,9 +116,10 @@ def passage_file_mb(samples: int, n_sensor: int, road_m: float = 0.0) -> float:
     return records_mb(samples, n_sensor) + (ROAD_BYTES_PER_M * road_m + PASSAGE_FILE_OVERHEAD_BYTES) / 1e6
 
 
-def study_disk_mb(passages: int, passage_mb: float, keep_records: bool) -> float:
-    """A complete study's stored files, MB: per passage its features, and its records if kept."""
-    return passages * ((passage_mb if keep_records else 0.0) + FEATURE_FILES_BYTES / 1e6)
+def study_disk_mb(passages: int, records_total_mb: float, keep_records: bool) -> float:
+    """A complete study's stored files, MB: every passage's features, and the passage files
+    (``records_total_mb`` in all) if kept."""
+    return (records_total_mb if keep_records else 0.0) + passages * FEATURE_FILES_BYTES / 1e6
 
 
 JOB_START_S = 0.25
@@ -143,9 +144,8 @@ the default, seasons, traffic and detectability studies, less :data:`JOB_START_S
 
 def passage_cpu_s(setup: PassageSetup, deflection: bool) -> float:
     """CPU time of one passage's work at the study's nominal speed, job start-ups left out."""
-    seconds = (setup.roughness.approach_length + setup.bridge.span + sum(setup.vehicle_lengths) / 2) / (
-        setup.operation.speed
-    ) + setup.simulation.free_vibration
+    # the integrator runs over the approach too
+    seconds = _nominal_seconds(setup) + setup.roughness.approach_length / setup.operation.speed
     dofs = setup.bridge.n_modes + setup.vehicle_dofs * (1 + setup.lanes_with_flow)
     simulate = SIMULATION_PASSAGE_S + SIMULATION_S_PER_DOF_STEP * dofs * seconds / setup.simulation.time_step
     return simulate + FIT_S_PER_SENSOR * len(setup.sensors) + (DEFLECTION_S if deflection else 0.0)
@@ -156,8 +156,13 @@ def study_cpu_s(passages: int, jobs: int, cells: int, passage_s: float) -> float
     return passages * passage_s + jobs * JOB_START_S + cells * AGGREGATE_S
 
 
+def _nominal_seconds(setup: PassageSetup) -> float:
+    """A record's length at the study's nominal speed and mean wheelbase, s (the typical
+    passage, where :func:`_record_seconds` gives the extremes)."""
+    wheelbase = sum(setup.vehicle_lengths) / 2
+    return (setup.bridge.span + wheelbase) / setup.operation.speed + setup.simulation.free_vibration
+
+
 def typical_samples(setup: PassageSetup) -> int:
     """Samples of a record at the study's nominal speed and mean wheelbase (for disk)."""
-    sim, wheelbase = setup.simulation, sum(setup.vehicle_lengths) / 2
-    seconds = (setup.bridge.span + wheelbase) / setup.operation.speed + sim.free_vibration
-    return int(seconds * sim.sampling_rate) + 1
+    return int(_nominal_seconds(setup) * setup.simulation.sampling_rate) + 1

@@ -21,6 +21,7 @@ import struct
 import sys
 import zlib
 from collections.abc import Callable, Iterator
+from functools import partial
 from pathlib import Path
 
 from .files.deflection_file import read_deflection
@@ -126,10 +127,11 @@ def scrub(results: str | Path) -> dict[str, str]:
         check = checker(path)
         if check is None:
             continue
+        if settings is not None and path.name in AGGREGATES:
+            # its reader with the settings check: checksums as the plain check, and the identity
+            check = partial(_check_settings, relative=path.relative_to(results).as_posix(), settings=settings)
         try:
             check(path)
-            if settings is not None and path.name in AGGREGATES:
-                _check_settings(path, path.relative_to(results).as_posix(), settings)
         except CorruptFileError as exc:
             bad.update(exc.found)
     return bad

@@ -119,8 +119,7 @@ def validate(cfg: Mapping[str, Any]):
     samples = min(c.samples for c in found.values())
     n = len(p.records)
     keep = bool(cfg.get("keep_records", True))
-    records = sum(records_mb(c.samples, len(s.sensor_x)) for c in found.values()) if keep else 0.0
-    disk = records + study_disk_mb(n, 0.0, keep_records=False)  # the features of every record
+    disk = study_disk_mb(n, sum(records_mb(c.samples, len(s.sensor_x)) for c in found.values()), keep)
     jobs = passage_stages(deflection.enabled) * n + AGGREGATE_JOBS
     size = StudySize(1, len(states), n, jobs, samples, INGEST_MEMORY_MB, disk, keeps_records=keep)
     warnings = (
