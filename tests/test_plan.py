@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 from test_workflow import REPO, TINY, make_workdir, planned_jobs_of, snakemake
 
-from vbishm.layout import Bundle, bundles, passage_label
+from vbishm.layout import DEFLECTION, FEATURE, Bundle, bundles, passage_label
 from vbishm.plan import Plan
 from vbishm.states import severity_label
 
@@ -57,10 +57,17 @@ def test_every_passage_of_a_state_is_planned_once_and_bundles_cover_them():
         assert all(0 < len(b.labels) <= per_job for b in found)
 
 
-def test_detection_inputs_name_every_feature_file_of_the_cell():
+def test_detection_reads_a_store_per_state_and_the_stores_gather_every_passage_once():
     plan = Plan.from_file(REPO / "config" / "config.yaml")
     files = plan.detection_inputs("nominal")
-    n = len(plan.passage_keys())
-    assert len(files["baseline"]) + len(files["test"]) == n
+    assert len(files["baseline"]) == 1 and len(files["test"]) == len(plan.states)
     assert all(Path(f).parts[:3] == ("results", plan.study, "features") for f in files["test"])
-    assert len(files["deflection_baseline"]) + len(files["deflection_test"]) == n
+    assert len(files["deflection_baseline"]) + len(files["deflection_test"]) == 1 + len(plan.states)
+    gathered = {"features": [], "deflection": []}
+    for group in plan.store_groups():
+        for family, paths in plan.store_inputs("nominal", *group).items():
+            gathered[family] += paths
+    for family, pattern in (("features", FEATURE), ("deflection", DEFLECTION)):
+        keys = plan.baseline_keys() + [k for st in plan.states for k in plan.test_keys(st)]
+        every = plan.files(pattern, keys, "nominal")
+        assert sorted(gathered[family]) == sorted(every), family

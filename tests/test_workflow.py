@@ -162,7 +162,9 @@ def test_j1_and_j2_give_bit_identical_files(studies):
     assert a.keys() == b.keys()
     assert any("detection.nc" in k for k in a)
     assert sum("passages" in k for k in a) == 4 + 2 * 2
-    assert sum("/deflection/" in k for k in a) == 4 + 2 * 2
+    # a file per passage, and a store per state and role (healthy baseline and test, D1 test)
+    assert sum("/deflection/" in k for k in a) == 4 + 2 * 2 + 3
+    assert sum("/features/" in k and Path(k).stem.isdigit() for k in a) == 4 + 2 * 2
     assert_same_arrays(a, b)
 
 
@@ -840,6 +842,62 @@ def test_corrupt_feature_file_is_named_and_regenerated(copy_of, studies):
     again = netcdf_arrays(wd / "results/tiny/features")["nominal/D1/0.4/test/001.nc"]
     original = netcdf_arrays(studies["2"] / "results/tiny/features")["nominal/D1/0.4/test/001.nc"]
     assert_same_arrays({"f": again}, {"f": original})
+
+
+def test_a_damaged_store_is_named_and_gathered_again_from_its_passages_files(copy_of, studies):
+    """A state's store with flipped bytes: detection names it and moves it aside, and one plain
+    run gathers it again from the feature files, fitting nothing."""
+    wd = copy_of()
+    store = wd / "results/tiny/features/nominal/D1/0.4/test.nc"
+    flip_used_bytes(store)
+    said = failing_run(wd)
+    assert "features/nominal/D1/0.4/test.nc" in said, said[-3000:]
+    assert store.with_name("test.nc.corrupt").exists() and not store.exists()
+    planned = planned_jobs(wd)
+    assert planned.get("gather_state") == 1, planned
+    assert not {"simulate_passage", "fit_features", "deflection_features"} & set(planned), planned
+    snakemake(wd, "-j2")
+    assert_same_arrays(netcdf_arrays(studies["2"] / "results"), netcdf_arrays(wd / "results"))
+
+
+def test_a_store_copied_over_another_states_is_named_and_healed(copy_of, studies):
+    """Every checksum of the healthy state's store is sound at the damaged state's path; its
+    own identity gives it away, and one rerun gathers the right one."""
+    wd = copy_of()
+    features = wd / "results/tiny/features/nominal"
+    shutil.copy(features / "healthy/0/test.nc", features / "D1/0.4/test.nc")
+    said = failing_run(wd)
+    assert "not the store its path names: it says healthy/0/test, its path D1/0.4/test" in said, said[-3000:]
+    snakemake(wd, "-j2")
+    assert_same_arrays(netcdf_arrays(studies["2"] / "results"), netcdf_arrays(wd / "results"))
+
+
+def test_the_stores_hold_exactly_what_the_per_passage_files_hold(studies):
+    """Detection's matrices from the states' stores, and read from the per-passage files one by
+    one as before the stores: every array and field identical."""
+    from vbishm.detection import inputs
+    from vbishm.plan import Plan
+
+    wd = studies["2"]
+    plan = Plan.from_config(yaml.safe_load((wd / "results/tiny/study.yaml").read_text())["config"])
+    states = list(plan.states)
+    stores = plan.detection_inputs("nominal")
+    keys = plan.baseline_keys(), [k for st in states for k in plan.test_keys(st)]
+    with pytest.MonkeyPatch.context() as mp:
+        mp.chdir(wd)
+        for pattern, prefix, load in (
+            ("features/{cell}/{case}/{severity}/{role}/{seed}.nc", "", inputs.load_matrices),
+            ("deflection/{cell}/{case}/{severity}/{role}/{seed}.nc", "deflection_", inputs.load_deflection),
+        ):
+            files = [plan.files(pattern, k, "nominal") for k in keys]
+            one_by_one = load(*files, states)
+            gathered = load(stores[f"{prefix}baseline"], stores[f"{prefix}test"], states)
+            for field in one_by_one.__dataclass_fields__:
+                a, b = getattr(one_by_one, field), getattr(gathered, field)
+                if isinstance(a, np.ndarray):
+                    assert a.dtype == b.dtype and np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), field
+                else:
+                    assert a == b, field
 
 
 @pytest.fixture(scope="module")

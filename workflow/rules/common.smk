@@ -58,8 +58,13 @@ def upstream_params(wildcards):
     return PLAN.upstream(getattr(wildcards, "cell", NOMINAL))
 
 
+def store_input(wildcards):
+    """A state's per-passage files of both families, gathered into its stores."""
+    return PLAN.store_inputs(**dict(wildcards.items()))
+
+
 def detect_input(wildcards):
-    """A cell's baseline and test feature files of both families (grouped by state in the job)."""
+    """A cell's baseline and test stores of both families (grouped by state in the job)."""
     return PLAN.detection_inputs(getattr(wildcards, "cell", NOMINAL))
 
 

@@ -1,5 +1,6 @@
 # Stage 2: one ARIMA fit per sensor of every passage file, one feature file per passage, and the
-# quasi-static deflection file per passage; jobs per passage or per bundle, as stage 1.
+# quasi-static deflection file per passage; jobs per passage or per bundle, as stage 1. Then
+# each state's stores: its passages of each family gathered into one file, which detection reads.
 
 
 for bundle in PLAN.bundles():
@@ -76,11 +77,43 @@ for bundle in PLAN.bundles():
             "../scripts/deflection_features.py"
 
 
+rule gather_state:
+    input:
+        unpack(store_input),
+    output:
+        **(
+            {"deflection": results("deflection/{cell}/{case}/{severity}/{role}.nc")}
+            if PLAN.deflection
+            else {}
+        ),
+        features=results("features/{cell}/{case}/{severity}/{role}.nc"),
+    log:
+        results("logs/stores/{cell}/{case}/{severity}/{role}.log"),
+    benchmark:
+        results("benchmarks/stores/{cell}/{case}/{severity}/{role}.tsv")
+    conda:
+        "../envs/vbishm.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        code=CODE["gather_state"],
+    script:
+        "../scripts/gather_state.py"
+
+
 rule features:
     input:
         PLAN.all_cells("features/{cell}/{case}/{severity}/{role}/{seed}.nc"),
         (
             PLAN.all_cells("deflection/{cell}/{case}/{severity}/{role}/{seed}.nc")
+            if PLAN.deflection
+            else []
+        ),
+        PLAN.stores("features/{cell}/{case}/{severity}/{role}.nc"),
+        (
+            PLAN.stores("deflection/{cell}/{case}/{severity}/{role}.nc")
             if PLAN.deflection
             else []
         ),

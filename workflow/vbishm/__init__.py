@@ -29,6 +29,7 @@ FLOORS: tuple[tuple[str, tuple[str, ...]], ...] = (
             "weather_checks",
             "config",
             "plan",
+            "plan_outputs",
             "plan_identity",
             "plan_jobs",
             "guards",

@@ -15,6 +15,10 @@ PASSAGE = "passages/{cell}/{case}/{severity}/{role}/{seed}.nc"
 FEATURE = "features/{cell}/{case}/{severity}/{role}/{seed}.nc"
 DEFLECTION = "deflection/{cell}/{case}/{severity}/{role}/{seed}.nc"
 """Per-passage files, relative to ``results/<study>``."""
+FEATURE_STORE = "features/{cell}/{case}/{severity}/{role}.nc"
+DEFLECTION_STORE = "deflection/{cell}/{case}/{severity}/{role}.nc"
+"""A state's stores: every passage of one (cell, case, severity, role) of a family in one file
+(:mod:`vbishm.files.state_store`), beside the folder of its per-passage files."""
 
 
 class Key(NamedTuple):

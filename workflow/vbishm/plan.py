@@ -19,12 +19,11 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-from .front import FRONT_FIGURES
 from .grid import cell_physics, grid_cells
-from .layout import DEFLECTION, FEATURE, PASSAGE, Bundle, Key, bundles, passage_label
+from .layout import DEFLECTION, DEFLECTION_STORE, FEATURE, FEATURE_STORE, Bundle, Key, bundles, passage_label
 from .physics import environment as physics_environment
 from .physics import states as physics_states
-from .plots import DETECTABILITY_FIGURES, DETECTION_FIGURES
+from .plan_outputs import PlanOutputs
 from .states import HEALTHY, HEALTHY_STATE, State, severity_label
 
 SCHEMA = Path(__file__).resolve().parents[1] / "schemas" / "config.schema.yaml"
@@ -32,8 +31,6 @@ SCHEMA = Path(__file__).resolve().parents[1] / "schemas" / "config.schema.yaml"
 NOMINAL = "nominal"
 """The one cell of a study without a grid."""
 MEASURED_PHYSICS = ("bridge", "vehicle", "sensors")
-DEFLECTION_FIGURES = ("location_methods", "deflection_change", "zones")
-"""Figures that need the deflection family."""
 
 
 def canonical(value: Any) -> Any:
@@ -47,7 +44,7 @@ def canonical(value: Any) -> Any:
 
 
 @dataclass(frozen=True, eq=False)
-class Plan:
+class Plan(PlanOutputs):
     """What a study runs, from its validated config (``config``, the schema's defaults filled)."""
 
     config: Mapping[str, Any]
@@ -232,16 +229,43 @@ class Plan:
         """The passage a job's wildcards name."""
         return Key(wildcards.case, wildcards.severity, wildcards.role, wildcards.seed)
 
-    def detection_inputs(self, cell: str) -> dict[str, list[str]]:
-        """A cell's baseline and test files of both families; detection groups the test files by
-        the state their attributes name, so no order is implied."""
-        files = {
-            "baseline": self.files(FEATURE, self.baseline_keys(), cell),
-            "test": self.test_files(FEATURE, cell),
-        }
+    def store_groups(self) -> list[tuple[str, str, str]]:
+        """(case, severity label, role) of every state's store: the healthy baseline's, then
+        each state's test passages'."""
+        tests = [(st.case, severity_label(st.severity), "test") for st in self.states]
+        return [(HEALTHY, "0", "baseline"), *tests]
+
+    def _group_keys(self, case: str, severity: str, role: str) -> list[Key]:
+        if role == "baseline":
+            return self.baseline_keys()
+        return self.test_keys(self.state_at(case, severity))
+
+    def store(self, pattern: str, cell: str, group: tuple[str, str, str]) -> str:
+        """The store of ``group`` (case, severity label, role) in ``cell``, by its ``pattern``."""
+        case, severity, role = group
+        return self.path(pattern.format(cell=cell, case=case, severity=severity, role=role))
+
+    def store_inputs(self, cell: str, case: str, severity: str, role: str) -> dict[str, list[str]]:
+        """The per-passage files a state's stores gather: its feature files and deflection files."""
+        keys = self._group_keys(case, severity, role)
+        files = {"features": self.files(FEATURE, keys, cell)}
         if self.deflection:
-            files["deflection_baseline"] = self.files(DEFLECTION, self.baseline_keys(), cell)
-            files["deflection_test"] = self.test_files(DEFLECTION, cell)
+            files["deflection"] = self.files(DEFLECTION, keys, cell)
+        return files
+
+    def stores(self, pattern: str) -> list[str]:
+        """``pattern``'s store of every state of every cell."""
+        return [self.store(pattern, cell, g) for cell in self.cells for g in self.store_groups()]
+
+    def detection_inputs(self, cell: str) -> dict[str, list[str]]:
+        """A cell's baseline and test stores of both families; detection groups the test
+        passages by the state their attributes name, so no order is implied."""
+        baseline, *tests = self.store_groups()
+        patterns = {"": FEATURE_STORE, **({"deflection_": DEFLECTION_STORE} if self.deflection else {})}
+        files = {}
+        for prefix, pattern in patterns.items():
+            files[f"{prefix}baseline"] = [self.store(pattern, cell, baseline)]
+            files[f"{prefix}test"] = [self.store(pattern, cell, g) for g in tests]
         return files
 
     def monitoring_inputs(self) -> dict[str, list[str]]:
@@ -326,69 +350,6 @@ class Plan:
             "excluded": len(self.records.excluded),
             "manifest": self.records.manifest,
         }
-
-    # -- outputs ---------------------------------------------------------------------------------
-
-    @property
-    def detection_figures(self) -> list[str]:
-        """The figures of the study's detection (or detectability) file."""
-        if self.grid:
-            return list(DETECTABILITY_FIGURES)
-        return [
-            f
-            for f in DETECTION_FIGURES
-            if (self.deflection or f not in DEFLECTION_FIGURES) and (self.damaged or f == "existence")
-        ]
-
-    @property
-    def figures(self) -> list[str]:
-        """Every figure of the study; the passage overview shows a simulation (none measured)."""
-        names = [*self.detection_figures, *([] if self.measured else ["passage_overview"]), "order_selection"]
-        return [self.path(f"figures/{name}.png") for name in names]
-
-    @property
-    def front_figures(self) -> list[str]:
-        """The figures on the report's first screen, the deflection family's first."""
-        return [f for f in FRONT_FIGURES["grid" if self.grid else "plain"] if f in self.detection_figures]
-
-    @property
-    def monitoring(self) -> list[str]:
-        """The monitoring outputs (the control chart of the monitored records), if any."""
-        if not self.monitored_keys():
-            return []
-        return [self.path(f) for f in ("monitoring.nc", "monitoring.csv", "figures/monitoring.png")]
-
-    @property
-    def cell_outputs(self) -> list[str]:
-        """A grid study's per-cell detection files and summaries (none without a grid)."""
-        if not self.grid:
-            return []
-        return [
-            self.path(f"cells/{c}/{name}") for c in self.cells for name in ("detection.nc", "summary.csv")
-        ]
-
-    @property
-    def in_sample(self) -> bool:
-        """The paper's in-sample protocol beside the held-out one (plain studies only)."""
-        return bool(self.config["detection"]["also_in_sample"]) and not self.grid
-
-    @property
-    def in_sample_outputs(self) -> list[str]:
-        if not self.in_sample:
-            return []
-        figures = [f"figures/in_sample/{name}.png" for name in self.detection_figures]
-        return [self.path(f) for f in ("in_sample/detection.nc", "in_sample/summary.csv", *figures)]
-
-    def overview_passages(self) -> dict[str, str | list[str]]:
-        """The passage overview's inputs: test passage 0, healthy and of the first case at its
-        highest severity (none where the study has no damage case)."""
-        cell, first = self.overview_cell, passage_label(0)
-        healthy = Key(HEALTHY, "0", "test", first)
-        cases, severities = self.config["damage"]["cases"], self.config["damage"]["severities"]
-        if not (cases and severities):
-            return {"healthy": self.files(PASSAGE, [healthy], cell)[0], "damaged": []}
-        damaged = Key(next(iter(cases)), severity_label(severities[-1]), "test", first)
-        return dict(zip(("healthy", "damaged"), self.files(PASSAGE, [healthy, damaged], cell), strict=True))
 
     def jobs(self) -> Counter[str]:
         """Rule -> jobs of a run from empty results: what ``snakemake -n`` prints

@@ -20,6 +20,7 @@ def jobs(plan: Plan) -> Counter[str]:
     jobs.update(_per_bundle(plan, "fit_features"))
     if plan.deflection:
         jobs.update(_per_bundle(plan, "deflection_features"))
+    jobs["gather_state"] = len(plan.cells) * len(plan.store_groups())
     figures = len(plan.detection_figures)
     if plan.grid:
         jobs.update({"detect_cell": len(plan.cells), "detectability": 1, "plot_detectability": figures})

@@ -7,8 +7,8 @@ A plain run reads a file only when a job needs it, so bit rot in a file no job
 reads again (a finished study's passages, a variable no stage reads) stays
 unnoticed, and Snakemake trusts modification times, which bit rot keeps. The
 scrub reads everything: netCDF files through their content digest and every
-variable's Fletcher-32 checksum, the per-passage files also through their
-readers' range and identity checks; CSV tables and reStructuredText outputs
+variable's Fletcher-32 checksum, the per-passage files and the states' stores also through
+their readers' range and identity checks; CSV tables and reStructuredText outputs
 through their digest line; PNG figures through every chunk's CRC; and the aggregates
 (``detection.nc``, ``summary.csv``, ``detectability.nc``) through the settings digest the
 study's plan gives them, rebuilt from its run record (``study.yaml``). After
@@ -27,6 +27,7 @@ from pathlib import Path
 from .files.deflection_file import read_deflection
 from .files.feature_file import read_features
 from .files.passage_file import read_passage
+from .files.state_store import read_store
 from .files.store import CorruptFileError, check_rst, checked, open_dataset, quarantine, read_table
 
 SKIPPED = ("logs", "benchmarks")
@@ -71,6 +72,8 @@ def checker(path: Path) -> Callable[[Path], object] | None:
         per_passage = next((kinds[p] for p in parts if p in kinds), None)
         if per_passage is None:
             return _every_variable
+        if per_passage is not _passage and not path.stem.isdigit():
+            per_passage = read_store  # a state's store, beside its per-passage files' folder
         return lambda p: (per_passage(p), _every_variable(p))
     return {".csv": read_table, ".rst": check_rst, ".png": check_png}.get(path.suffix)
 

@@ -14,9 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from ..files.deflection_file import read_deflection
-from ..files.feature_file import read_features
 from ..files.identity import identity_mismatch
+from ..files.state_store import read_entries
 from ..files.store import CorruptFileError
 from ..states import HEALTHY, State, severity_label
 from . import deflection as dfl
@@ -79,28 +78,51 @@ class ParameterMatrices:
         raise ValueError(f"no {HEALTHY!r} state among {[st.label for st in self.states]}")
 
 
-class _Reader:
-    """Reads feature files and checks that each has the first one's sensors and terms."""
+def read_checked(groups: Sequence[tuple[str, Sequence[str]]]) -> list[list[dict[str, Any]]]:
+    """The passages of each group of files, ``(family, paths)`` (``features`` or
+    ``deflection``; per-passage files or states' stores), each file read and checked once, and
+    every passage checked to be the one its path names, made with the settings the others share.
 
-    def __init__(self) -> None:
-        self.first: str | None = None
-        self.sensor_x = self.terms = None
+    Raises
+    ------
+    CorruptFileError
+        Naming every bad file at once (a store for any bad passage of it), so that one rerun
+        regenerates all of them.
+    """
+    found: dict[str, str] = {}
+    out: list[list[dict[str, Any]]] = []
+    for family, paths in groups:
+        out.append([])
+        for path in paths:
+            try:
+                out[-1].extend(read_entries(path, family))
+            except CorruptFileError as exc:
+                found.update(exc.found)
+    try:
+        check_identities([e for group in out for e in group])
+    except CorruptFileError as exc:
+        found.update(exc.found)
+    if found:
+        raise CorruptFileError.of(found)
+    return out
 
-    def __call__(self, path: str) -> dict[str, Any]:
-        f = read_features(path)
-        if self.first is None:
-            self.first, self.sensor_x, self.terms = path, f["sensor_x"], f["term"]
-        elif f["sensor_x"].shape != self.sensor_x.shape or not np.allclose(f["sensor_x"], self.sensor_x):
+
+def _add_passage_fields(entries: Sequence[dict[str, Any]]) -> None:
+    """What detection reads of ARIMA entries' attributes, added to each; every entry must have
+    the first one's sensors and terms."""
+    first = entries[0]
+    x = first["sensor_x"]
+    for f in entries:
+        if f["sensor_x"].shape != x.shape or not np.allclose(f["sensor_x"], x):
             raise ValueError(
-                f"{path}: sensors {list(f['sensor_x'])} differ from {list(self.sensor_x)} in {self.first}; "
-                "every passage of a study must be recorded at the same sensors"
+                f"{f['path']}: sensors {list(f['sensor_x'])} differ from {list(first['sensor_x'])} in "
+                f"{first['path']}; every passage of a study must be recorded at the same sensors"
             )
-        elif f["term"] != self.terms:
-            raise ValueError(f"{path}: terms {f['term']} differ from {self.terms} in {self.first}")
+        if f["term"] != first["term"]:
+            raise ValueError(f"{f['path']}: terms {f['term']} differ from {first['term']} in {first['path']}")
         f["temperature"] = measured_temperature(f["attrs"])
         f["vehicle_class"] = str(f["attrs"].get("passage_vehicle_class", ""))
         f["vehicles"] = int(f["attrs"].get("passage_vehicles", 0))
-        return f
 
 
 def measured_temperature(attrs: Mapping[str, Any]) -> float:
@@ -139,18 +161,27 @@ def check_identities(files: Sequence[Mapping[str, Any]]) -> None:
     A valid file copied over another, or brought from another study, passes every checksum and
     range check; its own attributes give it away. The settings are compared with those most
     of the inputs share. Raises :class:`vbishm.files.store.CorruptFileError` naming every such file, so
-    that all are moved aside and regenerated in one rerun.
+    that all are moved aside and regenerated in one rerun: for a passage of a state's store,
+    the store and the passage's own file, which gathering it again would bring back.
     """
     from collections import Counter
 
-    bad = {f["path"]: why for f in files if (why := identity_mismatch(f["path"], f["attrs"]))}
+    bad: dict[str, str] = {}
+
+    def found(f: Mapping[str, Any], why: str) -> None:
+        source = f.get("source", f["path"])
+        if source != f["path"]:
+            bad.setdefault(f["path"], f"passage {source}: {why}")
+        bad.setdefault(source, why)
+
+    for f in files:
+        if why := identity_mismatch(f.get("source", f["path"]), f["attrs"]):
+            found(f, why)
     settings = [_study_settings(f["attrs"]) for f in files]
     common = Counter(settings).most_common(1)[0][0] if settings else ""
     for f, s in zip(files, settings, strict=True):
         if s != common:
-            bad.setdefault(
-                f["path"], "made with other study settings than the other inputs (another study's file?)"
-            )
+            found(f, "made with other study settings than the other inputs (another study's file?)")
     if bad:
         raise CorruptFileError.of(bad)
 
@@ -226,10 +257,9 @@ def load_matrices(
         If a file's sensors or terms differ from the first file's (naming both),
         or a file belongs to no state of the study.
     """
-    read = _Reader()
-    base = sorted((read(p) | {"path": p} for p in baseline_files), key=_passage)
-    tests = [read(p) | {"path": p} for p in test_files]
-    check_identities([*base, *tests])
+    base, tests = read_checked([("features", baseline_files), ("features", test_files)])
+    _add_passage_fields([*base, *tests])
+    base = sorted(base, key=_passage)
     groups = group_by_state(tests, states, pad, sequence)
     test = [groups[st.label] for st in states]
 
@@ -245,8 +275,8 @@ def load_matrices(
         test_ok=_padded(test, "converged", 0).astype(bool),
         baseline=stack(base, "coefficient"),
         baseline_ok=stack(base, "converged").astype(bool),
-        sensor_x=np.asarray(read.sensor_x, dtype=float),
-        terms=list(read.terms),
+        sensor_x=np.asarray(base[0]["sensor_x"], dtype=float),
+        terms=list(base[0]["term"]),
         test_passages=[_passage(f) for f in longest],
         baseline_passages=[_passage(f) for f in base],
         seed=int(base[0]["attrs"].get("observations.seed", 0)),
@@ -314,9 +344,8 @@ def load_deflection(
 ) -> DeflectionMatrices:
     """Read a study's deflection feature files, grouped by the state their attributes name
     (``pad``: as in :func:`load_matrices`, a shorter state's missing passages are NaN)."""
-    base = sorted((read_deflection(p) | {"path": p} for p in baseline_files), key=_passage)
-    tests = [read_deflection(p) | {"path": p} for p in test_files]
-    check_identities([*base, *tests])
+    base, tests = read_checked([("deflection", baseline_files), ("deflection", test_files)])
+    base = sorted(base, key=_passage)
     groups = group_by_state(tests, states, pad, sequence)
     a = base[0]["attrs"]
     vehicle = dfl.Vehicle(

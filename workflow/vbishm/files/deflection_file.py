@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -40,10 +41,27 @@ def write_deflection(
 def read_deflection(path: str | os.PathLike) -> dict[str, Any]:
     """Arrays and attributes of one deflection feature file, checked."""
     with checked(path) as ds:
-        out = {name: ds[name][:].copy() for name in ("sensor_x", "position", "deflection")}
-        out["attrs"] = {k: ds.getncattr(k) for k in ds.ncattrs()}
-    span = float(out["attrs"].get("bridge.span", np.inf))
-    w = out["deflection"]
-    require(path, bool(np.all(np.isnan(w) | (np.abs(w) < span))), "|deflection| exceeds the span")
-    require(path, bool(np.any(np.isfinite(w))), "no finite deflection")
+        out = deflection_from(ds)
+    check_deflection(path, out, out["attrs"])
     return out
+
+
+def deflection_from(ds) -> dict[str, Any]:
+    """What detection reads of an open deflection file: sensors, positions, deflection, attributes."""
+    out = {name: ds[name][:].copy() for name in ("sensor_x", "position", "deflection")}
+    out["attrs"] = {k: ds.getncattr(k) for k in ds.ncattrs()}
+    return out
+
+
+def check_deflection(path: str | os.PathLike, arrays: Mapping[str, Any], attrs: Mapping[str, Any]) -> None:
+    """The range checks of deflections (one passage's, or a store's stacked along a first axis).
+
+    Raises
+    ------
+    CorruptFileError
+    """
+    span = float(attrs.get("bridge.span", np.inf))
+    w = arrays["deflection"]
+    require(path, bool(np.all(np.isnan(w) | (np.abs(w) < span))), "|deflection| exceeds the span")
+    finite = np.isfinite(w).reshape(w.shape[0], -1).any(axis=1) if w.ndim == 3 else np.isfinite(w).any()
+    require(path, bool(np.all(finite)), "no finite deflection")

@@ -87,30 +87,48 @@ def write_features(
 
 
 def read_features(path: str | os.PathLike) -> dict[str, Any]:
-    """Arrays and attributes of one feature file (netCDF4, no xarray), checked.
-
-    The coefficients of a stationary AR polynomial of order p (and of an
-    invertible MA one) are bounded by the binomial coefficients, so by 2^max(p, q):
-    a larger stored value is corruption, not a fit.
+    """Arrays and attributes of one feature file (netCDF4, no xarray), checked
+    (:func:`check_features`).
 
     Raises
     ------
     CorruptFileError
     """
     with checked(path) as ds:
-        out = {name: ds[name][:].copy() for name in ("sensor_x", "coefficient", "converged")}
-        out["term"] = [str(t) for t in ds["term"][:]]
-        out["attrs"] = {k: ds.getncattr(k) for k in ds.ncattrs()}
-    coef, conv = out["coefficient"], out["converged"]
-    order = max(
-        len([t for t in out["term"] if t.startswith("ar.")]),
-        len([t for t in out["term"] if t.startswith("ma.")]),
-    )
+        out = features_from(ds)
+    check_features(path, out, out["attrs"])
+    return out
+
+
+def features_from(ds) -> dict[str, Any]:
+    """What detection reads of an open feature file: sensors, terms, coefficients, flags, attributes."""
+    out = {name: ds[name][:].copy() for name in ("sensor_x", "coefficient", "converged")}
+    out["term"] = [str(t) for t in ds["term"][:]]
+    out["attrs"] = {k: ds.getncattr(k) for k in ds.ncattrs()}
+    return out
+
+
+def check_features(path: str | os.PathLike, arrays: Mapping[str, Any], attrs: Mapping[str, Any]) -> None:
+    """The range checks of ARIMA features (one passage's, or a store's stacked along a first axis).
+
+    The coefficients of a stationary AR polynomial of order p (and of an invertible MA one)
+    are bounded by the binomial coefficients, so by 2^max(p, q): a larger stored value is
+    corruption, not a fit.
+
+    Raises
+    ------
+    CorruptFileError
+    """
+    coef, conv, terms = arrays["coefficient"], arrays["converged"], arrays["term"]
+    order = max(sum(t.startswith("ar.") for t in terms), sum(t.startswith("ma.") for t in terms))
     bound = 2.0**order * (1 + 1e-9)
     ok = ~np.isfinite(coef) | (np.abs(coef) <= bound)
-    require(path, bool(np.all(ok)), f"coefficient beyond the stationary/invertible bound {bound:g}")
-    require(path, bool(np.all(np.isin(conv, (0, 1)))), f"converged flags {conv} are not 0/1")
-    span = float(out["attrs"].get("bridge.span", np.inf))
-    x = out["sensor_x"]
-    require(path, bool(np.all((x > 0) & (x < span))), f"sensor_x {x} outside the span (0, {span}) m")
-    return out
+    # messages are formatted only on failure: detection checks thousands of files
+    if not np.all(ok):
+        require(path, False, f"coefficient beyond the stationary/invertible bound {bound:g}")
+    if not np.all(np.isin(conv, (0, 1))):
+        require(path, False, f"converged flags {np.unique(conv)} are not 0/1")
+    span = float(attrs.get("bridge.span", np.inf))
+    x = arrays["sensor_x"]
+    if not np.all((x > 0) & (x < span)):
+        require(path, False, f"sensor_x {x} outside the span (0, {span}) m")
