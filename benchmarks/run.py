@@ -389,20 +389,39 @@ def bench_scaling() -> list[dict]:
             t = snakemake(wd, "-n")
         row = {"section": "scaling", "case": f"dry run, ~{n_jobs} jobs", "wall_s": t}
         rows.append(judged(row, "< 60 s", t < 60) if n_jobs > 15_000 else row)
+    rows.extend(bench_detection_at_scale(10_000))
+    return rows
+
+
+def bench_detection_at_scale(n: int) -> list[dict]:
+    """Detection over ``n`` synthetic feature files: read one by one (as before the states'
+    stores), and from the stores the fit stage's gather jobs write, side by side in one run."""
     script = str(REPO / "benchmarks" / "synthetic_features.py")
-    with tempfile.TemporaryDirectory() as tmp:
-        subprocess.run([sys.executable, script, "write", tmp, "10000"], check=True, capture_output=True)
+
+    def timed(mode: str, folder: str) -> tuple[float, float]:
         out = subprocess.run(
-            [sys.executable, script, "detect", tmp, "10000"], check=True, capture_output=True, text=True
+            [sys.executable, script, mode, folder, str(n)], check=True, capture_output=True, text=True
         )
-    elapsed, peak_mb = (float(v) for v in out.stdout.split()[-2:])
-    row = {
-        "section": "scaling",
-        "case": "detection over 10,000 feature files (read + detect + write)",
-        "wall_s": elapsed,
-        "peak_rss_mb": peak_mb,
-    }
-    rows.append(judged(row, "< 30 s, < 1 GB", elapsed < 30 and peak_mb < 1000))
+        return tuple(float(v) for v in out.stdout.split()[-2:])
+
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        timed("write", tmp)
+        cases = (
+            ("detect", f"detection over {n:,} feature files, one by one (before the stores)"),
+            ("gather", f"gathering {n:,} feature files into 10 + 1 states' stores (the fit stage)"),
+            ("detect-stores", f"detection over {n:,} passages from the states' stores"),
+        )
+        for mode, case in cases:
+            elapsed, peak_mb = timed(mode, tmp)
+            row = {"section": "scaling", "case": case, "wall_s": elapsed, "peak_rss_mb": peak_mb}
+            if mode == "gather":
+                row["ms_per_file"] = 1e3 * elapsed / n
+            rows.append(
+                judged(row, "< 10 s, < 1 GB", elapsed < 10 and peak_mb < 1000)
+                if mode == "detect-stores"
+                else row
+            )
     return rows
 
 

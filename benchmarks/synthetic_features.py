@@ -66,9 +66,36 @@ def file_lists(root: Path, n_files: int) -> tuple[list[str], list[list[str]]]:
     return base, test
 
 
-def detect(root: Path, n_files: int) -> None:
+def _store(root: Path, state: State, role: str) -> Path:
+    return root / "features" / "nominal" / state.case / severity_label(state.severity) / f"{role}.nc"
+
+
+def gather(root: Path, n_files: int) -> None:
+    """The workflow's gather_state jobs, one after another: a store per state and role."""
+    from vbishm.files.state_store import write_store
+
     base, test = file_lists(root, n_files)
-    mats = inputs.load_matrices(base, [f for files in test for f in files], STATES)
+    groups = [
+        (HEALTHY_STATE, "baseline", base),
+        *((st, "test", t) for st, t in zip(STATES, test, strict=True)),
+    ]
+    for state, role, files in groups:
+        (entries,) = inputs.read_checked([("features", files)])
+        identity = {"cell": "nominal", "case": state.case, "severity": severity_label(state.severity)}
+        write_store(_store(root, state, role), "features", entries, {**identity, "role": role})
+
+
+def detect(root: Path, n_files: int, stores: bool = False) -> None:
+    """The detect job: from the per-passage files one by one, or from the states' stores."""
+    if stores:
+        base, test = (
+            [str(_store(root, HEALTHY_STATE, "baseline"))],
+            [str(_store(root, st, "test")) for st in STATES],
+        )
+    else:
+        base, files = file_lists(root, n_files)
+        test = [f for state_files in files for f in state_files]
+    mats = inputs.load_matrices(base, test, STATES)
     ds = study.build_dataset(mats, DetectionSettings(), 25.0)
     io.write_dataset(ds, root / "detection.nc")
     summary.write_summary(ds, root / "summary.csv")
@@ -81,6 +108,8 @@ if __name__ == "__main__":
     t = time.perf_counter()
     if mode == "write":
         write_files(folder, n)
+    elif mode == "gather":
+        gather(folder, n)
     else:
-        detect(folder, n)
+        detect(folder, n, stores=mode == "detect-stores")
     print(time.perf_counter() - t, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
