@@ -33,6 +33,7 @@ from .size import (
     passage_cpu_s,
     passage_file_mb,
     passage_stages,
+    store_jobs,
     study_cpu_s,
     study_disk_mb,
     typical_samples,
@@ -295,7 +296,7 @@ def study_size(cfg: Mapping[str, Any], n_cells: int, checked: list, setup: Passa
     deflection = bool(cfg["features"].get("deflection", {}).get("enabled", False))
     stages = passage_stages(deflection)
     # a cell's detection and summary each, and the aggregates
-    jobs = stages * bundles + 2 * n_cells + AGGREGATE_JOBS
+    jobs = stages * bundles + store_jobs(n_cells, n_states) + 2 * n_cells + AGGREGATE_JOBS
     if jobs > MAX_JOBS:
         raise ParameterError(
             "observations.baseline / observations.test / grid",
@@ -306,5 +307,7 @@ def study_size(cfg: Mapping[str, Any], n_cells: int, checked: list, setup: Passa
     passage_mb = passage_file_mb(typical_samples(setup), len(setup.sensors), setup.road_length())
     keep = bool(cfg.get("keep_records", True))
     cpu = study_cpu_s(passages, jobs, n_cells, passage_cpu_s(setup, deflection))
-    memory, disk = max(c[2] for c in checked), study_disk_mb(passages, passages * passage_mb, keep)
+    groups, families = store_jobs(n_cells, n_states), 2 if deflection else 1
+    disk = study_disk_mb(passages, passages * passage_mb, keep, groups, families)
+    memory = max(c[2] for c in checked)
     return StudySize(n_cells, n_states, passages, jobs, samples, memory, disk, cpu, keep)

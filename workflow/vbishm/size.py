@@ -98,6 +98,17 @@ FEATURE_FILES_BYTES = 70_000
 """A passage's feature and deflection files (42 + 28 kB on the default study)."""
 AGGREGATE_JOBS = 10
 """Jobs beyond the passage stages: order selection, detection, figures, the report."""
+STORE_FILE_BYTES = 21_000
+STORE_BYTES_PER_PASSAGE = 2_200
+"""A state's store of one family: its fixed part, and each passage's share (the tiny study's
+stores: 21-22 kB fixed, 2.2 kB a passage of ARIMA features, 4.2 kB of deflection; counted
+once per family, the deflection's a little low)."""
+
+
+def store_jobs(cells: int, states: int) -> int:
+    """The gather jobs of a study: one per cell, state and role (the healthy baseline, each
+    state's test passages), each writing a store per family."""
+    return cells * (1 + states)
 
 
 def passage_stages(deflection: bool) -> int:
@@ -116,10 +127,15 @@ def passage_file_mb(samples: int, n_sensor: int, road_m: float = 0.0) -> float:
     return records_mb(samples, n_sensor) + (ROAD_BYTES_PER_M * road_m + PASSAGE_FILE_OVERHEAD_BYTES) / 1e6
 
 
-def study_disk_mb(passages: int, records_total_mb: float, keep_records: bool) -> float:
-    """A complete study's stored files, MB: every passage's features, and the passage files
-    (``records_total_mb`` in all) if kept."""
-    return (records_total_mb if keep_records else 0.0) + passages * FEATURE_FILES_BYTES / 1e6
+def study_disk_mb(
+    passages: int, records_total_mb: float, keep_records: bool, groups: int = 0, families: int = 1
+) -> float:
+    """A complete study's stored files, MB: every passage's features, the passage files
+    (``records_total_mb`` in all) if kept, and the stores of ``groups`` (cell, state, role),
+    one per feature family (``families``: 2 with the deflection family)."""
+    per_passage = FEATURE_FILES_BYTES + (families * STORE_BYTES_PER_PASSAGE if groups else 0)
+    stored = passages * per_passage + groups * families * STORE_FILE_BYTES
+    return (records_total_mb if keep_records else 0.0) + stored / 1e6
 
 
 JOB_START_S = 0.25
@@ -135,6 +151,10 @@ FIT_S_PER_SENSOR = 0.02
 """One sensor's ARIMA fit and ADF tests with the kalman engine, its share of the file I/O."""
 DEFLECTION_S = 0.06
 """One passage's quasi-static deflection feature: the record read, filtered and written."""
+GATHER_S_PER_FILE = 0.006
+"""A feature file read and checked into its state's store (``benchmarks/run.py --only
+scaling``: 12.9 ms a file on a day the reference machine ran pure Python 3x slower than usual,
+so about 5 ms on its usual days)."""
 AGGREGATE_S = 30.0
 """Order selection, detection, figures and the report of a one-cell study.
 
@@ -148,7 +168,8 @@ def passage_cpu_s(setup: PassageSetup, deflection: bool) -> float:
     seconds = _nominal_seconds(setup) + setup.roughness.approach_length / setup.operation.speed
     dofs = setup.bridge.n_modes + setup.vehicle_dofs * (1 + setup.lanes_with_flow)
     simulate = SIMULATION_PASSAGE_S + SIMULATION_S_PER_DOF_STEP * dofs * seconds / setup.simulation.time_step
-    return simulate + FIT_S_PER_SENSOR * len(setup.sensors) + (DEFLECTION_S if deflection else 0.0)
+    gather = GATHER_S_PER_FILE * (2 if deflection else 1)
+    return simulate + FIT_S_PER_SENSOR * len(setup.sensors) + (DEFLECTION_S if deflection else 0.0) + gather
 
 
 def study_cpu_s(passages: int, jobs: int, cells: int, passage_s: float) -> float:

@@ -83,7 +83,7 @@ def validate(cfg: Mapping[str, Any]):
     from ..features.arima import ArimaSpec, minimum_samples
     from ..features.deflection import DeflectionSpec
     from ..physics import passage_setup
-    from ..size import AGGREGATE_JOBS, StudySize, passage_stages, records_mb, study_disk_mb
+    from ..size import AGGREGATE_JOBS, StudySize, passage_stages, records_mb, store_jobs, study_disk_mb
 
     if cfg.get("grid"):
         raise ParameterError("grid", dict(cfg["grid"]), "empty in a measured study (one bridge was measured)")
@@ -119,8 +119,9 @@ def validate(cfg: Mapping[str, Any]):
     samples = min(c.samples for c in found.values())
     n = len(p.records)
     keep = bool(cfg.get("keep_records", True))
-    disk = study_disk_mb(n, sum(records_mb(c.samples, len(s.sensor_x)) for c in found.values()), keep)
-    jobs = passage_stages(deflection.enabled) * n + AGGREGATE_JOBS
+    records = sum(records_mb(c.samples, len(s.sensor_x)) for c in found.values())
+    disk = study_disk_mb(n, records, keep, store_jobs(1, len(states)), 2 if deflection.enabled else 1)
+    jobs = passage_stages(deflection.enabled) * n + store_jobs(1, len(states)) + AGGREGATE_JOBS
     size = StudySize(1, len(states), n, jobs, samples, INGEST_MEMORY_MB, disk, keeps_records=keep)
     warnings = (
         [f"{len(p.excluded)} record(s) excluded by measured.select (listed in summary.csv):"]
