@@ -1,12 +1,12 @@
-"""A state's feature store: every passage of one (cell, state, role) of one feature family in
-one file, so that detection opens a file per state instead of one per passage.
+"""A state's feature store: every passage of one (cell, state, role) and family in one file.
 
-The fit stage writes it from the per-passage feature files (each read and checked once, by
-the same reader detection used to apply to them); detection reads it with one open, one
-content digest and one Fletcher-32 pass. An entry is a passage: its arrays stacked along a
-``passage`` dimension, its attributes as JSON (those every entry shares once, as a global
-attribute), and the feature file it came from. The per-passage files stay the cache; a store
-that fails a check is moved aside and gathered again from them.
+Detection opens a file per state instead of one per passage. The fit stage writes it from the
+per-passage feature files (each read and checked once, by the same reader detection used to
+apply to them); detection reads it with one open, one content digest and one Fletcher-32
+pass. An entry is a passage: its arrays stacked along a ``passage`` dimension, its attributes
+as JSON (those every entry shares once, as a global attribute), and the feature file it came
+from. The per-passage files stay the cache; a store that fails a check is moved aside and
+gathered again from them.
 """
 
 from __future__ import annotations
