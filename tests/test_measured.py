@@ -378,8 +378,9 @@ def append_record(wd: Path, state: str, order: str, at: int | None = None) -> No
     "state, at, reruns",
     [
         ("unknown", None, {"monitor", "plot_monitoring"}),
-        # inserted above other rows: their row numbers change, their jobs do not
-        ("healthy", 3, {"detect", "plot_detection"}),
+        # inserted above other rows: their row numbers change, their jobs do not; of the states'
+        # stores only its own is gathered again
+        ("healthy", 3, {"gather_state", "detect", "plot_detection"}),
     ],
 )
 def test_adding_a_record_runs_only_its_jobs(field, tmp_path, state, at, reruns):
@@ -391,6 +392,7 @@ def test_adding_a_record_runs_only_its_jobs(field, tmp_path, state, at, reruns):
     append_record(wd, state, "2026-03-02T09:00:00", at)
     planned = planned_jobs(wd)
     assert planned.pop("ingest_record") == 1 and planned.pop("fit_features") == 1
+    assert planned.get("gather_state", 0) <= 1, planned
     assert set(planned) == reruns | {"report_front", "all"}, planned
 
 
