@@ -71,3 +71,15 @@ def test_detection_reads_a_store_per_state_and_the_stores_gather_every_passage_o
         keys = plan.baseline_keys() + [k for st in plan.states for k in plan.test_keys(st)]
         every = plan.files(pattern, keys, "nominal")
         assert sorted(gathered[family]) == sorted(every), family
+
+
+def test_config_readme_states_the_default_studys_bundles_as_planned():
+    """``passages_per_job: auto`` on the default study: a job takes a whole state, and the
+    job counts config/README.md gives are the plan's, bundled and one passage a job."""
+    plan = Plan.from_file(REPO / "config" / "config.yaml")
+    obs = plan.config["observations"]
+    assert plan.config["passages_per_job"] == "auto" and plan.per_job >= max(obs["baseline"], obs["test"])
+    per_passage = Plan.from_config({**plan.config, "passages_per_job": 1})
+    assert per_passage.per_job == 1
+    said = f"{sum(plan.jobs().values())} jobs instead of {sum(per_passage.jobs().values())}"
+    assert said in (REPO / "config" / "README.md").read_text(), said

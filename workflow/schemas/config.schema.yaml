@@ -441,14 +441,15 @@ properties:
           state: {type: string, description: "a damage state, <case>/<severity>"}
           day: {type: number, description: "days from the campaign's start"}
   passages_per_job:
-    type: integer
-    minimum: 1
-    maximum: 10000
-    default: 1
+    oneOf:
+      - {type: integer, minimum: 1, maximum: 10000}
+      - {const: auto}
+    default: auto
     description: >-
-      passages simulated (and fitted) per job. 1: one job, and one cached rerun, per passage;
-      more: bundles of one state's consecutive passages, for clusters, where every job costs
-      seconds. Changes no result (top level, so that `--config passages_per_job=50` is a number)
+      passages simulated (and fitted) per job. auto: sized from the study, so that a job of a
+      passage stage computes about 5 s (at most a state's passages); 1: one job, and one
+      cached rerun, per passage; more: bundles of one state's consecutive passages. Changes no
+      result (top level, so that `--config passages_per_job=50` is a number)
   keep_records:
     type: boolean
     default: true

@@ -33,6 +33,7 @@ from .size import (
     passage_cpu_s,
     passage_file_mb,
     passage_stages,
+    passages_per_job,
     store_jobs,
     study_cpu_s,
     study_disk_mb,
@@ -290,11 +291,12 @@ def study_size(cfg: Mapping[str, Any], n_cells: int, checked: list, setup: Passa
     obs = cfg["observations"]
     n_states = 1 + len(cfg["damage"]["cases"]) * len(cfg["damage"]["severities"])
     passages = n_cells * (obs["baseline"] + n_states * obs["test"])
-    # one job per passage and stage, or per bundle of passages_per_job passages
-    per_job = int(cfg.get("passages_per_job", 1))
-    bundles = n_cells * (-(-obs["baseline"] // per_job) + n_states * -(-obs["test"] // per_job))
     deflection = bool(cfg["features"].get("deflection", {}).get("enabled", False))
-    stages = passage_stages(deflection)
+    stages, passage_s = passage_stages(deflection), passage_cpu_s(setup, deflection)
+    # one job per passage and stage, or per bundle of passages_per_job passages
+    most = max(obs["baseline"], obs["test"])
+    per_job = passages_per_job(cfg.get("passages_per_job", "auto"), passage_s, stages, most)
+    bundles = n_cells * (-(-obs["baseline"] // per_job) + n_states * -(-obs["test"] // per_job))
     # a cell's detection and summary each, and the aggregates
     jobs = stages * bundles + store_jobs(n_cells, n_states) + 2 * n_cells + AGGREGATE_JOBS
     if jobs > MAX_JOBS:
@@ -306,7 +308,7 @@ def study_size(cfg: Mapping[str, Any], n_cells: int, checked: list, setup: Passa
     samples = min(c[1] for c in checked)
     passage_mb = passage_file_mb(typical_samples(setup), len(setup.sensors), setup.road_length())
     keep = bool(cfg.get("keep_records", True))
-    cpu = study_cpu_s(passages, jobs, n_cells, passage_cpu_s(setup, deflection))
+    cpu = study_cpu_s(passages, jobs, n_cells, passage_s)
     groups, families = store_jobs(n_cells, n_states), 2 if deflection else 1
     disk = study_disk_mb(passages, passages * passage_mb, keep, groups, families)
     memory = max(c[2] for c in checked)

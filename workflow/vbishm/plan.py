@@ -136,9 +136,23 @@ class Plan(PlanOutputs):
 
     # -- passages ------------------------------------------------------------------------------
 
+    @cached_property
+    def per_job(self) -> int:
+        """Passages per job of the passage stages: ``passages_per_job``, or sized from the study
+        (:func:`vbishm.size.passages_per_job`); a measured study's records one by one."""
+        from .physics import passage_setup
+        from .size import passage_cpu_s, passage_stages, passages_per_job
+
+        if self.measured:
+            return 1
+        obs, value = self.config["observations"], self.config["passages_per_job"]
+        stages = passage_stages(self.deflection)
+        passage_s = passage_cpu_s(passage_setup(self.config), self.deflection)
+        return passages_per_job(value, passage_s, stages, max(obs["baseline"], obs["test"]))
+
     def bundles(self) -> list[Bundle]:
         obs = self.config["observations"]
-        return bundles(obs["baseline"], obs["test"], self.config["passages_per_job"])
+        return bundles(obs["baseline"], obs["test"], self.per_job)
 
     def baseline_keys(self) -> list[Key]:
         if self.measured:

@@ -37,7 +37,7 @@ def jobs(plan: Plan) -> Counter[str]:
 
 def _per_bundle(plan: Plan, stage: str) -> Counter[str]:
     """A passage stage's jobs by rule name (``fit_features__000_009``: a bundle's rule)."""
-    if plan.measured or plan.config["passages_per_job"] == 1:
+    if plan.per_job == 1:
         return Counter({stage: len(plan.cells) * len(plan.passage_keys())})
     groups = {"baseline": [plan.baseline_keys()], "test": [plan.test_keys(st) for st in plan.states]}
     out: Counter[str] = Counter()

@@ -172,6 +172,21 @@ def passage_cpu_s(setup: PassageSetup, deflection: bool) -> float:
     return simulate + FIT_S_PER_SENSOR * len(setup.sensors) + (DEFLECTION_S if deflection else 0.0) + gather
 
 
+JOB_TARGET_S = 5.0
+"""The compute a job of a passage stage aims at under ``passages_per_job: auto``: its start-up
+(:data:`JOB_START_S`) is then about 5 % of it, where one passage a job spends more time
+starting than computing (the default study's stages compute 0.06-0.2 s a passage)."""
+
+
+def passages_per_job(value: int | str, passage_s: float, stages: int, most: int) -> int:
+    """The passages of a passage stage's job: ``value`` (the ``passages_per_job`` key), or for
+    ``auto`` enough that the job computes about :data:`JOB_TARGET_S` (``passage_s``: one
+    passage's work over its ``stages``), at most ``most`` (a state's passages), at least one."""
+    if value != "auto":
+        return int(value)
+    return int(min(most, max(1, -(-JOB_TARGET_S * stages // passage_s))))
+
+
 def study_cpu_s(passages: int, jobs: int, cells: int, passage_s: float) -> float:
     """CPU time of a whole study: every passage's work, every job's start-up, the aggregates."""
     return passages * passage_s + jobs * JOB_START_S + cells * AGGREGATE_S

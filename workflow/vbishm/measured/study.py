@@ -93,11 +93,11 @@ def validate(cfg: Mapping[str, Any]):
             cfg["monitoring"]["onset"],
             "absent in a measured study (its unknown records are charted)",
         )
-    if int(cfg.get("passages_per_job", 1)) != 1:
+    if cfg.get("passages_per_job", "auto") not in (1, "auto"):
         raise ParameterError(
             "passages_per_job",
             cfg["passages_per_job"],
-            "1 in a measured study (one ingest job per record; on a cluster: --config passages_per_job=1)",
+            "1 or auto (a measured study ingests a record a job; on a cluster: --config passages_per_job=1)",
         )
     spec = ArimaSpec.from_config(cfg["features"]["arima"])
     s = declaration.spec(cfg["measured"])
