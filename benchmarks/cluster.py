@@ -3,7 +3,7 @@
     python benchmarks/run.py --only bundling cluster
 
 bundling  the default study with `snakemake -j2`, one job per passage (passages_per_job 1)
-          and bundled (passages_per_job 25), beside its summed in-job compute / 2 cores
+          and bundled (auto, the default), beside its compute floor measured in one process
 cluster   on the single-node SLURM of tests/cluster/slurm.sh: the tiny and the default study
           through `--profile profiles/slurm` against the same study run locally
           (`-j2`), the scheduler and plugin cost per passage, and a dry run of a
@@ -78,24 +78,67 @@ def study(name: str, **changes) -> dict:
     return cfg
 
 
+def compute_floor_s(cfg: dict, sample: int = 6) -> float:
+    """CPU time of one passage's work in one warm process, median over ``sample`` passages:
+    the simulation, every sensor's ARIMA fit and ADF test, and the deflection feature (what
+    the passage stages' jobs compute, without their start-up)."""
+    import numpy as np
+
+    from vbishm.features import arima, stationarity
+    from vbishm.features.deflection import DeflectionSpec, position_grid, quasi_static
+    from vbishm.passage import simulate
+    from vbishm.physics import passage_setup
+
+    setup = passage_setup(cfg)
+    spec = arima.ArimaSpec.from_config(cfg["features"]["arima"])
+    dspec = DeflectionSpec.from_config(cfg["features"]["deflection"])
+    positions = position_grid(setup.bridge.span, setup.vehicle_lengths[1], dspec.position_step)
+    seed = cfg["observations"]["seed"]
+    simulate(setup, study_seed=seed, index=0)  # warm: imports and caches outside the timing
+    times = []
+    for index in range(sample):
+        t = time.process_time()
+        passage = simulate(setup, study_seed=seed, role="baseline", index=index)
+        for record in passage.acceleration:
+            arima.fit(record, spec)
+            stationarity.adf_pvalue(record)
+        quasi_static(getattr(passage, dspec.source), passage.time, setup.operation.speed, positions, dspec)
+        times.append(time.process_time() - t)
+    return float(np.median(times))
+
+
 def bench_bundling() -> list[dict]:
-    rows = []
-    for per_job in (1, 25):
+    """The default study from empty, -j2: one job a passage and ``passages_per_job: auto`` (the
+    default), each against its compute floor (passages x a passage's in-process CPU time / 2
+    cores), side by side in one run."""
+    cfg = study("config/config.yaml")
+    obs = cfg["observations"]
+    states = 1 + len(cfg["damage"]["cases"]) * len(cfg["damage"]["severities"])
+    passages = obs["baseline"] + states * obs["test"]
+    per_passage_s = compute_floor_s(cfg)
+    floor = passages * per_passage_s / 2
+    rows = [
+        {
+            "section": "bundling",
+            "case": f"default study compute floor: {passages} passages x {per_passage_s:.3f} CPU-s / 2",
+            "floor_s": floor,
+        }
+    ]
+    for per_job in (1, "auto"):
         with tempfile.TemporaryDirectory() as tmp:
             wd = workdir(Path(tmp), study("config/config.yaml", passages_per_job=per_job))
             wall, _ = run(wd, "-j2")
             compute = in_job_seconds(wd / "results") / 2
-        rows.append(
-            {
-                "section": "bundling",
-                "case": f"default study -j2, passages_per_job {per_job}",
-                "wall_s": wall,
-                "compute_per_core_s": compute,
-                "ratio": wall / compute,
-                "target": "bundled <= 2x compute/cores" if per_job > 1 else "(per-passage, reference)",
-                **({"status": status(wall <= 2 * compute)} if per_job > 1 else {}),
-            }
-        )
+        row = {
+            "section": "bundling",
+            "case": f"default study -j2 from empty, passages_per_job {per_job}",
+            "wall_s": wall,
+            "job_wall_per_core_s": compute,
+            "ratio_to_floor": wall / floor,
+        }
+        if per_job == "auto":
+            row.update(target="<= 2x the compute floor", status=status(wall <= 2 * floor))
+        rows.append(row)
     return rows
 
 
