@@ -83,3 +83,15 @@ def test_config_readme_states_the_default_studys_bundles_as_planned():
     assert per_passage.per_job == 1
     said = f"{sum(plan.jobs().values())} jobs instead of {sum(per_passage.jobs().values())}"
     assert said in (REPO / "config" / "README.md").read_text(), said
+
+
+def test_the_cluster_page_states_the_bundle_auto_gives_a_big_study():
+    """docs/cluster.md's bundle size for a big study at the default physics is the one ``auto``
+    plans where states have hundreds of passages (a state's passages do not cap it)."""
+    default = Plan.from_file(REPO / "config" / "config.yaml").config
+    plan = Plan.from_config(
+        {**default, "observations": {**default["observations"], "baseline": 1000, "test": 900}}
+    )
+    assert plan.per_job < 900
+    said = f"bundles of {plan.per_job} at the default physics"
+    assert said in (REPO / "docs" / "cluster.md").read_text(), said
