@@ -77,6 +77,12 @@ for bundle in PLAN.bundles():
             "../scripts/deflection_features.py"
 
 
+# on a cluster a state's gather runs where Snakemake runs: a few ms a file, against the 5-10 s a
+# cluster job costs before its script starts
+localrules:
+    gather_state,
+
+
 rule gather_state:
     input:
         unpack(store_input),
