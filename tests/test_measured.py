@@ -444,7 +444,7 @@ def test_an_exported_simulated_study_gives_the_same_features_and_detection(tmp_p
     sim, meas = wd / "results/tiny", wd / "results/tiny-measured"
     for family, name in (("features", "coefficient"), ("deflection", "deflection")):
         files = sorted((sim / family).rglob("*.nc"))
-        assert len(files) == 8
+        assert len(files) == 8 + 3  # a file per passage, a store per state and role
         for f in files:
             other = meas / f.relative_to(sim)
             np.testing.assert_array_equal(arrays(f, name), arrays(other, name), err_msg=str(f))

@@ -306,6 +306,8 @@ def test_a_fleet_study_runs_and_each_passage_carries_its_vehicle_to_its_features
     import netCDF4
     from test_workflow import REPO, changed, make_workdir, snakemake
 
+    from vbishm.files.state_store import read_store
+
     def fleet(c):
         c.pop("vehicle")
         c["traffic"] = copy.deepcopy(FLEET)
@@ -338,6 +340,10 @@ def test_a_fleet_study_runs_and_each_passage_carries_its_vehicle_to_its_features
         assert seen[("healthy", "test", i)] == seen[("D1", "test", i)]
     assert len(set(seen.values())) == 2, "both classes should cross in 14 passages (30 % / 70 %)"
     for path in sorted((results / "features").rglob("*.nc")):
+        if not path.stem.isdigit():  # a state's store: each of its passages says its class
+            classes = {e["attrs"]["passage_vehicle_class"] for e in read_store(path)}
+            assert classes <= set(FLEET["classes"]), path
+            continue
         with netCDF4.Dataset(path) as ds:
             assert ds.passage_vehicle_class in FLEET["classes"], path
     # the summary counts each state's test passages by class, and the first screen names the fleet
@@ -387,7 +393,7 @@ def test_a_fleet_study_runs_and_each_passage_carries_its_vehicle_to_its_features
     assert "Traffic: a fleet" in (results / "report.rst").read_text()
     assert "shared the bridge with another vehicle" in (results / "report.rst").read_text()
     # the deflection family: each passage conditioned on what its weigh-in-motion measured
-    files = sorted((results / "deflection").rglob("*.nc"))
+    files = sorted(p for p in (results / "deflection").rglob("*.nc") if p.stem.isdigit())
     assert len(files) == 10 + 2 * 4
     for path in files:
         with netCDF4.Dataset(path) as ds:

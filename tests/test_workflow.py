@@ -378,30 +378,31 @@ def test_reordering_config_keys_reruns_nothing(copy_of):
 
 
 INCREMENTAL = {
-    # change -> jobs it must plan (rules absent from the mapping must not run)
+    # change -> jobs it must plan (rules absent from the mapping must not run); the states'
+    # stores are gathered again only where their passages changed
     "one more test seed": (
         lambda c: c["observations"].update(test=3),
-        {"simulate_passage": 2, "fit_features": 2, "deflection_features": 2, "detect": 1},
+        {"simulate_passage": 2, "fit_features": 2, "deflection_features": 2, "gather_state": 2, "detect": 1},
     ),
     "one more severity": (
         lambda c: c["damage"].update(severities=[0.4, 0.6]),
-        {"simulate_passage": 2, "fit_features": 2, "deflection_features": 2, "detect": 1},
+        {"simulate_passage": 2, "fit_features": 2, "deflection_features": 2, "gather_state": 1, "detect": 1},
     ),
     "one more baseline seed": (
         lambda c: c["observations"].update(baseline=5),
-        {"simulate_passage": 1, "fit_features": 1, "deflection_features": 1, "detect": 1},
+        {"simulate_passage": 1, "fit_features": 1, "deflection_features": 1, "gather_state": 1, "detect": 1},
     ),
     "another ARIMA order": (
         lambda c: c["features"]["arima"].update(order=[2, 0, 1]),
-        {"fit_features": 8, "detect": 1},
+        {"fit_features": 8, "gather_state": 3, "detect": 1},
     ),
     "a deflection key": (
         lambda c: c["features"].update(deflection={"cutoff": 1.2}),
-        {"deflection_features": 8, "detect": 1},
+        {"deflection_features": 8, "gather_state": 3, "detect": 1},
     ),
     "a bridge parameter": (
         lambda c: c["bridge"].update(damping_ratio=0.04),
-        {"simulate_passage": 8, "fit_features": 8, "deflection_features": 8, "detect": 1},
+        {"simulate_passage": 8, "fit_features": 8, "deflection_features": 8, "gather_state": 3, "detect": 1},
     ),
 }
 DOWNSTREAM = {"all", "order_selection", "report_front"} | {

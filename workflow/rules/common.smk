@@ -69,7 +69,7 @@ def detect_input(wildcards):
 
 
 def monitor_input(wildcards):
-    """Feature files of the healthy baseline and of the unknown records, in order."""
+    """The healthy baseline's stores and the monitored records' feature files, in order."""
     return PLAN.monitoring_inputs()
 
 

@@ -283,14 +283,14 @@ class Plan(PlanOutputs):
         return files
 
     def monitoring_inputs(self) -> dict[str, list[str]]:
-        """Feature files of the healthy baseline and of the monitored records, in order."""
-        baseline, unknown = self.baseline_keys(), self.monitored_keys()
+        """The healthy baseline's stores and the monitored records' feature files, in order."""
+        unknown, baseline = self.monitored_keys(), (HEALTHY, "0", "baseline")
         files = {
-            "baseline": self.files(FEATURE, baseline, NOMINAL),
+            "baseline": [self.store(FEATURE_STORE, NOMINAL, baseline)],
             "unknown": self.files(FEATURE, unknown, NOMINAL),
         }
         if self.deflection:
-            files["deflection_baseline"] = self.files(DEFLECTION, baseline, NOMINAL)
+            files["deflection_baseline"] = [self.store(DEFLECTION_STORE, NOMINAL, baseline)]
             files["deflection_unknown"] = self.files(DEFLECTION, unknown, NOMINAL)
         return files
 
