@@ -33,7 +33,6 @@ class Family(NamedTuple):
     """What a feature family's store holds: its arrays shared by every passage (coordinates)
     and those of each passage (stacked along ``passage``), with their dimensions."""
 
-    name: str
     shared: tuple[tuple[str, str], ...]
     """(variable, dimension): one per store, equal in every entry."""
     stacked: tuple[tuple[str, str, tuple[str, ...]], ...]
@@ -46,14 +45,12 @@ class Family(NamedTuple):
 
 FAMILIES = {
     "features": Family(
-        "features",
         (("sensor_x", "sensor"), ("term", "term")),
         (("coefficient", "f8", ("sensor", "term")), ("converged", "i1", ("sensor",))),
         check_features,
         features_from,
     ),
     "deflection": Family(
-        "deflection",
         (("sensor_x", "sensor"), ("position", "position")),
         (("deflection", "f8", ("sensor", "position")),),
         check_deflection,
