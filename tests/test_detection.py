@@ -143,3 +143,24 @@ def test_auc_of_a_known_shift_matches_the_analytic_auc():
     se = np.sqrt((a * (1 - a) + (n_test - 1) * (q1 - a**2) + (n_test - 1) * (q2 - a**2)) / n_test**2)
     assert abs(res.auc[1, 0] - analytic) < 4 * se + 0.005  # + estimation of mu, S from 3000
     assert 0.6 < analytic < 0.85  # informative: neither chance nor certain
+
+
+def test_detections_distributions_are_scipy_stats():
+    """The quantiles and tails detection takes from scipy.special are scipy.stats' own, over the
+    levels, degrees of freedom and counts detection and monitoring use."""
+    from scipy import stats
+
+    from vbishm.detection.distributions import average_ranks, binom_tail, chi2_quantile, f_quantile
+
+    for level in (0.5, 0.9, 0.95, 0.99, 0.999):
+        for dfn, dfd in ((1, 3), (2, 17), (5, 14), (9, 191), (30, 2000)):
+            assert f_quantile(level, dfn, dfd) == pytest.approx(stats.f.ppf(level, dfn, dfd), rel=1e-10)
+        for df in (1, 2, 5, 9, 40):
+            assert chi2_quantile(level, df) == pytest.approx(stats.chi2.ppf(level, df), rel=1e-10)
+    for n in (1, 5, 20, 300):
+        for k in (-1, 0, 1, 3, n - 1, n):
+            for p in (0.001, 0.05, 0.5, 0.97):
+                assert binom_tail(k, n, p) == pytest.approx(stats.binom.sf(k, n, p), rel=1e-9, abs=1e-300)
+    rng = np.random.default_rng(3)
+    for x in (rng.normal(size=50), rng.integers(0, 6, size=40).astype(float), np.ones(7), np.array([2.0])):
+        np.testing.assert_array_equal(average_ranks(x), stats.rankdata(x))

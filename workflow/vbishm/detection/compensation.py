@@ -197,10 +197,10 @@ def prediction_sq(y_fit: np.ndarray, x_fit: np.ndarray, y_new: np.ndarray, x_new
 def prediction_limit(n: int, p: int, q: int, level: float) -> float:
     """Hotelling's ``level`` limit on D^2 = T^2 (n + 1) / n of ``n`` reference passages, ``p``
     coefficients and ``q`` columns (see the module's docstring)."""
-    from scipy.stats import f
+    from .distributions import f_quantile
 
     dof = n - q - p + 1
-    return (n + 1) / n * p * (n - q) / dof * float(f.ppf(level, p, dof))
+    return (n + 1) / n * p * (n - q) / dof * f_quantile(level, p, dof)
 
 
 def _threshold(
@@ -212,9 +212,9 @@ def _threshold(
     if settings.threshold_method == "f":
         return f_limit()
     if settings.threshold_method == "chi2":
-        from scipy.stats import chi2
+        from .distributions import chi2_quantile
 
-        return float(chi2.ppf(settings.level, terms))
+        return chi2_quantile(settings.level, terms)
     return float(np.nanquantile(loo, settings.level))
 
 

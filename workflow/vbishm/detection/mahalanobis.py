@@ -104,9 +104,9 @@ def mahalanobis_sq(x: np.ndarray, mean: np.ndarray, cov: np.ndarray) -> np.ndarr
 
 def f_threshold(n: int, p: int, level: float) -> float:
     """Hotelling T^2 phase-II upper control limit for one new observation."""
-    from scipy.stats import f
+    from .distributions import f_quantile
 
-    return p * (n + 1) * (n - 1) / (n * (n - p)) * float(f.ppf(level, p, n - p))
+    return p * (n + 1) * (n - 1) / (n * (n - p)) * f_quantile(level, p, n - p)
 
 
 def leave_one_out(x: np.ndarray, method: str = "sample") -> np.ndarray:
@@ -134,9 +134,9 @@ def threshold(reference: np.ndarray, settings: DetectionSettings) -> float:
     if settings.threshold_method == "f":
         return f_threshold(n, p, settings.level)
     if settings.threshold_method == "chi2":
-        from scipy.stats import chi2
+        from .distributions import chi2_quantile
 
-        return float(chi2.ppf(settings.level, p))
+        return chi2_quantile(settings.level, p)
     if n - 1 <= p:
         raise ValueError(
             f"detection.threshold.method: empirical needs more than {p + 1} reference passages "
@@ -164,9 +164,9 @@ def spearman_rho(x: np.ndarray, y: np.ndarray) -> float:
     ok = np.isfinite(x) & np.isfinite(y)
     if ok.sum() < 3:
         return float("nan")
-    from scipy.stats import rankdata
+    from .distributions import average_ranks
 
-    rx, ry = rankdata(x[ok]), rankdata(y[ok])
+    rx, ry = average_ranks(x[ok]), average_ranks(y[ok])
     if rx.std() == 0 or ry.std() == 0:
         return float("nan")
     return float(np.corrcoef(rx, ry)[0, 1])

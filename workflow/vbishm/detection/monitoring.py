@@ -48,9 +48,9 @@ class AlarmRule:
 def alarm_probability(p: float, rule: AlarmRule) -> float:
     """P(at least ``rule.exceedances`` of ``rule.window`` independent records exceed), each with
     probability ``p``: the run rule's false-alarm probability per full window."""
-    from scipy.stats import binom
+    from .distributions import binom_tail
 
-    return float(binom.sf(rule.exceedances - 1, rule.window, p))
+    return binom_tail(rule.exceedances - 1, rule.window, p)
 
 
 def alarms(exceeds: np.ndarray, rule: AlarmRule) -> np.ndarray:
@@ -91,7 +91,7 @@ class Chart:
 
     def summary(self) -> list[dict[str, Any]]:
         """Per sensor: records charted, exceedances, how many noise gives, and the first of each."""
-        from scipy.stats import binom
+        from .distributions import binom_tail
 
         exceeds, alarm = self.exceeds, self.alarm
         p = 1 - self.level
@@ -105,7 +105,7 @@ class Chart:
                     "exceedances": k,
                     "expected_by_noise": n * p,
                     # P(at least k of n healthy records exceed): small when the exceedances are not noise
-                    "noise_p_value": float(binom.sf(k - 1, n, p)) if n else float("nan"),
+                    "noise_p_value": binom_tail(k - 1, n, p) if n else float("nan"),
                     "first_exceedance": int(first(exceeds[:, s : s + 1])[0]),
                     "first_alarm": int(first(alarm[:, s : s + 1])[0]),
                     "alarm_probability_per_window": alarm_probability(p, self.rule),
