@@ -52,9 +52,10 @@ def average_ranks(x: np.ndarray) -> np.ndarray:
     x = np.asarray(x, dtype=float).ravel()
     order = np.argsort(x, kind="stable")
     sorted_x = x[order]
-    # the first position of each run of equal values, and each value's run
-    starts = np.flatnonzero(np.r_[True, sorted_x[1:] != sorted_x[:-1]])
-    run = np.cumsum(np.r_[True, sorted_x[1:] != sorted_x[:-1]]) - 1
+    # where each run of equal values begins: its first position, and each value's run
+    begins = np.r_[True, sorted_x[1:] != sorted_x[:-1]]
+    starts = np.flatnonzero(begins)
+    run = np.cumsum(begins) - 1
     ends = np.r_[starts[1:], x.size]
     ranks = np.empty(x.size)
     ranks[order] = (starts + ends + 1)[run] / 2.0
