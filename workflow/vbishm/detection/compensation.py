@@ -52,6 +52,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
+from .distributions import chi2_quantile, f_quantile
 from .inputs import ParameterMatrices
 from .mahalanobis import DetectionSettings, mahalanobis_sq, standardise
 
@@ -197,8 +198,6 @@ def prediction_sq(y_fit: np.ndarray, x_fit: np.ndarray, y_new: np.ndarray, x_new
 def prediction_limit(n: int, p: int, q: int, level: float) -> float:
     """Hotelling's ``level`` limit on D^2 = T^2 (n + 1) / n of ``n`` reference passages, ``p``
     coefficients and ``q`` columns (see the module's docstring)."""
-    from .distributions import f_quantile
-
     dof = n - q - p + 1
     return (n + 1) / n * p * (n - q) / dof * f_quantile(level, p, dof)
 
@@ -212,8 +211,6 @@ def _threshold(
     if settings.threshold_method == "f":
         return f_limit()
     if settings.threshold_method == "chi2":
-        from .distributions import chi2_quantile
-
         return chi2_quantile(settings.level, terms)
     return float(np.nanquantile(loo, settings.level))
 

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
+from .distributions import average_ranks, chi2_quantile, f_quantile
 
 COVARIANCES = ("sample", "ledoit_wolf")
 SINGULAR = 1e-14
@@ -104,8 +105,6 @@ def mahalanobis_sq(x: np.ndarray, mean: np.ndarray, cov: np.ndarray) -> np.ndarr
 
 def f_threshold(n: int, p: int, level: float) -> float:
     """Hotelling T^2 phase-II upper control limit for one new observation."""
-    from .distributions import f_quantile
-
     return p * (n + 1) * (n - 1) / (n * (n - p)) * f_quantile(level, p, n - p)
 
 
@@ -134,8 +133,6 @@ def threshold(reference: np.ndarray, settings: DetectionSettings) -> float:
     if settings.threshold_method == "f":
         return f_threshold(n, p, settings.level)
     if settings.threshold_method == "chi2":
-        from .distributions import chi2_quantile
-
         return chi2_quantile(settings.level, p)
     if n - 1 <= p:
         raise ValueError(
@@ -164,8 +161,6 @@ def spearman_rho(x: np.ndarray, y: np.ndarray) -> float:
     ok = np.isfinite(x) & np.isfinite(y)
     if ok.sum() < 3:
         return float("nan")
-    from .distributions import average_ranks
-
     rx, ry = average_ranks(x[ok]), average_ranks(y[ok])
     if rx.std() == 0 or ry.std() == 0:
         return float("nan")

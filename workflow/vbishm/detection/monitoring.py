@@ -18,6 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from .distributions import binom_tail
+
 
 @dataclass(frozen=True)
 class AlarmRule:
@@ -48,8 +50,6 @@ class AlarmRule:
 def alarm_probability(p: float, rule: AlarmRule) -> float:
     """P(at least ``rule.exceedances`` of ``rule.window`` independent records exceed), each with
     probability ``p``: the run rule's false-alarm probability per full window."""
-    from .distributions import binom_tail
-
     return binom_tail(rule.exceedances - 1, rule.window, p)
 
 
@@ -91,8 +91,6 @@ class Chart:
 
     def summary(self) -> list[dict[str, Any]]:
         """Per sensor: records charted, exceedances, how many noise gives, and the first of each."""
-        from .distributions import binom_tail
-
         exceeds, alarm = self.exceeds, self.alarm
         p = 1 - self.level
         rows = []
