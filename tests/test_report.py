@@ -94,3 +94,19 @@ def test_the_palette_has_nine_distinct_colours_readable_on_white():
     assert len(set(PALETTE)) >= 9
     for colour in PALETTE:
         assert 1.05 / (_luminance(colour) + 0.05) >= 3.0, colour
+
+
+def test_every_detection_figure_has_a_caption_template_that_includes_its_own_caption():
+    """One job draws all of a detection file's figures, so the report finds each figure's caption
+    through a template of its own (workflow/report/captions), which includes that figure's text
+    (the monitoring chart's too, alike)."""
+    from pathlib import Path
+
+    from vbishm.plots import FIGURES
+
+    folder = Path(__file__).parents[1] / "workflow/report/captions"
+    names = [*FIGURES, "monitoring"]
+    assert sorted(p.stem for p in folder.glob("*.rst")) == sorted(names)
+    for name in names:
+        text = (folder / f"{name}.rst").read_text()
+        assert f".. include:: {{{{ snakemake.output.{name}_caption }}}}" in text, name

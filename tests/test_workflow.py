@@ -201,10 +201,16 @@ def test_outputs_follow_the_contract(studies):
     assert (res / "logs/features/nominal/D1/0.4/test/000.log").read_text().strip()
 
 
-def test_report_gathers_the_figures(studies, tmp_path):
+def test_report_gathers_the_figures_each_under_its_own_caption(studies, tmp_path):
     report = tmp_path / "report.html"
     snakemake(studies["2"], "--report", str(report))
-    assert report.stat().st_size > 10_000
+    html = report.read_text()
+    # one job draws all of a detection file's figures: each must still show its own caption
+    captions = sorted((studies["2"] / "results/tiny/figures").glob("*.rst"))
+    assert len(captions) >= 6, captions
+    for caption in captions:
+        heading = re.match(r"\*\*(.+?)\*\*", caption.read_text()).group(1)
+        assert html.count(f"<strong>{heading}</strong>") == 1, (caption.name, heading)
 
 
 CHROMIUM_FLAGS = [

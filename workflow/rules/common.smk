@@ -11,7 +11,6 @@ sys.path.insert(0, LIBRARY)
 from vbishm import digests, guards
 from vbishm.plan import NOMINAL, Plan, canonical
 from vbishm.plan_identity import detection_settings, expected_settings
-from vbishm.plots import DETECTABILITY_FIGURES, DETECTION_FIGURES
 
 guards.use_library(LIBRARY)
 for _path in getattr(workflow, "configfiles", []) or []:
@@ -36,6 +35,18 @@ def results(path):
 def records(paths):
     """Passage files: kept, or with ``keep_records: false`` temporary (made again on demand)."""
     return paths if config["keep_records"] else temp(paths)
+
+
+def figures(folder, category):
+    """A detection file's figures by name, each in the report under its own caption template,
+    and (``<name>_caption``) the captions the job writes with them: one job draws them all."""
+    out = {}
+    for name in PLAN.detection_figures:
+        caption = f"../report/captions/{name}.rst"
+        png = results(f"{folder}/{name}.png")
+        out[name] = report(png, caption=caption, labels={"figure": name}, category=category)
+        out[f"{name}_caption"] = results(f"{folder}/{name}.rst")
+    return out
 
 
 def physics_params(wildcards):

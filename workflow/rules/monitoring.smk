@@ -33,13 +33,13 @@ rule plot_monitoring:
     input:
         results("monitoring.nc"),
     output:
-        report(
+        monitoring=report(
             results("figures/monitoring.png"),
-            caption="../report/figure.rst",
+            caption="../report/captions/monitoring.rst",
             labels={"figure": "monitoring"},
             category="Monitoring",
         ),
-        results("figures/monitoring.rst"),
+        monitoring_caption=results("figures/monitoring.rst"),
     log:
         results("logs/plots/monitoring.log"),
     conda:

@@ -12,21 +12,12 @@ localrules:
 
 rule plot_detection:
     input:
-        results("detection.nc"),
+        # a grid study's figures map its detectability file
+        results("detectability.nc" if PLAN.grid else "detection.nc"),
     output:
-        # the caption is written with the figure, from the study's numbers; the report's
-        # caption template includes it
-        report(
-            results("figures/{figure}.png"),
-            caption="../report/figure.rst",
-            labels={"figure": "{figure}"},
-            category="Detection",
-        ),
-        results("figures/{figure}.rst"),
+        **figures("figures", "Detection"),
     log:
-        results("logs/plots/{figure}.log"),
-    wildcard_constraints:
-        figure="|".join(DETECTION_FIGURES),
+        results("logs/plots/detection.log"),
     conda:
         "../envs/vbishm.yaml"
     threads: 1
@@ -34,6 +25,7 @@ rule plot_detection:
         mem_mb=500,
         runtime=5,
     params:
+        figures=PLAN.detection_figures,
         style=canonical(config["plots"]),
         # another study's detection file is refused (moved aside and made again)
         settings=aggregate_settings,
@@ -42,26 +34,13 @@ rule plot_detection:
         "../scripts/plot_detection.py"
 
 
-use rule plot_detection as plot_detectability with:
-    input:
-        results("detectability.nc"),
-    wildcard_constraints:
-        figure="|".join(DETECTABILITY_FIGURES),
-
-
 use rule plot_detection as plot_detection_in_sample with:
     input:
         results("in_sample/detection.nc"),
     output:
-        report(
-            results("figures/in_sample/{figure}.png"),
-            caption="../report/figure.rst",
-            labels={"figure": "{figure}"},
-            category="Detection (in-sample, the paper's protocol)",
-        ),
-        results("figures/in_sample/{figure}.rst"),
+        **figures("figures/in_sample", "Detection (in-sample, the paper's protocol)"),
     log:
-        results("logs/plots/in_sample/{figure}.log"),
+        results("logs/plots/in_sample/detection.log"),
 
 
 rule plot_passage_overview:

@@ -1,4 +1,4 @@
-"""Draw one detection figure and write its caption (thin: see vbishm.plots and vbishm.report)."""
+"""Draw a detection file's figures and write their captions (thin: see vbishm.plots and vbishm.report)."""
 
 from vbishm.jobs import job_log, regenerate_if_corrupt
 
@@ -6,8 +6,9 @@ with job_log(snakemake) as log:
     from vbishm import plots, report
     from vbishm.files.store import open_dataset, write_rst
 
-    name = snakemake.wildcards.figure
     with regenerate_if_corrupt(log):
         ds = open_dataset(snakemake.input[0], settings=snakemake.params.settings)
-    plots.FIGURES[name](ds, snakemake.output[0], plots.Style.from_config(snakemake.params.style))
-    write_rst(snakemake.output[1], report.CAPTIONS[name](ds))
+    style = plots.Style.from_config(snakemake.params.style)
+    for name in snakemake.params.figures:
+        plots.FIGURES[name](ds, snakemake.output[name], style)
+        write_rst(snakemake.output[f"{name}_caption"], report.CAPTIONS[name](ds))

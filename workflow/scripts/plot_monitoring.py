@@ -9,5 +9,5 @@ with job_log(snakemake) as log:
 
     with regenerate_if_corrupt(log):
         ds = open_dataset(snakemake.input[0])
-    figure.control_chart(ds, snakemake.output[0], plots.Style.from_config(snakemake.params.style))
-    write_rst(snakemake.output[1], figure.caption(ds))
+    figure.control_chart(ds, snakemake.output.monitoring, plots.Style.from_config(snakemake.params.style))
+    write_rst(snakemake.output.monitoring_caption, figure.caption(ds))

@@ -21,13 +21,13 @@ def jobs(plan: Plan) -> Counter[str]:
     if plan.deflection:
         jobs.update(_per_bundle(plan, "deflection_features"))
     jobs["gather_state"] = len(plan.cells) * len(plan.store_groups())
-    figures = len(plan.detection_figures)
+    # one job draws all of a detection file's figures
     if plan.grid:
-        jobs.update({"detect_cell": len(plan.cells), "detectability": 1, "plot_detectability": figures})
+        jobs.update({"detect_cell": len(plan.cells), "detectability": 1, "plot_detection": 1})
     else:
-        jobs.update({"detect": 1, "plot_detection": figures})
+        jobs.update({"detect": 1, "plot_detection": 1})
     if plan.in_sample:
-        jobs.update({"detect_in_sample": 1, "plot_detection_in_sample": figures})
+        jobs.update({"detect_in_sample": 1, "plot_detection_in_sample": 1})
     if not plan.measured:
         jobs["plot_passage_overview"] = 1
     if plan.monitoring:

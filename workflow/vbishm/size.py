@@ -96,8 +96,9 @@ which zlib cannot shrink. These three fit the passage files of six shipped studi
 sensors, 219-561 samples, 64-96 m of road) within 1.5 %."""
 FEATURE_FILES_BYTES = 70_000
 """A passage's feature and deflection files (42 + 28 kB on the default study)."""
-AGGREGATE_JOBS = 10
-"""Jobs beyond the passage stages: order selection, detection, figures, the report."""
+AGGREGATE_JOBS = 5
+"""Jobs beyond the passage stages and a cell's two: order selection and its figure, the
+passage overview, the detection figures (one job), the report's front page."""
 STORE_FILE_BYTES = 21_000
 STORE_BYTES_PER_PASSAGE = 2_200
 """A state's store of one family: its fixed part, and each passage's share (the tiny study's
