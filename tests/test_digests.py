@@ -3,6 +3,7 @@
 import ast
 import functools
 import importlib.util
+import json
 import modulefinder
 import shutil
 from pathlib import Path
@@ -93,17 +94,30 @@ def library_copy(tmp_path_factory):
     return root
 
 
+@pytest.fixture(scope="module")
+def warm_cache(library_copy, digests_before, tmp_path_factory) -> Path:
+    """A digests cache written for the unedited copy (what a workflow start leaves)."""
+    path = tmp_path_factory.mktemp("cache") / "code_digests.json"
+    assert load_digests(library_copy).digests(path) == digests_before
+    assert path.is_file()
+    return path
+
+
 @pytest.mark.parametrize("module", [*MODULES, "vbishm/features/_arma.c"])
 def test_an_edit_to_a_module_changes_exactly_the_digests_of_the_scripts_importing_it(
-    library_copy, digests_before, module
+    library_copy, digests_before, warm_cache, tmp_path, module
 ):
     before = digests_before
     path = library_copy / module
     original = path.read_bytes()
+    # read through the cache the unedited sources left, as a workflow start after an edit does:
+    # a cache that missed the edit would give the old digests
+    cache = tmp_path / "code_digests.json"
+    shutil.copy(warm_cache, cache)
     try:
         edit = b"\n/* an edit */\n" if module.endswith(".c") else b"\n# an edit\n"
         path.write_bytes(original + edit)
-        after = load_digests(library_copy).digests()
+        after = load_digests(library_copy).digests(cache)
     finally:
         path.write_bytes(original)
     changed = {s for s in before if before[s] != after[s]}
@@ -113,6 +127,50 @@ def test_an_edit_to_a_module_changes_exactly_the_digests_of_the_scripts_importin
     importing = {s.removesuffix(".py") for s in SCRIPTS if name in bytecode_closure(s)}
     assert changed <= importing, (module, changed - importing)
     assert changed == {s.removesuffix(".py") for s in SCRIPTS if name in digests.script_modules(s)}
+
+
+def test_stored_digests_are_read_back_and_a_damaged_store_is_recomputed(
+    library_copy, digests_before, warm_cache, tmp_path, monkeypatch
+):
+    module = load_digests(library_copy)
+    cache = tmp_path / "code_digests.json"
+    shutil.copy(warm_cache, cache)
+
+    def parse_again(script):
+        raise AssertionError(f"{script}'s digest recomputed")
+
+    with monkeypatch.context() as patch:
+        patch.setattr(module, "script_digest", parse_again)
+        assert module.digests(cache) == digests_before  # read back: nothing parsed
+        # a damaged store, still valid JSON: one digest's digit changed
+        stored = json.loads(warm_cache.read_text())
+        name = sorted(stored["digests"])[0]
+        digit = stored["digests"][name][0]
+        stored["digests"][name] = ("1" if digit == "0" else "0") + stored["digests"][name][1:]
+        cache.write_text(json.dumps(stored))
+        with pytest.raises(AssertionError, match="recomputed"):
+            module.digests(cache)
+    assert module.digests(cache) == digests_before
+    for garbled in (b"", b"{not json", warm_cache.read_bytes()[:-9]):
+        cache.write_bytes(garbled)
+        assert module.digests(cache) == digests_before, garbled
+        assert json.loads(cache.read_text())["digests"] == digests_before
+
+
+def test_the_sources_key_covers_every_source_file_and_no_bytecode(library_copy, tmp_path):
+    module = load_digests(library_copy)
+    key = module.sources_key(library_copy / "vbishm", library_copy / "scripts")
+    assert key == module.sources_key(library_copy / "vbishm", library_copy / "scripts")
+    cache_dir = library_copy / "vbishm" / "__pycache__"
+    cache_dir.mkdir(exist_ok=True)
+    (cache_dir / "bytecode.pyc").write_bytes(b"\0")
+    assert module.sources_key(library_copy / "vbishm", library_copy / "scripts") == key
+    new = library_copy / "vbishm" / "new_module.py"
+    new.write_text("")
+    try:
+        assert module.sources_key(library_copy / "vbishm", library_copy / "scripts") != key
+    finally:
+        new.unlink()
 
 
 def test_no_job_script_imports_the_library_through_the_io_facade():

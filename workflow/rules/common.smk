@@ -23,8 +23,9 @@ except Exception as err:
 # the study checked (every key, before any job) and its results folder guarded, then planned
 SIZE = guards.check_study(config, f"results/{config['study']}", workflow)
 PLAN = Plan.from_config(config)
-# each job script's code digest: editing a module reruns the jobs whose scripts import it
-CODE = digests.digests()
+# each job script's code digest: editing a module reruns the jobs whose scripts import it (kept
+# in .snakemake/ while no source changes: reading the imports is 0.6 s of every start)
+CODE = digests.digests(".snakemake/vbishm/code_digests.json")
 
 
 def results(path):

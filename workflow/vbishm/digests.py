@@ -12,12 +12,19 @@ module reruns exactly the jobs whose scripts import it.
 A module that reads a non-Python source of its own (the ARIMA kernel's C
 file) names it in a module-level ``EXTRA_SOURCES`` tuple, which the digest
 covers too.
+
+Reading the imports parses every module, 0.6 s at every ``snakemake`` start;
+:func:`digests` can keep its answer in a file, keyed by a hash of every source
+file's path and bytes (15 ms to compute), and reads it back while no source
+has changed.
 """
 
 from __future__ import annotations
 
 import ast
 import hashlib
+import json
+import os
 from functools import cache
 from pathlib import Path
 
@@ -151,6 +158,58 @@ def script_digest(script: str) -> str:
     return h.hexdigest()[:16]
 
 
-def digests() -> dict[str, str]:
-    """Each job script's digest, by its name without ``.py`` (``simulate_passage``)."""
-    return {path.stem: script_digest(path.name) for path in sorted(SCRIPTS.glob("*.py"))}
+def sources_key(package: Path = PACKAGE, scripts: Path = SCRIPTS) -> str:
+    """SHA-256 over the path and bytes of every file of the library and the job scripts (bar
+    bytecode and built extensions): what the digests are a function of."""
+    h = hashlib.sha256()
+    built = (".so", ".pyd")
+    files = [p for p in package.rglob("*") if "__pycache__" not in p.parts and p.suffix not in built]
+    for path in sorted(files) + sorted(scripts.glob("*.py")):
+        if path.is_file():
+            h.update(path.relative_to(package.parent).as_posix().encode() + b"\0")
+            h.update(hashlib.sha256(path.read_bytes()).digest())
+    return h.hexdigest()
+
+
+def _seal(key: str, found: dict[str, str]) -> str:
+    return hashlib.sha256(json.dumps([key, found], sort_keys=True).encode()).hexdigest()
+
+
+def _cached(cache_file: Path, key: str) -> dict[str, str] | None:
+    """The digests stored for ``key``; None if absent, for other sources, or damaged."""
+    try:
+        stored = json.loads(cache_file.read_text())
+        found, seal = stored["digests"], stored["seal"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    ok = isinstance(found, dict) and all(isinstance(v, str) for v in found.values())
+    return found if ok and stored.get("sources") == key and seal == _seal(key, found) else None
+
+
+def digests(cache_file: str | os.PathLike | None = None) -> dict[str, str]:
+    """Each job script's digest, by its name without ``.py`` (``simulate_passage``).
+
+    With ``cache_file``, the answer stored there for the same sources (:func:`sources_key`) is
+    read back, sealed by a hash so that a damaged file is recomputed, not believed; otherwise
+    it is computed and stored (written aside and renamed: runs side by side share the file).
+    """
+    found = {}
+    if cache_file is not None:
+        cache_file, key = Path(cache_file), sources_key()
+        found = _cached(cache_file, key) or {}
+    if not found:
+        found = {path.stem: script_digest(path.name) for path in sorted(SCRIPTS.glob("*.py"))}
+        if cache_file is not None:
+            _store(cache_file, {"sources": key, "digests": found, "seal": _seal(key, found)})
+    return found
+
+
+def _store(cache_file: Path, content: dict) -> None:
+    """Write aside and rename; a folder that cannot be written keeps no cache (not an error)."""
+    tmp = cache_file.with_name(f"{cache_file.name}.{os.getpid()}.tmp")
+    try:
+        cache_file.parent.mkdir(parents=True, exist_ok=True)
+        tmp.write_text(json.dumps(content))
+        os.replace(tmp, cache_file)
+    except OSError:
+        tmp.unlink(missing_ok=True)
