@@ -8,6 +8,7 @@ done
 [ "$(id -u)" = 0 ] || { echo "chromium is not installed and this is not root" >&2; exit 3; }
 command -v apt-get >/dev/null || { echo "chromium is not installed and there is no apt-get" >&2; exit 3; }
 echo "installing chromium from Debian" >&2
-apt-get update -qq >&2
-DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >&2
+# the test runs beside others (pytest-xdist): one apt at a time (tests/cluster/slurm.sh too)
+flock /var/lock/vbishm-apt.lock sh -c 'apt-get update -qq && DEBIAN_FRONTEND=noninteractive \
+    apt-get install -y -qq -o DPkg::Lock::Timeout=600 chromium' >&2
 command -v chromium

@@ -21,8 +21,9 @@ install_packages() {
     [ "$(id -u)" = 0 ] || cannot "slurm-wlm and munge are not installed and this is not root"
     command -v apt-get >/dev/null || cannot "slurm-wlm and munge are not installed and there is no apt-get"
     echo "installing slurm-wlm and munge from Debian" >&2
-    apt-get update -qq >&2
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq slurm-wlm munge >&2
+    # the cluster tests run beside others (pytest-xdist): one apt at a time (chromium.sh too)
+    flock /var/lock/vbishm-apt.lock sh -c 'apt-get update -qq && DEBIAN_FRONTEND=noninteractive \
+        apt-get install -y -qq -o DPkg::Lock::Timeout=600 slurm-wlm munge' >&2
 }
 
 write_conf() {

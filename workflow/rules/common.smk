@@ -40,12 +40,15 @@ def records(paths):
 
 def figures(folder, category):
     """A detection file's figures by name, each in the report under its own caption template,
-    and (``<name>_caption``) the captions the job writes with them: one job draws them all."""
+    and (``<name>_caption``) the captions the job writes with them: one job draws them all.
+    """
     out = {}
     for name in PLAN.detection_figures:
         caption = f"../report/captions/{name}.rst"
         png = results(f"{folder}/{name}.png")
-        out[name] = report(png, caption=caption, labels={"figure": name}, category=category)
+        out[name] = report(
+            png, caption=caption, labels={"figure": name}, category=category
+        )
         out[f"{name}_caption"] = results(f"{folder}/{name}.rst")
     return out
 
