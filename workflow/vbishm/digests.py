@@ -193,15 +193,18 @@ def digests(cache_file: str | os.PathLike | None = None) -> dict[str, str]:
     read back, sealed by a hash so that a damaged file is recomputed, not believed; otherwise
     it is computed and stored (written aside and renamed: runs side by side share the file).
     """
-    found = {}
-    if cache_file is not None:
-        cache_file, key = Path(cache_file), sources_key()
-        found = _cached(cache_file, key) or {}
-    if not found:
-        found = {path.stem: script_digest(path.name) for path in sorted(SCRIPTS.glob("*.py"))}
-        if cache_file is not None:
-            _store(cache_file, {"sources": key, "digests": found, "seal": _seal(key, found)})
+    if cache_file is None:
+        return _computed()
+    cache_file, key = Path(cache_file), sources_key()
+    found = _cached(cache_file, key)
+    if found is None:
+        found = _computed()
+        _store(cache_file, {"sources": key, "digests": found, "seal": _seal(key, found)})
     return found
+
+
+def _computed() -> dict[str, str]:
+    return {path.stem: script_digest(path.name) for path in sorted(SCRIPTS.glob("*.py"))}
 
 
 def _store(cache_file: Path, content: dict) -> None:

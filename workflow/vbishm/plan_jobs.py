@@ -21,11 +21,12 @@ def jobs(plan: Plan) -> Counter[str]:
     if plan.deflection:
         jobs.update(_per_bundle(plan, "deflection_features"))
     jobs["gather_state"] = len(plan.cells) * len(plan.store_groups())
-    # one job draws all of a detection file's figures
+    # one job draws all of a detection (or detectability) file's figures
+    jobs["plot_detection"] = 1
     if plan.grid:
-        jobs.update({"detect_cell": len(plan.cells), "detectability": 1, "plot_detection": 1})
+        jobs.update({"detect_cell": len(plan.cells), "detectability": 1})
     else:
-        jobs.update({"detect": 1, "plot_detection": 1})
+        jobs["detect"] = 1
     if plan.in_sample:
         jobs.update({"detect_in_sample": 1, "plot_detection_in_sample": 1})
     if not plan.measured:
