@@ -5,6 +5,7 @@ import pytest
 
 from vbishm.bridge import Bridge, DamageZone, modal_analysis, static_deflection
 from vbishm.detection import deflection as dfl
+from vbishm.detection import deflection_noise as dnoise
 from vbishm.features.deflection import DeflectionSpec, double_integral, lowpass, quasi_static
 
 BRIDGE = Bridge(n_elements=100, n_modes=4)
@@ -105,7 +106,11 @@ def test_existence_threshold_false_alarm_rate_by_monte_carlo(level):
         new = ref0 + sigma * rng.standard_normal((10,) + ref0.shape)
         reference = base.mean(axis=0)
         scatter = float(np.mean(np.var(base, axis=0, ddof=1)))
-        thr = dfl.null_threshold(base, reference, TEMPLATES, CANDIDATES, scatter, level, rng, draws=400)
+
+        def statistic(c, reference=reference, scatter=scatter):
+            return dfl.fit_template(c, reference, TEMPLATES, CANDIDATES, scatter).statistic
+
+        thr = dnoise.null_threshold(base, reference, statistic, level, rng, draws=400)
         test = dfl.fit_template(new - reference, reference, TEMPLATES, CANDIDATES, scatter)
         exceed += int(np.sum(test.statistic > thr))
         trials += 10
@@ -114,6 +119,98 @@ def test_existence_threshold_false_alarm_rate_by_monte_carlo(level):
     # the threshold comes from 20 baseline passages' sample covariance, which slightly
     # understates a new passage's scatter: within 25 % of the nominal rate and 3 standard errors
     assert abs(rate - (1 - level)) < 0.25 * (1 - level) + 3 * se, rate
+
+
+SENSOR_SIGMA = 2e-5 * np.sin(np.pi * SENSORS / SPAN)
+"""Noise of each sensor, m: like records whose noise scales with their own RMS, which follows
+the deflection's shape along the span (at 5 m about a third of midspan's)."""
+
+
+def test_sensor_weights_are_the_inverse_scatter_of_each_sensor():
+    rng = np.random.default_rng(21)
+    ref0 = healthy_mean()
+    base = ref0 + SENSOR_SIGMA[:, None] * rng.standard_normal((20,) + ref0.shape)
+    w = dnoise.sensor_weights(base)
+    # 20 passages x 105 positions per sensor: the RMS within a few per cent (ddof aside: 19/20)
+    np.testing.assert_allclose(w * SENSOR_SIGMA * np.sqrt(19 / 20), 1.0, rtol=0.06)
+
+
+def test_the_weighted_fit_is_statsmodels_wls_at_the_fitted_candidate():
+    """The state's pooled amplitude from ``assess`` against statsmodels' WLS of the same mean
+    change on the template at the found centre and the reference, weights 1/sigma_s^2."""
+    import statsmodels.api as sm
+
+    rng = np.random.default_rng(22)
+    ref0 = healthy_mean()
+    g = dfl.templates(np.array([8.0]), SENSORS, POSITIONS, H20, SPAN)[0]
+    amplitude = 0.6 / BRIDGE.flexural_rigidity
+
+    def passages(n, damaged):
+        return ref0 + damaged * amplitude * g + SENSOR_SIGMA[:, None] * rng.standard_normal((n,) + ref0.shape)
+
+    base = passages(20, False)
+    test = np.stack([passages(10, False), passages(10, True)])
+    r = dfl.assess(test, base, SENSORS, POSITIONS, H20, SPAN, 0.99, 0, rng)
+    k = int(np.flatnonzero(CANDIDATES == r.pooled.location[1])[0])
+    design = np.column_stack([r.templates[k].ravel(), r.reference.ravel()])
+    weights = np.repeat(dnoise.sensor_weights(base) ** 2, POSITIONS.size)
+    wls = sm.WLS(r.change[1].ravel(), design, weights=weights).fit()
+    np.testing.assert_allclose(r.pooled.amplitude[1], wls.params[0], rtol=1e-8)
+    assert abs(r.pooled.location[1] - 8.0) <= 1.0
+
+
+def test_weighting_by_sensor_places_a_zone_near_a_support_more_tightly():
+    """Monte Carlo: with each sensor's noise its own, the weighted fit's location error near a
+    support is smaller than the unweighted fit's on the same passages."""
+    rng = np.random.default_rng(23)
+    ref0 = healthy_mean()
+    g = dfl.templates(np.array([4.0]), SENSORS, POSITIONS, H20, SPAN)[0]
+    amplitude = 0.3 / BRIDGE.flexural_rigidity
+    errors = {"weighted": [], "unweighted": []}
+    for _ in range(100):
+        base = ref0 + SENSOR_SIGMA[:, None] * rng.standard_normal((20,) + ref0.shape)
+        new = ref0 + amplitude * g + SENSOR_SIGMA[:, None] * rng.standard_normal((5,) + ref0.shape)
+        reference, change = base.mean(axis=0), new.mean(axis=0) - base.mean(axis=0)
+        w = dnoise.sensor_weights(base)[:, None]
+        for label, weight in (("weighted", w), ("unweighted", np.ones_like(w))):
+            fit = dfl.fit_template(weight * change, weight * reference, weight * TEMPLATES, CANDIDATES, 1.0)
+            errors[label].append(abs(float(fit.location) - 4.0))
+    rms = {label: float(np.sqrt(np.nanmean(np.square(e)))) for label, e in errors.items()}
+    # about 0.75 here; 1 exactly if the weights did nothing
+    assert rms["weighted"] < 0.9 * rms["unweighted"], rms
+
+
+def test_a_states_mean_change_exceeds_its_threshold_at_the_nominal_rate():
+    """Monte Carlo of the pooled existence test on healthy states (20 baseline, 10 test
+    passages): the mean change's statistic exceeds its threshold at about 1 - level. Without
+    the studentizing chi-square (the sample covariance's 19 degrees of freedom) the same draws
+    exceed it more often than nominal."""
+    rng = np.random.default_rng(24)
+    coarse = slice(None, None, 4)
+    positions, x_d = POSITIONS[coarse], CANDIDATES[::8]
+    g = dfl.templates(x_d, SENSORS, positions, H20, SPAN)
+    ref0 = healthy_mean()[:, coarse]
+    level, n_b, n_t, trials = 0.95, 20, 10, 1000
+    exceed = {"studentized": 0, "plain": 0}
+    for _ in range(trials):
+        base = ref0 + SENSOR_SIGMA[:, None] * rng.standard_normal((n_b,) + ref0.shape)
+        new = ref0 + SENSOR_SIGMA[:, None] * rng.standard_normal((n_t,) + ref0.shape)
+        reference = base.mean(axis=0)
+        stats = dnoise.null_statistics(
+            base,
+            reference,
+            lambda c, r=reference: dfl.fit_template(c, r, g, x_d, 1.0).statistic,
+            rng,
+            draws=400,
+        )
+        pooled = dfl.fit_template(new.mean(axis=0) - reference, reference, g, x_d, 1.0).statistic
+        scale = 1 / n_t + 1 / n_b
+        exceed["studentized"] += pooled > dnoise.pooled_threshold(stats, n_b, level, rng) * scale
+        exceed["plain"] += pooled > np.quantile(stats, level) * scale
+    rate = {k: v / trials for k, v in exceed.items()}
+    se = np.sqrt(level * (1 - level) / trials)
+    assert abs(rate["studentized"] - (1 - level)) < 3 * se, rate
+    assert rate["plain"] > rate["studentized"], rate
 
 
 def test_locatable_region_excludes_the_supports():

@@ -74,6 +74,20 @@ def test_a_family_flagging_a_state_no_more_than_the_healthy_one_does_not_detect_
     assert "ARIMA detects 4 of 10" in text, text
 
 
+def test_the_deflection_familys_damage_is_what_its_mean_change_test_says():
+    """With ``established_deflection`` in the summary, the deflection family's verdict follows
+    the test of the state's mean change, whatever the count of single passages gives."""
+    faint = {**ROW, "detection_rate_deflection": "0.1", "established_deflection": "1"}
+    text = verdict.sentence(faint, "12.5", 10, 0.01)
+    assert "deflection detects it in the mean of its passages (1 of 10 singly), at 12.75 m" in text, text
+    noise = {**ROW, "detection_rate_deflection": "0.5", "established_deflection": "0"}
+    text = verdict.sentence(noise, "12.5", 10, 0.01)
+    assert "deflection does not detect it (5 of 10, its mean change within noise)" in text, text
+    assert "12.75" not in text
+    both = {**ROW, "established_deflection": "1"}
+    assert "deflection detects 10 of 10, at 12.75 m" in verdict.sentence(both, "12.5", 10, 0.01)
+
+
 def test_the_table_marks_an_estimate_that_is_not_a_location():
     healthy = {**ROW, "case": "healthy", "severity": "0", "detection_rate": "0"}
     healthy.update(detection_rate_deflection="0", location_deflection_m="nan", location_arima_robust_m="nan")

@@ -111,7 +111,8 @@ def summary_table(rows: Sequence[Mapping[str, str]], passages: int, false_alarm:
         f"AUC 0.5: chance; centre: estimated damage centre, m from the left support; extent: "
         f"s/(1-s) L_d, m (one per zone found; in the verdict, each with its bootstrap interval at "
         f"detection.zones.confidence, 0.95 by default). {NOT_A_LOCATION}: not a location (no damage "
-        "established at the study's level, "
+        "established at the study's level: for the deflection family, by the mean change of the "
+        "state's passages; "
         f"or single passages scatter by more than {LOCATION_TOLERANCE_M:g} m)."
     )
     return (

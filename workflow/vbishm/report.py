@@ -128,15 +128,15 @@ def location_methods(ds) -> str:
 
 
 def deflection_change(ds) -> str:
-    # a location is given where the passages establish damage and the mean change is significant
+    # a location is given where the state's mean change establishes damage
     located = [_label(ds, k) for k in damaged_rows(ds) if np.isfinite(ds.location_deflection_m.values[k])]
     return (
         "**The deflection family.** Mean change of the quasi-static deflection from the healthy "
         "baseline against the front axle's position, per sensor (left), and the model fitted to it "
         "(right): each zone found, its template scaled by its extent, for the state with the most "
-        "zones found. Damage is established and the change significant (statistic above "
-        f"{float(ds.deflection_threshold.values):.3g}, from 2,000 synthetic null draws) for: "
-        f"{', '.join(located) or 'no state'}."
+        "zones found. Damage is established where the state's mean change exceeds its own "
+        "threshold (the study's level of 2,000 synthetic null draws for a mean of that many "
+        f"passages) for: {', '.join(located) or 'no state'}."
     )
 
 

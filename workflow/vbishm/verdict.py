@@ -2,7 +2,10 @@
 
 A detection rate is evidence of damage only where it exceeds what the threshold's own false
 alarms give: of n passages, k above a threshold at level L is established damage when
-P(X >= k) < 1 - L for X ~ Binomial(n, 1 - L), the study's level [1]. A location is stated only
+P(X >= k) < 1 - L for X ~ Binomial(n, 1 - L), the study's level [1]. The deflection family
+tests the state's mean change instead, against its own threshold (``established_deflection``
+of the summary; :func:`vbishm.detection.deflection_noise.pooled_threshold`): damage that each
+passage shows faintly shows plainly in the mean of ten. A location is stated only
 for a state whose damage is established, and only where the single passages agree on it: a
 family whose single-passage estimates scatter by more than :data:`LOCATION_TOLERANCE_M` has no
 location to give, whatever its pooled estimate says (the ARIMA rules on mirror-image damage
@@ -79,7 +82,10 @@ class FamilyAnswer:
     detected, passages : int
         Test passages above the threshold, of those tested.
     established : bool
-        Whether ``detected`` is more than the threshold's false alarms give (see the module).
+        Whether ``detected`` is more than the threshold's false alarms give, or for a family
+        with a test of the state's mean change, whether that test rejects (see the module).
+    pooled : bool
+        ``established`` comes from the test of the mean change, not from counting passages.
     location_m, spread_m, extent_m : float
         Pooled location (m), single-passage spread (m), estimated extent s/(1-s) L_d (m); NaN
         where the family gives none.
@@ -99,6 +105,7 @@ class FamilyAnswer:
     locatable: bool = True
     auc: float = math.nan
     zones: tuple[Zone, ...] | None = None
+    pooled: bool = False
 
     @property
     def located(self) -> bool:
@@ -148,11 +155,14 @@ def answers(row: Mapping[str, str], passages: int, false_alarm: float) -> list[F
         n = int(_number(row, "n_valid")) if family == "ARIMA" and "n_valid" in row else passages
         k = round(_number(row, rate) * n)
         locatable = family != "deflection" or _number(row, "locatable_deflection") != 0
+        pooled = family == "deflection" and math.isfinite(_number(row, "established_deflection"))
         out.append(
             FamilyAnswer(
-                family, k, n, established(k, n, false_alarm), _number(row, location),
-                _number(row, spread), _number(row, extent) if extent else math.nan, locatable,
-                _number(row, auc), zones_of(row) if family == "deflection" else None,
+                family, k, n,
+                _number(row, "established_deflection") == 1 if pooled else established(k, n, false_alarm),
+                _number(row, location), _number(row, spread),
+                _number(row, extent) if extent else math.nan, locatable, _number(row, auc),
+                zones_of(row) if family == "deflection" else None, pooled,
             )
         )  # fmt: skip
     return out
@@ -168,16 +178,31 @@ def state_name(row: Mapping[str, str]) -> str:
     return name(row["case"], float(row["severity"]))
 
 
-def _family_clause(a: FamilyAnswer, true_extent: float, healthy: FamilyAnswer | None = None) -> str:
+def _family_clause(
+    a: FamilyAnswer, true_extent: float, false_alarm: float, healthy: FamilyAnswer | None = None
+) -> str:
     if not a.established:
-        return f"{a.family} does not detect it ({a.detected} of {a.passages}, as false alarms give)"
-    if healthy is not None and a.detected * healthy.passages <= healthy.detected * a.passages:
+        why = "its mean change within noise" if a.pooled else "as false alarms give"
+        return f"{a.family} does not detect it ({a.detected} of {a.passages}, {why})"
+    if a.pooled and not established(a.detected, a.passages, false_alarm):
+        # the mean change says damage where the single passages' count alone would not
+        text = f"{a.family} detects it in the mean of its passages ({a.detected} of {a.passages} singly)"
+        return _where(a, text, true_extent)
+    if (
+        not a.pooled
+        and healthy is not None
+        and a.detected * healthy.passages <= healthy.detected * a.passages
+    ):
         # above the nominal rate, but no more often than in the healthy state: not a detection
         return (
             f"{a.family} does not detect it ({a.detected} of {a.passages}, no more than the healthy "
             f"state's {healthy.detected} of {healthy.passages})"
         )
-    text = f"{a.family} detects {a.detected} of {a.passages}"
+    return _where(a, f"{a.family} detects {a.detected} of {a.passages}", true_extent)
+
+
+def _where(a: FamilyAnswer, text: str, true_extent: float) -> str:
+    """A detecting family's clause completed with where and how large, or why not."""
     if not a.located:
         return f"{text}, cannot locate it ({a.why_not_located()})"
     if a.zones:
@@ -207,7 +232,9 @@ def sentence(
         return f"Healthy: false alarms {alarms}, against {false_alarm:.0%} nominal."
     where = f" (true {centres} m)" if centres else ""
     alarms = {a.family: a for a in answers(healthy, passages, false_alarm)} if healthy else {}
-    clauses = "; ".join(_family_clause(a, _number(row, "true_extent_m"), alarms.get(a.family)) for a in found)
+    clauses = "; ".join(
+        _family_clause(a, _number(row, "true_extent_m"), false_alarm, alarms.get(a.family)) for a in found
+    )
     return f"{state_name(row)}{where}: {clauses}."
 
 

@@ -18,7 +18,10 @@ B w_ref over candidate x_d (B, a nuisance term proportional to the healthy mean,
 absorbs the vehicle's weight varying between passages); the candidate of least
 residual with A > 0 is the estimate, A EI = s' L_d its extent (m). Existence: the
 squared norm that the template adds beyond the nuisance term, against a
-threshold from the baseline's own leave-one-out statistics.
+threshold from synthetic healthy changes with the baseline's own covariance, for
+each passage and for a state's mean change (the state's damage established where
+its mean change exceeds its own threshold). Every fit weights each sensor by the
+inverse of its own baseline scatter (:mod:`vbishm.detection.deflection_noise`).
 """
 
 from __future__ import annotations
@@ -149,55 +152,6 @@ def fit_template(
     return TemplateFit(location, amplitude, statistic, goodness)
 
 
-def leave_one_out_changes(baseline: np.ndarray) -> np.ndarray:
-    """Each baseline passage's change from the mean of the others, rescaled to a new passage's variance.
-
-    A new passage's change from the mean of n has variance (1 + 1/n) sigma^2, a
-    left-out one's from the mean of n - 1 (1 + 1/(n-1)) sigma^2: rescaled by the
-    ratio, the leave-one-out statistics are distributed as a new healthy
-    passage's (exactly, for Gaussian scatter).
-    """
-    n = baseline.shape[0]
-    total = np.nansum(baseline, axis=0)
-    others = (total[None] - np.nan_to_num(baseline)) / (n - 1)
-    factor = np.sqrt((1 + 1 / n) / (1 + 1 / (n - 1)))
-    return factor * (baseline - others)
-
-
-NULL_DRAWS = 2000
-"""Synthetic healthy changes drawn for the existence threshold."""
-
-
-def null_threshold(
-    baseline: np.ndarray,
-    reference: np.ndarray,
-    g: np.ndarray,
-    x_d: np.ndarray,
-    scatter: float,
-    level: float,
-    rng: np.random.Generator,
-    draws: int = NULL_DRAWS,
-) -> float:
-    """The ``level`` quantile of the statistic over synthetic healthy changes.
-
-    A new healthy passage's change from the baseline mean is Gaussian with
-    covariance (1 + 1/n) Sigma; drawing it as sqrt((1 + 1/n) / (n - 1)) sum_i z_i r_i,
-    with r_i the baseline passages' own deviations and z_i standard normal, gives
-    exactly that law with the sample covariance in place of Sigma: the spatial
-    correlation of the scatter (the vehicle's weight, the road) is kept, and the
-    statistic's tail, a maximum over candidate positions, comes from the draws
-    rather than from a model. 20 baseline passages are far too few for an
-    empirical 0.99 quantile of their own.
-    """
-    n = baseline.shape[0]
-    deviations = np.nan_to_num(baseline - reference)
-    z = rng.standard_normal((draws, n))
-    synthetic = np.sqrt((1 + 1 / n) / (n - 1)) * np.einsum("dn,n...->d...", z, deviations)
-    synthetic[:, ~np.all(np.isfinite(baseline), axis=0)] = np.nan
-    stats = fit_template(synthetic, reference, g, x_d, scatter).statistic
-    return float(np.quantile(stats, level))
-
-
 @dataclass(frozen=True, eq=False)
 class DeflectionResult:
     """The deflection family's answers for every state.
@@ -207,8 +161,13 @@ class DeflectionResult:
     passages : TemplateFit
         Per test passage, arrays (state, observation).
     pooled : TemplateFit
-        The mean change of each state's passages, arrays (state,); ``statistic``
-        scaled by the passages pooled, so that it compares with ``threshold``.
+        The mean change of each state's passages, arrays (state,).
+    pooled_threshold : ndarray (state,)
+        What ``pooled.statistic`` must exceed: the ``level`` quantile of noise alone for the
+        mean of the state's complete passages
+        (:func:`vbishm.detection.deflection_noise.pooled_threshold`); NaN for none.
+    established : ndarray (state,) of bool
+        Damage established: the state's mean change exceeds its pooled threshold.
     reference_statistic : ndarray (baseline observation,)
         Leave-one-out statistics of the baseline passages.
     threshold : float
@@ -223,10 +182,15 @@ class DeflectionResult:
     exceedances, recorded, complete : ndarray (state,)
         Test passages above the threshold, with any record, and recorded at every sensor and
         position (the passages each state's mean change averages).
+    weights : ndarray (sensor,)
+        Each sensor's weight in every fit, 1/m (:mod:`vbishm.detection.deflection_noise`); ``change``,
+        ``reference`` and ``templates`` are unweighted.
     """
 
     passages: TemplateFit
     pooled: TemplateFit
+    pooled_threshold: np.ndarray
+    established: np.ndarray
     reference_statistic: np.ndarray
     threshold: float
     detection_rate: np.ndarray
@@ -238,6 +202,7 @@ class DeflectionResult:
     exceedances: np.ndarray
     recorded: np.ndarray
     complete: np.ndarray
+    weights: np.ndarray
 
 
 def _as_the_data(g: np.ndarray, positions: np.ndarray, cutoff_per_m: float, nuisance) -> np.ndarray:
@@ -266,51 +231,62 @@ def assess(
 ) -> DeflectionResult:
     """Fit the template to every test passage and to each state's mean change.
 
-    Parameters
-    ----------
-    test : ndarray (state, observation, sensor, position)
-    baseline : ndarray (baseline observation, sensor, position)
-        Deflections, m (NaN where a record did not reach).
-    level : float
-        The existence threshold's level (``detection.threshold.level``).
-    healthy : int
-        Row of the healthy test set.
-    rng : numpy.random.Generator
-        For the threshold's synthetic healthy changes (see :func:`null_threshold`).
-    cutoff_per_m : float
-        The records' low-pass corner per metre of travel: the templates are filtered as the
-        records were (see :func:`filtered`); 0 leaves them as they are.
-    nuisance : ndarray (direction, sensor, position), optional
-        Directions the passages were projected off (:mod:`vbishm.detection.subspace`); the
-        templates are projected alike.
+    ``test`` (state, observation, sensor, position) and ``baseline`` (observation, sensor,
+    position) are deflections, m (NaN where a record did not reach); ``level`` is
+    ``detection.threshold.level``, ``healthy`` the healthy test set's row, ``rng`` the stream of
+    the thresholds' synthetic changes (:mod:`vbishm.detection.deflection_noise`). The templates
+    are low-passed like the records at ``cutoff_per_m`` (:func:`filtered`; 0: as they are) and
+    projected off ``nuisance`` (direction, sensor, position) where the passages were
+    (:mod:`vbishm.detection.subspace`).
     """
-    from .mahalanobis import roc_auc
+    from . import deflection_noise as noise
 
+    # every fit below is weighted by sensor: data and templates alike, so amplitudes keep
+    # their units and the change is reported in metres
+    weights = noise.sensor_weights(baseline)[:, None]
     reference = np.nanmean(baseline, axis=0)
-    scatter = float(np.nanmean(np.nanvar(baseline, axis=0, ddof=1)))
     x_d = candidates(span)
     g = _as_the_data(templates(x_d, sensor_x, positions, vehicle, span), positions, cutoff_per_m, nuisance)
-    loo = fit_template(leave_one_out_changes(baseline), reference, g, x_d, scatter)
-    threshold = null_threshold(baseline, reference, g, x_d, scatter, level, rng)
-    passages = fit_template(test - reference, reference, g, x_d, scatter)
-    # a passage with no record at all (a measured state's padding) has no statistic
-    recorded = np.any(np.isfinite(test), axis=(2, 3))
-    passages = TemplateFit(*(np.where(recorded, getattr(passages, f.name), np.nan) for f in fields(passages)))
+    wg, wb, wr = weights * g, weights * baseline, weights * reference
+    scatter = float(np.nanmean(np.nanvar(wb, axis=0, ddof=1)))
+
+    def fit(changes: np.ndarray) -> TemplateFit:
+        return fit_template(changes, wr, wg, x_d, scatter)
+
+    loo = fit(noise.leave_one_out_changes(wb))
+    n_b = baseline.shape[0]
+    stats = noise.null_statistics(wb, wr, lambda c: fit(c).statistic, rng)
+    threshold = noise.passage_threshold(stats, n_b, level)
+    passages, exceedances, recorded, rate, auc = _per_passage(
+        fit(weights * (test - reference)), test, threshold, healthy
+    )
     with np.errstate(invalid="ignore"):
         change = np.nanmean(test, axis=1) - reference
-    pooled = fit_template(change, reference, g, x_d, scatter)
+    pooled = fit(weights * change)
+    # the state's own test: its mean of n complete passages against noise scaled to that mean
     n = np.sum(np.all(np.isfinite(test), axis=(2, 3)), axis=1)
-    pooled = TemplateFit(pooled.location, pooled.amplitude, pooled.statistic * n, pooled.goodness)
+    with np.errstate(divide="ignore"):
+        limit = noise.pooled_threshold(stats, n_b, level, rng) * np.where(n > 0, 1 / n + 1 / n_b, np.nan)
+    return DeflectionResult(
+        passages, pooled, limit, np.isfinite(pooled.location) & (pooled.statistic > limit), loo.statistic,
+        threshold, rate, auc, change, reference, x_d, g, exceedances, recorded, n, weights[:, 0],
+    )  # fmt: skip
+
+
+def _per_passage(
+    passages: TemplateFit, test: np.ndarray, threshold: float, healthy: int
+) -> tuple[TemplateFit, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The test passages' fits (NaN for a passage with no record at all: a measured state's
+    padding), and per state their exceedances, passages recorded, rate and AUC."""
+    from .mahalanobis import roc_auc
+
+    recorded = np.any(np.isfinite(test), axis=(2, 3))
+    passages = TemplateFit(*(np.where(recorded, getattr(passages, f.name), np.nan) for f in fields(passages)))
     exceedances = np.sum(passages.statistic > threshold, axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         rate = exceedances / np.sum(recorded, axis=1)
-    auc = np.array(
-        [roc_auc(passages.statistic[healthy], passages.statistic[k]) for k in range(test.shape[0])]
-    )
-    return DeflectionResult(
-        passages, pooled, loo.statistic, threshold, rate, auc, change, reference, x_d, g,
-        exceedances, np.sum(recorded, axis=1), n,
-    )  # fmt: skip
+    auc = np.array([roc_auc(passages.statistic[healthy], passages.statistic[k]) for k in range(len(test))])
+    return passages, exceedances, np.sum(recorded, axis=1), rate, auc
 
 
 def zones_limit(span: float, separation: float) -> int:

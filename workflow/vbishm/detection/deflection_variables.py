@@ -14,7 +14,7 @@ import numpy as np
 from ..states import State
 from . import deflection as dfl
 from . import zones as zn
-from .evidence import LOCATION_TOLERANCE_M, established
+from .evidence import LOCATION_TOLERANCE_M
 from .inputs import DeflectionMatrices
 from .location import nearest_error
 from .variables import ZONE_VARIABLES, as_variables, severity_trend
@@ -35,13 +35,6 @@ DEFLECTION_NULL_KEY = 4
 DEFLECTION_ZONES_KEY = 5
 """``SeedSequence(observations.seed, spawn_key=(5, crc32(state label)))``: a state's zone tests
 and bootstrap (keyed by its name, so that adding a state leaves the others' draws alone)."""
-
-
-def _established(r: dfl.DeflectionResult, level: float) -> np.ndarray:
-    """Per state: the deflection family's exceedances are evidence of damage (see evidence)."""
-    return np.array(
-        [established(int(k), int(n), 1 - level) for k, n in zip(r.exceedances, r.recorded, strict=True)]
-    )
 
 
 def _fill_zones(out: dict[str, np.ndarray], k: int, found: zn.Zones, ei: float) -> None:
@@ -78,7 +71,7 @@ def zone_variables(
             np.random.SeedSequence(int(seed), spawn_key=(DEFLECTION_ZONES_KEY, zlib.crc32(st.label.encode())))
         )
         problem = zn.Problem.of(
-            r.change[k], r.reference, r.templates, r.candidates, dm.baseline, int(r.complete[k])
+            r.change[k], r.reference, r.templates, r.candidates, dm.baseline, int(r.complete[k]), r.weights
         )
         found = zn.identify(problem, bool(seen[k]), rng, settings)
         count[k] = found.count
@@ -132,10 +125,8 @@ def deflection_variables(
         dm.cutoff_per_m, dm.nuisance,
     )  # fmt: skip
     centres = [st.centres for st in states]
-    # a state's location and extent are said only where its passages establish damage (more
-    # exceedances than false alarms give) and its mean change is significant
-    evidence = _established(r, level)
-    seen = evidence & (r.pooled.statistic > r.threshold)
+    # a state's location and extent are said only where its mean change establishes damage
+    seen = r.established
     pooled = np.where(seen, r.pooled.location, np.nan)
     per = r.passages.location
     extent = np.where(seen, r.pooled.amplitude * dm.flexural_rigidity, np.nan)
@@ -162,7 +153,9 @@ def deflection_variables(
             "severity_spearman_deflection": ("state", severity_trend(states, trend[:, None], healthy)[:, 0]),
             "locatable_deflection": ("state", locatable),
             "deflection_change": (("state", "sensor", "position"), r.change),
-            "established_deflection": ("state", evidence.astype(int)),
+            "established_deflection": ("state", seen.astype(int)),
+            "deflection_pooled_statistic": ("state", r.pooled.statistic),
+            "deflection_pooled_threshold": ("state", r.pooled_threshold),
         }
     )
     variables.update(zone_variables(dm, r, states, seen, zones, dm.seed))

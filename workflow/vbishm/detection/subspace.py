@@ -92,7 +92,7 @@ def project(x: np.ndarray, basis: np.ndarray) -> np.ndarray:
 def leave_one_out_residuals(flat: np.ndarray, k: int) -> np.ndarray:
     """Each baseline passage (passage, point) as a new healthy passage would be scored: its
     deviation from the others' mean with the others' ``k`` directions removed, rescaled from
-    n - 1 to n passages as :func:`vbishm.detection.deflection.leave_one_out_changes` is."""
+    n - 1 to n passages as :func:`vbishm.detection.deflection_noise.leave_one_out_changes` is."""
     n = flat.shape[0]
     out = np.empty_like(flat)
     for i in range(n):

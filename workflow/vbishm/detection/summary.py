@@ -180,7 +180,7 @@ def not_located(ds, k: int) -> str:
         return "no damage established"
     if "locatable_deflection" in ds and not int(ds.locatable_deflection.values[k]):
         return "too near a support"
-    return "mean change not significant"
+    return "no template with a positive extent fits the change"
 
 
 def summary_rows(ds) -> list[dict[str, Any]]:

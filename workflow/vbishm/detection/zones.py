@@ -7,7 +7,8 @@ damaged zones as the sum of each zone's own term (:mod:`vbishm.detection.deflect
     dw = sum_k A_k g(x_k) + B w_ref + e,    A_k = s'_k L_k / EI,
 
 linear in the amplitudes once the centres x_k are chosen. A state's mean change from the
-healthy baseline mean is fitted by this model with K = 1, 2, ... zones:
+healthy baseline mean is fitted by this model with K = 1, 2, ... zones (every norm weighted
+by sensor, as the single-zone fit's: :func:`vbishm.detection.deflection_noise.sensor_weights`):
 
 1. **The fit for a given K** places the zones one at a time, each where its template adds the
    most explained squared norm with every amplitude positive, at least ``separation`` from
@@ -18,7 +19,7 @@ healthy baseline mean is fitted by this model with K = 1, 2, ... zones:
    without evidence). Otherwise one, and a further zone while the squared norm it adds
    exceeds the ``1 - false_zone_rate`` quantile of what the best admissible template adds to
    noise alone, given the zones already fitted. That noise is drawn as the threshold's is
-   (:func:`vbishm.detection.deflection.null_threshold`): Gaussian with the baseline's own
+   (:func:`vbishm.detection.deflection_noise.null_threshold`): Gaussian with the baseline's own
    sample covariance, scaled to a mean of ``n_test`` passages less a mean of ``n_baseline``,
    projected off the fitted zones and the nuisance term. Maximising over the candidates in
    the draws as in the data accounts for the search, so a second zone appears in a
@@ -113,7 +114,7 @@ class Problem:
         Inner products with the baseline passages' deviations from their mean, times
         sqrt((1/n_test + 1/n_baseline) / (n_baseline - 1)): ``noise @ z`` for standard normal
         ``z`` is a draw of ``b`` for a change of noise alone, with the baseline's own sample
-        covariance (see :func:`vbishm.detection.deflection.null_threshold`).
+        covariance (see :func:`vbishm.detection.deflection_noise.null_threshold`).
     norm : float
         The change's squared norm.
     """
@@ -133,10 +134,15 @@ class Problem:
         x: np.ndarray,
         baseline: np.ndarray,
         n_test: int,
+        weights: np.ndarray | None = None,
     ) -> Problem:
         """From (sensor, position) arrays: ``g`` is (candidate, sensor, position), ``baseline``
         (observation, sensor, position); points not recorded in the change, the reference or
-        every baseline passage are left out."""
+        every baseline passage are left out. ``weights`` (sensor,) weight every array by
+        sensor, as the family's fits do (:func:`vbishm.detection.deflection_noise.sensor_weights`)."""
+        if weights is not None:
+            w = np.asarray(weights, float)[:, None]
+            change, reference, g, baseline = w * change, w * reference, w * g, w * baseline
         ok = np.isfinite(change) & np.isfinite(reference) & np.all(np.isfinite(baseline), axis=0)
         n_b = baseline.shape[0]
         basis = np.vstack([reference[ok][None, :], g[:, ok]])
