@@ -229,9 +229,14 @@ def test_near_support_zones_of_simulated_passages_are_placed_alike_at_both_ends(
 
     healthy_w, speed = deflection([])
     g = dfl.filtered(g, grid, spec.cutoff / speed)
-    errors = {}
+    errors, counts = {}, {}
+    base = np.array([healthy_w * (1 + 0.01 * k) for k in (-1, 0, 1)])
     for centre in (4.0, 46.0):
         w, _ = deflection([DamageZone(centre, 1.0, 0.4)])
         fit = dfl.fit_template(w - healthy_w, healthy_w, g, x, 1.0)
         errors[centre] = abs(float(fit.location) - centre)
+        # nor does either end leave a misfit that the zone count takes for a second zone
+        problem = zn.Problem.of(w - healthy_w, healthy_w, g, x, base, 10)
+        counts[centre] = zn.identify(problem, True, np.random.default_rng(0)).count
     assert max(errors.values()) <= 0.25, errors
+    assert counts == {4.0: 1, 46.0: 1}, counts
