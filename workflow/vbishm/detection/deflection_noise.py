@@ -30,7 +30,7 @@ def sensor_weights(baseline: np.ndarray) -> np.ndarray:
     References
     ----------
     .. [1] Seber, G. A. F., Lee, A. J. *Linear Regression Analysis*, 2nd ed., Wiley, 2003,
-       Sec. 3.10 (weighted least squares).
+       Sec. 3.10 (generalized and weighted least squares).
     """
     deviations = baseline - np.nanmean(baseline, axis=0)
     sigma = np.sqrt(np.nanmean(deviations**2, axis=(0, 2)))
