@@ -6,6 +6,7 @@ the tests are skipped, with its reason, only where that is impossible (not root,
 
 import filecmp
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -30,6 +31,8 @@ SLURM = REPO / "tests/cluster/slurm.sh"
 # a single node with a local disk shows a job's files at once: the latency a user there sets
 # (docs/cluster.md); the profile's 60 s is paid four times by the failed-job test otherwise
 PROFILE = ("--profile", "profiles/slurm", "--latency-wait", "5")
+# the passage stages' rules (their names carry a bundle suffix): one cluster job per bundle
+PASSAGE_STAGES = ("simulate_passage", "fit_features", "deflection_features")
 # per-run files that are not results: logs, timings, the run record
 NOT_RESULTS = {"logs", "benchmarks", "study.yaml"}
 
@@ -110,6 +113,14 @@ def test_slurm_run_equals_the_local_run_and_a_rerun_does_nothing(slurm, study, c
     assert "has been submitted with SLURM jobid" in text
     # bundled: one job per state and role, not one per passage
     assert "simulate_passage__000_003" in text and "rule simulate_passage:" not in text
+    # fused: a state's simulation, fit and deflection are one cluster job (group "passages"),
+    # and no passage stage is submitted on its own
+    logs = re.findall(r"submitted with SLURM jobid \d+ \(log: (\S+?)\)", text)
+    states = 1 + 1 + len(TINY["damage"]["cases"]) * len(TINY["damage"]["severities"])
+    fused = [log for log in logs if "/group_passages_" in log]
+    assert len(fused) == states, logs
+    alone = [log for log in logs for stage in PASSAGE_STAGES if f"/rule_{stage}" in log]
+    assert not alone, alone
     assert_same_results(local, wd / "results" / "tiny")
     again = snakemake(wd, *PROFILE, env=cluster_env)
     assert "Nothing to be done" in again.stdout + again.stderr

@@ -28,6 +28,8 @@ for bundle in PLAN.bundles():
             )
         wildcard_constraints:
             role=bundle.roles,
+        group:
+            "passages"
         conda:
             "../envs/vbishm.yaml"
         threads: 1
@@ -63,6 +65,8 @@ for bundle in PLAN.bundles():
             )
         wildcard_constraints:
             role=bundle.roles,
+        group:
+            "passages"
         conda:
             "../envs/vbishm.yaml"
         threads: 1
