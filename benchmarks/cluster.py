@@ -26,6 +26,7 @@ REPO = Path(__file__).resolve().parents[1]
 SLURM = REPO / "tests/cluster/slurm.sh"
 PROFILE = ("--profile", "profiles/slurm")
 PASSAGE_STAGES = ("simulate", "features", "deflection")
+PASSAGE_RULES = ("simulate_passage", "fit_features", "deflection_features")
 
 
 def workdir(tmp: Path, cfg: dict) -> Path:
@@ -151,15 +152,19 @@ def slurm_up() -> str:
 
 def job_overhead(text: str, results: Path, passages: int) -> float:
     """Core-seconds per passage that the passage stages' cluster jobs spent outside their
-    scripts: each job's run time (scontrol, which keeps a job MinJobAge s) minus its work."""
+    scripts: each job's run time (scontrol, which keeps a job MinJobAge s) times its cores,
+    minus its jobs' work. A bundle's stages are one cluster job (group "passages"), whose
+    comment names them all."""
     ids = re.findall(r"submitted with SLURM jobid (\d+)", text)
     run_time = 0.0
     for job in ids:
         info = subprocess.run(["scontrol", "show", "job", job], capture_output=True, text=True).stdout
-        if not any(f"rule_{s}" in info for s in ("simulate_passage", "fit_features", "deflection_features")):
+        comment = re.search(r"Comment=(\S+)", info)
+        if comment is None or not any(s in comment.group(1) for s in PASSAGE_RULES):
             continue
+        cores = int(re.search(r"NumCPUs=(\d+)", info).group(1))
         h, m, s = (int(v) for v in re.search(r"RunTime=(\d+):(\d+):(\d+)", info).groups())
-        run_time += 3600 * h + 60 * m + s
+        run_time += (3600 * h + 60 * m + s) * cores
     return (run_time - in_job_seconds(results, PASSAGE_STAGES)) / passages
 
 
@@ -202,8 +207,8 @@ def bench_cluster() -> list[dict]:
                     "section": "cluster",
                     "case": f"{name} study: scheduler + plugin core-s per passage",
                     "core_s": overhead,
-                    "target": "<= 1 core-s",
-                    "status": status(overhead <= 1),
+                    "target": "<= 0.5 core-s",
+                    "status": status(overhead <= 0.5),
                 }
             )
         big = study("config/config.yaml")

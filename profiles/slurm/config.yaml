@@ -5,10 +5,16 @@
 executor: slurm
 jobs: 100                   # jobs queued or running at once; lower it to your site's MaxSubmitJobs
 # a cluster job costs 5-10 s before its script starts (sbatch, then Snakemake twice: in the
-# batch script and under srun): bundle one state's passages, 25 to a job, so that this is
-# under a second per passage. Adding one passage reruns the last bundle of each state.
+# batch script and under srun): bundle one state's passages, 25 to a job, and run a bundle's
+# simulation, fit and deflection as one cluster job (the rules' group "passages"), so that
+# this is paid once for 25 passages. Adding one passage reruns the last bundle of each state.
 config:
   - passages_per_job=25
+# the cores one job may ask for. A group job asks for what its stages need side by side, up to
+# this: one core runs a bundle's fit and deflection one after the other, where two would leave
+# one idle while the passages are simulated. Jobs at once are limited by `jobs`, not by this;
+# every rule is single-threaded (a rule given more threads would be held to this).
+cores: 1
 # no default-resources: every rule declares threads, mem_mb and runtime, and Snakemake evaluates
 # profile defaults for every job (37 of the 76 s of a 20,000-passage dry run). Account and
 # partition: sbatch reads them from the environment, e.g. `export SBATCH_ACCOUNT=my_project`
