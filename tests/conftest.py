@@ -1,3 +1,5 @@
+import json
+import math
 import os
 import sys
 from pathlib import Path
@@ -20,3 +22,43 @@ def cluster_env(tmp_path_factory) -> dict[str, str]:
         return plugin.install(tmp_path_factory.getbasetemp() / "slurm-plugin")
     except RuntimeError as exc:
         pytest.fail(f"the SLURM executor plugin could not be installed for the cluster tests: {exc}")
+
+
+# -- the order test files are handed to the workers in ------------------------------------------
+# pytest-xdist gives each worker whole files (`--dist loadfile`) in the collection's order
+# (`--no-loadscope-reorder`): the longest first, so that no long file starts last and keeps one
+# worker busy while the other idles. Each file's seconds are those of a measured run
+# (`pytest --store-durations` rewrites those of the files it ran); a file not measured yet goes first.
+DURATIONS = Path(__file__).with_name("durations.json")
+
+
+def pytest_addoption(parser):
+    parser.addoption(
+        "--store-durations",
+        action="store_true",
+        help=f"write each test file's summed time (setup, call, teardown) to {DURATIONS.name}",
+    )
+
+
+def pytest_collection_modifyitems(config, items):
+    seconds = json.loads(DURATIONS.read_text()) if DURATIONS.exists() else {}
+    first_seen = {name: i for i, name in enumerate(dict.fromkeys(item.path.name for item in items))}
+    items.sort(key=lambda item: (-seconds.get(item.path.name, math.inf), first_seen[item.path.name]))
+
+
+_measured: dict[str, float] = {}
+
+
+def pytest_runtest_logreport(report):
+    name = Path(report.nodeid.split("::")[0]).name
+    _measured[name] = _measured.get(name, 0.0) + report.duration
+
+
+def pytest_sessionfinish(session):
+    # the controller, which sees every worker's reports; not a worker, which sees its own
+    if session.config.getoption("--store-durations") and not hasattr(session.config, "workerinput"):
+        # the files that ran replace their entries; the others keep theirs
+        seconds = json.loads(DURATIONS.read_text()) if DURATIONS.exists() else {}
+        seconds.update({name: round(s, 1) for name, s in _measured.items()})
+        longest_first = dict(sorted(seconds.items(), key=lambda kv: -kv[1]))
+        DURATIONS.write_text(json.dumps(longest_first, indent=1) + "\n")
