@@ -121,6 +121,10 @@ def test_slurm_run_equals_the_local_run_and_a_rerun_does_nothing(slurm, study, c
     assert len(fused) == states, logs
     alone = [log for log in logs for stage in PASSAGE_STAGES if f"/rule_{stage}" in log]
     assert not alone, alone
+    # each asked for one core (the profile's `cores: 1`): its fit and deflection one after the other
+    for job in re.findall(r"submitted with SLURM jobid (\d+) \(log: \S+?/group_passages_", text):
+        info = subprocess.run(["scontrol", "show", "job", job], capture_output=True, text=True, timeout=30)
+        assert "NumCPUs=1 " in info.stdout, info.stdout
     assert_same_results(local, wd / "results" / "tiny")
     again = snakemake(wd, *PROFILE, env=cluster_env)
     assert "Nothing to be done" in again.stdout + again.stderr
