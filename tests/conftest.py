@@ -32,6 +32,11 @@ def cluster_env(tmp_path_factory) -> dict[str, str]:
 DURATIONS = Path(__file__).with_name("durations.json")
 
 
+def stored_durations() -> dict[str, float]:
+    """Seconds per test file, as DURATIONS holds them ({} where it does not exist)."""
+    return json.loads(DURATIONS.read_text()) if DURATIONS.exists() else {}
+
+
 def pytest_addoption(parser):
     parser.addoption(
         "--store-durations",
@@ -41,7 +46,7 @@ def pytest_addoption(parser):
 
 
 def pytest_collection_modifyitems(config, items):
-    seconds = json.loads(DURATIONS.read_text()) if DURATIONS.exists() else {}
+    seconds = stored_durations()
     first_seen = {name: i for i, name in enumerate(dict.fromkeys(item.path.name for item in items))}
     items.sort(key=lambda item: (-seconds.get(item.path.name, math.inf), first_seen[item.path.name]))
 
@@ -58,7 +63,7 @@ def pytest_sessionfinish(session):
     # the controller, which sees every worker's reports; not a worker, which sees its own
     if session.config.getoption("--store-durations") and not hasattr(session.config, "workerinput"):
         # the files that ran replace their entries; the others keep theirs
-        seconds = json.loads(DURATIONS.read_text()) if DURATIONS.exists() else {}
+        seconds = stored_durations()
         seconds.update({name: round(s, 1) for name, s in _measured.items()})
         longest_first = dict(sorted(seconds.items(), key=lambda kv: -kv[1]))
         DURATIONS.write_text(json.dumps(longest_first, indent=1) + "\n")

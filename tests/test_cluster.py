@@ -115,14 +115,14 @@ def test_slurm_run_equals_the_local_run_and_a_rerun_does_nothing(slurm, study, c
     assert "simulate_passage__000_003" in text and "rule simulate_passage:" not in text
     # fused: a state's simulation, fit and deflection are one cluster job (group "passages"),
     # and no passage stage is submitted on its own
-    logs = re.findall(r"submitted with SLURM jobid \d+ \(log: (\S+?)\)", text)
+    submitted = re.findall(r"submitted with SLURM jobid (\d+) \(log: (\S+?)\)", text)
     states = 1 + 1 + len(TINY["damage"]["cases"]) * len(TINY["damage"]["severities"])
-    fused = [log for log in logs if "/group_passages_" in log]
-    assert len(fused) == states, logs
-    alone = [log for log in logs for stage in PASSAGE_STAGES if f"/rule_{stage}" in log]
+    fused = [job for job, log in submitted if "/group_passages_" in log]
+    assert len(fused) == states, submitted
+    alone = [log for _, log in submitted for stage in PASSAGE_STAGES if f"/rule_{stage}" in log]
     assert not alone, alone
     # each asked for one core (the profile's `cores: 1`): its fit and deflection one after the other
-    for job in re.findall(r"submitted with SLURM jobid (\d+) \(log: \S+?/group_passages_", text):
+    for job in fused:
         info = subprocess.run(["scontrol", "show", "job", job], capture_output=True, text=True, timeout=30)
         assert "NumCPUs=1 " in info.stdout, info.stdout
     assert_same_results(local, wd / "results" / "tiny")

@@ -26,6 +26,9 @@ PLAN = Plan.from_config(config)
 # each job script's code digest: editing a module reruns the jobs whose scripts import it (kept
 # in .snakemake/ while no source changes: reading the imports is 0.6 s of every start)
 CODE = digests.digests(".snakemake/vbishm/code_digests.json")
+# the passage stages' group: on a cluster a bundle's jobs of every stage are one cluster job
+# (simulate.smk says why); local runs ignore groups
+PASSAGE_GROUP = "passages"
 
 
 def results(path):

@@ -29,7 +29,7 @@ for bundle in PLAN.bundles():
         wildcard_constraints:
             role=bundle.roles,
         group:
-            "passages"
+            PASSAGE_GROUP
         conda:
             "../envs/vbishm.yaml"
         threads: 1
@@ -66,7 +66,7 @@ for bundle in PLAN.bundles():
         wildcard_constraints:
             role=bundle.roles,
         group:
-            "passages"
+            PASSAGE_GROUP
         conda:
             "../envs/vbishm.yaml"
         threads: 1

@@ -1,7 +1,7 @@
 # Stage 1 of a measured study: one job per manifest record, read, checked and written as a passage
 # file of the contract's schema (the simulation stage's paths), so that features and detection
 # run unchanged. The records were checked when the workflow was planned (vbishm.plan).
-# Group "passages" (stage 1's comment says why): on a cluster a bundle's records are ingested
+# PASSAGE_GROUP (simulate.smk says why): on a cluster a bundle's records are ingested
 # and fitted in one cluster job.
 
 
@@ -15,7 +15,7 @@ rule ingest_record:
     benchmark:
         results("benchmarks/ingest/{cell}/{case}/{severity}/{role}/{seed}.tsv")
     group:
-        "passages"
+        PASSAGE_GROUP
     conda:
         "../envs/vbishm.yaml"
     threads: 1

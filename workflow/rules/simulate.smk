@@ -1,6 +1,6 @@
 # Stage 1: one passage file per (cell, case, severity, role, seed); sensors are a dimension inside.
 # A job makes one passage, or passages_per_job of one state (vbishm.layout.Bundle).
-# Group "passages": on a cluster a bundle's simulation, fit and deflection jobs are one cluster
+# PASSAGE_GROUP ("passages"): on a cluster a bundle's simulation, fit and deflection jobs are one cluster
 # job, so the 5-10 s a cluster job costs before its script is paid once, not three times
 # (features.smk's two rules and ingest.smk's join the group; local runs ignore groups).
 
@@ -29,7 +29,7 @@ for bundle in PLAN.bundles():
         wildcard_constraints:
             role=bundle.roles,
         group:
-            "passages"
+            PASSAGE_GROUP
         conda:
             "../envs/vbishm.yaml"
         threads: 1
