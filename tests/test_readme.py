@@ -87,12 +87,17 @@ def test_the_shipped_summary_is_this_codes(study, file):
             )
 
 
-SUMMARY_RTOL = 1e-4
+SUMMARY_RTOL = 2e-3
 """Relative difference allowed between a kept summary's number and a fresh run's. A study is
-bit-identical run to run in one environment (test_workflow checks -j1 against -j2), but a new
-numpy or scipy release moves the last digits: measured on 2026-12-17, the default study's
-damage index 356.598 against 356.602 kept (1.1e-5), its zone extents in the sixth digit. The
-README prints two or three digits."""
+bit-identical run to run on one machine (test_workflow checks -j1 against -j2), but another
+CPU or library release moves the last bits of the simulated records (numpy and OpenBLAS pick
+their kernels by CPU), and the ARIMA fits, which stop when an iteration gains less than a
+fraction FTOL of the likelihood on surfaces that are flat in some directions, carry that to
+their fourth or fifth digit. Measured: on the project's CI machine the default study's largest
+damage index 6205.25 against 6203.46 kept (2.9e-4); here, with OpenBLAS told it runs on a
+Nehalem (OPENBLAS_CORETYPE) and numpy's AVX kernels off (NPY_DISABLE_CPU_FEATURES), 6206.05
+(4.2e-4), its fitted coefficients up to 1.4e-4 apart, the zone extents 4e-6. The allowance is
+five times the largest seen; the README prints three digits."""
 
 
 def same_value(a: str, b: str) -> bool:
@@ -104,8 +109,9 @@ def same_value(a: str, b: str) -> bool:
 
 
 def test_the_summary_comparison_can_fail():
-    assert same_value("356.598", "356.602") and same_value("nan", "nan") and same_value("D1", "D1")
-    assert not same_value("356.5", "356.6") and not same_value("nan", "0") and not same_value("D1", "D2")
+    near, far = f"{356.6 * (1 + SUMMARY_RTOL / 2):.6g}", f"{356.6 * (1 + 2 * SUMMARY_RTOL):.6g}"
+    assert same_value("356.6", near) and same_value("nan", "nan") and same_value("D1", "D1")
+    assert not same_value("356.6", far) and not same_value("nan", "0") and not same_value("D1", "D2")
 
 
 def test_the_readmes_claim_on_near_support_intervals_holds():
