@@ -1,9 +1,19 @@
 """Bridge FE model against closed forms (Euler-Bernoulli, simply supported)."""
 
+from fractions import Fraction
+
 import numpy as np
 import pytest
 
-from vbishm.bridge import Bridge, DamageZone, element_rigidities, modal_analysis, static_deflection
+from vbishm.bridge import (
+    Bridge,
+    DamageZone,
+    _free_dofs,
+    assemble,
+    element_rigidities,
+    modal_analysis,
+    static_deflection,
+)
 from vbishm.errors import ParameterError
 
 TEESTA = Bridge(n_modes=3)
@@ -30,6 +40,36 @@ def test_frequency_error_falls_with_mesh_refinement():
     # Hermite elements converge as h^4 in frequency
     rates = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all(rates > 3.5)
+
+
+def exact_quadratic_form(a: np.ndarray, v: list[Fraction]) -> Fraction:
+    """v^T A v in rational arithmetic, the float entries taken exactly (A is banded: only its
+    nonzero entries are visited)."""
+    rows, cols = np.nonzero(a)
+    return sum((Fraction(a[i, j]) * v[i] * v[j] for i, j in zip(rows, cols, strict=True)), Fraction(0))
+
+
+@pytest.mark.parametrize("damage", [(), (DamageZone(25.0, 1.0, 0.4),), (DamageZone(3.0, 2.0, 0.6),)])
+def test_frequencies_are_the_rayleigh_quotients_of_their_modes_to_rounding(damage):
+    """A reference free of any eigensolver's rounding: the Rayleigh quotient of a computed mode,
+    phi^T K phi / phi^T M phi, is an upper bound of the FE model's lowest eigenvalue within the
+    square of the shape's error of its own, and evaluated in rational arithmetic it carries no
+    rounding. Measured: the flexibility form agrees with it to 7e-12 (the first frequency of
+    these bridges; 5e-15 to 1e-13 the others) on every OpenBLAS kernel; the mass-reduced form
+    solved before was 2.5e-10 to 3e-9 off in the first frequency, by a different amount on
+    each kernel (OPENBLAS_CORETYPE), which moved the simulated records by 5e-8 from one CPU to
+    another."""
+    bridge = Bridge(n_modes=4)
+    modes = modal_analysis(bridge, damage)
+    k, m = assemble(bridge, damage)
+    shapes = modes.nodal_shapes[_free_dofs(bridge.n_elements)]
+    for j, f in enumerate(modes.frequencies):
+        v = [Fraction(x) for x in shapes[:, j]]
+        omega2 = exact_quadratic_form(k, v) / exact_quadratic_form(m, v)
+        reference = np.sqrt(float(omega2)) / (2 * np.pi)
+        assert abs(f / reference - 1) < 2e-11, (j, f, reference)
+        # and unit modal mass, which the passages' modal loads rely on
+        assert abs(float(exact_quadratic_form(m, v)) - 1) < 1e-12, j
 
 
 def test_modes_are_mass_normalised_sines():

@@ -5,8 +5,8 @@ mass matrix; each node carries a vertical displacement (upward positive) and a
 rotation. Both vertical displacements at the supports are fixed.
 
 Only numpy is used: the eigenproblem is reduced to a symmetric standard one by
-a Cholesky factor of the mass matrix, which keeps scipy out of the simulation
-job's import time.
+a Cholesky factor of the stiffness matrix (flexibility form: see
+:func:`modal_analysis`), which keeps scipy out of the simulation job's import time.
 """
 
 from __future__ import annotations
@@ -262,16 +262,28 @@ def modal_analysis(bridge: Bridge, damage: Sequence[DamageZone] = ()) -> Modes:
 
     The sign of every mode is fixed so that its slope at the left support is
     positive, which makes shapes comparable between damage states.
+
+    The problem is solved in its flexibility form, M phi = mu K phi with
+    mu = 1 / omega^2, reduced by a Cholesky factor of K: the lowest modes are then
+    the largest eigenvalues of the standard problem, which a symmetric eigensolver
+    gets to a small multiple of the machine epsilon of the largest (measured: 7e-12
+    in the first frequency, against exact Rayleigh quotients, and the same on every
+    OpenBLAS kernel to 1e-14). Reduced by M, as before, they are its smallest, off by
+    the epsilon times the mesh's highest eigenvalue: 2.5e-10 to 3e-9 in the first
+    frequency of the Teesta Bridge's 50 elements, by a different amount on each CPU,
+    as BLAS picks its kernels by CPU (tests/test_bridge.py).
     """
     k, m = assemble(bridge, damage)
-    chol = np.linalg.cholesky(m)
-    # K phi = lam M phi with M = L L^T  ->  (L^-1 K L^-T) y = lam y, phi = L^-T y
-    linv_k = np.linalg.solve(chol, k)
-    a = np.linalg.solve(chol, linv_k.T)
+    chol = np.linalg.cholesky(k)
+    # M phi = mu K phi with K = L L^T  ->  (L^-1 M L^-T) y = mu y, phi = L^-T y / sqrt(mu)
+    linv_m = np.linalg.solve(chol, m)
+    a = np.linalg.solve(chol, linv_m.T)
     a = 0.5 * (a + a.T)
-    lam, y = np.linalg.eigh(a)
-    lam, y = lam[: bridge.n_modes], y[:, : bridge.n_modes]
-    phi_free = np.linalg.solve(chol.T, y)
+    mu, y = np.linalg.eigh(a)
+    mu, y = mu[::-1][: bridge.n_modes], y[:, ::-1][:, : bridge.n_modes]
+    lam = 1.0 / mu
+    # y orthonormal: phi^T K phi = 1, phi^T M phi = mu; scaled to unit modal mass
+    phi_free = np.linalg.solve(chol.T, y) / np.sqrt(mu)
     phi_free *= np.sign(phi_free[0])  # first free DOF is the rotation at x = 0
     ndof = 2 * (bridge.n_elements + 1)
     nodal = np.zeros((ndof, bridge.n_modes))
