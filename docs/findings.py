@@ -250,7 +250,7 @@ def paper_block(study: Study) -> str:
 
     k_in, total = exceed(ins)
     k_held, _ = exceed(held)
-    healthy_k = sum(
+    healthy_held, healthy_in = (
         round(num(healthy(r), "detection_rate") * num(healthy(r), "n_valid")) for r in (held, ins)
     )
     threshold = num(held[0], "threshold")
@@ -263,15 +263,14 @@ def paper_block(study: Study) -> str:
 
     true = and_list([f"{float(v):g}" for v in cfg["damage"]["cases"].values()])
     facts = [
-        "In-sample every damaged state lands above the healthy set: AUC "
-        f"{span([num(r, 'auc') for r in damaged(ins)])} "
-        f"at {x:g} m over all {len(damaged(ins))} states. Held out the AUC at {x:g} m is "
+        f"In-sample the AUC at {x:g} m is {span([num(r, 'auc') for r in damaged(ins)])} "
+        f"over all {len(damaged(ins))} damaged states. Held out it is "
         f"{span([num(r, 'auc') for r in damaged(held)])}, and at the best sensor of each state "
         f"{span([num(r, 'best_auc') for r in damaged(held)])}.",
-        f"The F limit for a new observation at level {level:g} is {sci(threshold)}: {healthy_k} healthy "
-        f"{'passage exceeds' if healthy_k == 1 else 'passages exceed'} it in either protocol, and "
-        f"{k_in} damaged passage{'s' * (k_in != 1)} of {total} "
-        f"in-sample ({k_held} held out) at {x:g} m.",
+        f"The F limit for a new observation at level {level:g} is {sci(threshold)}: {healthy_held} of "
+        f"{int(num(healthy(held), 'n_valid'))} healthy passages exceed it held out and {healthy_in} "
+        f"in-sample; {k_held} damaged passage{'s' * (k_held != 1)} of {total} held out and {k_in} "
+        f"in-sample, at {x:g} m.",
         f"The largest summed D^2 sits at {largest(held)} m held out and at {largest(ins)} m in-sample, "
         f"whatever the damage (true centres {true} m); Spearman's rho of the DI against severity at "
         f"{x:g} m is {rho(held)} held out and {rho(ins)} in-sample for {' / '.join(cases)}.",

@@ -89,16 +89,18 @@ def test_the_shipped_summary_is_this_codes(study, file):
 
 SUMMARY_RTOL = 2e-3
 """Relative difference allowed between a kept summary's number and a fresh run's. A study is
-bit-identical run to run on one machine (test_workflow checks -j1 against -j2), but another
-CPU or library release moves the last bits of the simulated records (numpy and OpenBLAS pick
-their kernels by CPU), and the ARIMA fits carry them much further: where the likelihood of
-ARIMA(3,0,2) is nearly flat, the optimiser stops at another point of it. Measured here with OpenBLAS told it runs on a Nehalem (OPENBLAS_CORETYPE)
-and numpy's AVX kernels off (NPY_DISABLE_CPU_FEATURES): the default study's records 1.7e-11
-apart; of its 1080 fits' coefficient vectors (relative to each one's largest) half within
-2e-8, one in a hundred beyond 3e-5, the most 2.6e-4, at log-likelihoods within 1e-5; its
-largest damage index 4.0e-4 (6203.85 against 6206.36). On the project's CI machine that index
-was 2.9e-4 off (6205.25 against 6203.46 kept). The allowance is five times the largest seen;
-the README prints three digits."""
+bit-identical run to run on one machine (test_workflow checks -j1 against -j2), but another CPU
+or library release moves the last bits of the simulated records (numpy and OpenBLAS pick their
+kernels by CPU), and the ARIMA fits carry them much further: where the likelihood of
+ARIMA(3,0,2) is nearly flat, the optimiser stops at another point of it. Measured here with
+OpenBLAS told it runs on a Nehalem (OPENBLAS_CORETYPE) and numpy's AVX kernels off
+(NPY_DISABLE_CPU_FEATURES): the default study's records 1.7e-11 apart; of its 1080 fits'
+coefficient vectors (relative to each one's largest) half within 2e-8, one in a hundred beyond
+3e-5, the most 2.6e-4, at log-likelihoods within 1e-5; its largest damage index 4.0e-4 (6203.85
+against 6206.36). On the project's CI machine that index was 2.9e-4 off (6205.25 against
+6203.46 kept then, before the modal analysis took its flexibility form). The allowance is five
+times the largest seen; the README prints three digits. Not covered: the paper's study, whose
+six-passage fits turn on the records' last digits (README), agrees only where it was run."""
 
 
 def same_value(a: str, b: str) -> bool:
