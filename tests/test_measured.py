@@ -429,12 +429,12 @@ def test_an_exported_simulated_study_gives_the_same_features_and_detection(tmp_p
     from vbishm.measured.export import export
 
     wd = make_workdir(tmp_path / "tiny", TINY)
-    snakemake(wd, "-j2")
+    snakemake(wd, "-j2", "detection")
     export(wd / "results/tiny", wd / "exported", TINY, displacement_units="m")
     cfg = yaml.safe_load((wd / "exported/config.yaml").read_text())
     cfg["measured"]["manifest"] = "exported/manifest.csv"
     (wd / "exported/config.yaml").write_text(yaml.safe_dump(cfg))
-    snakemake(wd, "-j2", "--configfile", "exported/config.yaml")
+    snakemake(wd, "-j2", "detection", "--configfile", "exported/config.yaml")
 
     def arrays(path, name):
         with netCDF4.Dataset(path) as ds:
@@ -552,7 +552,7 @@ def test_a_measured_study_with_temperatures_compensates_by_regression(tmp_path):
     wd = make_workdir(tmp_path / "warm", cfg)
     write_campaign(wd / "data")
     temps = add_temperatures(wd / "data")
-    snakemake(wd, "-j2")
+    snakemake(wd, "-j2", "detection")
     with xr.open_dataset(wd / "results/field/detection.nc") as ds:
         assert ds.attrs["compensation"] == "regression"
         # the baseline's records are the manifest's first 8 rows, in order
@@ -567,7 +567,7 @@ def run_exported(wd: Path) -> None:
     study = yaml.safe_load((wd / "exported/config.yaml").read_text())
     study["measured"]["manifest"] = "exported/manifest.csv"
     (wd / "exported/config.yaml").write_text(yaml.safe_dump(study))
-    snakemake(wd, "-j2", "--configfile", "exported/config.yaml")
+    snakemake(wd, "-j2", "detection", "--configfile", "exported/config.yaml")
 
 
 @workflow
@@ -587,7 +587,7 @@ def test_an_exported_study_with_weather_gives_the_same_compensated_detection(tmp
 
     cfg = changed(weather)
     wd = make_workdir(tmp_path / "tiny", cfg)
-    snakemake(wd, "-j2")
+    snakemake(wd, "-j2", "detection")
     sim = wd / "results/tiny"
     export(sim, wd / "exported", cfg, displacement_units="m")
     rows = list(csv.DictReader(open(wd / "exported/manifest.csv")))
@@ -676,7 +676,7 @@ def test_an_exported_fleet_study_gives_the_same_conditioned_deflection(tmp_path)
 
     cfg = changed(fleet)
     wd = make_workdir(tmp_path / "tiny", cfg)
-    snakemake(wd, "-j2")
+    snakemake(wd, "-j2", "detection")
     sim = wd / "results/tiny"
     export(sim, wd / "exported", cfg, displacement_units="m")
     rows = list(csv.DictReader(open(wd / "exported/manifest.csv")))

@@ -331,7 +331,7 @@ def result_bytes(results: Path) -> dict[str, bytes]:
 
 def test_bundled_jobs_write_the_same_bytes_and_a_new_passage_reruns_one_bundle(tmp_path):
     wd = make_workdir(tmp_path / "study", TINY)
-    snakemake(wd, "-j2")
+    snakemake(wd, "-j2", "detection")  # the stages that bundling changes, and what they feed
     res = wd / "results" / "tiny"
     per_passage = result_bytes(res)
     shutil.rmtree(res)
@@ -340,7 +340,7 @@ def test_bundled_jobs_write_the_same_bytes_and_a_new_passage_reruns_one_bundle(t
     # 4 baseline passages in bundles of 3 and 1, two test passages per state in one
     assert plan["simulate_passage__000_002"] == 1 and plan["simulate_passage__003_003"] == 1
     assert plan["simulate_passage__000_001"] == 2 and "simulate_passage" not in plan
-    snakemake(wd, "-j2")
+    snakemake(wd, "-j2", "detection")
     bundled = result_bytes(res)
     assert len(bundled) > 20 and bundled == per_passage
     assert (res / "logs/simulate/nominal/healthy/0/baseline/000-002.log").read_text().count("passage ") == 3
@@ -1122,7 +1122,7 @@ def test_reordering_the_cases_changes_nothing_but_order(tmp_path):
     runs = {}
     for name, cases in (("ab", two), ("ba", dict(reversed(list(two.items()))))):
         wd = make_workdir(tmp_path / name, changed(lambda c, cases=cases: c["damage"].update(cases=cases)))
-        snakemake(wd, "-j", "2")
+        snakemake(wd, "-j", "2", "detection")  # a contract target: the figures are not compared
         runs[name] = netcdf_arrays(wd / "results")["tiny/detection.nc"]
     a, b = runs["ab"], runs["ba"]
     order = [0, 2, 1]  # healthy, D1, D2 <-> healthy, D2, D1
