@@ -55,7 +55,7 @@ def test_frequencies_are_the_rayleigh_quotients_of_their_modes_to_rounding(damag
     phi^T K phi / phi^T M phi, is an upper bound of the FE model's lowest eigenvalue within the
     square of the shape's error of its own, and evaluated in rational arithmetic it carries no
     rounding. Measured: the flexibility form agrees with it to 7e-12 (the first frequency of
-    these bridges; 5e-15 to 1e-13 the others) on every OpenBLAS kernel; the mass-reduced form
+    these bridges; the other three within 1e-12) on every OpenBLAS kernel; the mass-reduced form
     solved before was 2.5e-10 to 3e-9 off in the first frequency, by a different amount on
     each kernel (OPENBLAS_CORETYPE), which moved the simulated records by 5e-8 from one CPU to
     another."""
@@ -65,11 +65,11 @@ def test_frequencies_are_the_rayleigh_quotients_of_their_modes_to_rounding(damag
     shapes = modes.nodal_shapes[_free_dofs(bridge.n_elements)]
     for j, f in enumerate(modes.frequencies):
         v = [Fraction(x) for x in shapes[:, j]]
-        omega2 = exact_quadratic_form(k, v) / exact_quadratic_form(m, v)
-        reference = np.sqrt(float(omega2)) / (2 * np.pi)
+        modal_mass = exact_quadratic_form(m, v)
+        reference = np.sqrt(float(exact_quadratic_form(k, v) / modal_mass)) / (2 * np.pi)
         assert abs(f / reference - 1) < 2e-11, (j, f, reference)
         # and unit modal mass, which the passages' modal loads rely on
-        assert abs(float(exact_quadratic_form(m, v)) - 1) < 1e-12, j
+        assert abs(float(modal_mass) - 1) < 1e-12, j
 
 
 def test_modes_are_mass_normalised_sines():
