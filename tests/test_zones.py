@@ -141,6 +141,38 @@ def test_the_entrance_and_the_exit_are_located_alike_through_the_records_filter(
     assert errors["raw", 4.0] > errors["filtered", 4.0], errors
 
 
+def every_pair_solved(p: zn.Problem, b: np.ndarray, separation: float) -> list[int] | None:
+    """The best pair the slow way: each admissible pair's 3 x 3 system solved on its own."""
+    best, winner = -np.inf, None
+    for i in range(p.x.size):
+        for j in range(i + 1, p.x.size):
+            if abs(p.x[i] - p.x[j]) < separation:
+                continue
+            s = [0, i + 1, j + 1]
+            coef = np.linalg.solve(p.gram[np.ix_(s, s)], b[s])
+            if coef[1] > 0 and coef[2] > 0 and b[s] @ coef > best:
+                best, winner = b[s] @ coef, [i, j]
+    return winner
+
+
+def test_the_screened_pair_search_picks_the_pair_that_every_pair_solved_picks():
+    """The closed-form screen (vbishm.detection.pair_search) against every pair's own LAPACK
+    solve: noisy one-, two- and three-zone states, their bootstrap-like redraws, and the
+    noise-free changes, among them the healthy one, whose change is the nuisance term's alone
+    (every pair then ties to rounding)."""
+    from vbishm.detection.pair_search import best_pair
+
+    rng = np.random.default_rng(17)
+    states = [[(20.0, 1.0, 0.4)], [(12.0, 1.0, 0.4), (33.0, 1.0, 0.4)], [(5.0, 1.0, 0.2), (45.0, 1.0, 0.4)]]
+    checks = [(exact(z), None) for z in ([], [(4.0, 1.0, 0.4)], [(15.1, 1.0, 0.4), (35.0, 1.0, 0.4)])]
+    for zones in states:
+        p = problem(rng, zones)
+        checks += [(p, None), (p, p.b + p.noise @ rng.standard_normal(p.noise.shape[1]))]
+    for p, b in checks:
+        b = p.b if b is None else b
+        assert best_pair(p.gram, b, p.x, zn.SEPARATION_M) == every_pair_solved(p, b, zn.SEPARATION_M)
+
+
 def _rate(hits: int, n: int, p: float) -> bool:
     return abs(hits / n - p) <= 3 * np.sqrt(p * (1 - p) / n) + 0.01
 

@@ -43,6 +43,8 @@ from typing import Any
 
 import numpy as np
 
+from .pair_search import best_pair
+
 SEPARATION_M = 3.0
 """Least distance between two zones' centres, m: closer templates are nearly collinear, and
 zones of the default 1 m would touch."""
@@ -218,23 +220,6 @@ def _add(p: Problem, b: np.ndarray, chosen: list[int], separation: float, tries:
     return None
 
 
-def _best_pair(p: Problem, b: np.ndarray, separation: float) -> list[int] | None:
-    """The two admissible candidates that explain most together, amplitudes positive: every pair."""
-    i, j = np.triu_indices(p.x.size, 1)
-    keep = np.abs(p.x[i] - p.x[j]) >= separation
-    i, j = i[keep], j[keep]
-    s = np.stack([np.zeros_like(i), i + 1, j + 1], axis=1)  # (pair, 3)
-    m = p.gram[s[:, :, None], s[:, None, :]]
-    rhs = b[s]
-    coef = np.linalg.solve(m, rhs[..., None])[..., 0]
-    explained = np.einsum("ps,ps->p", rhs, coef)
-    explained = np.where(np.all(coef[:, 1:] > 0, axis=1), explained, -np.inf)
-    if not explained.size or not np.isfinite(explained.max()):
-        return None
-    k = int(np.argmax(explained))
-    return [int(i[k]), int(j[k])]
-
-
 def fit(p: Problem, k: int, b: np.ndarray | None = None, separation: float = SEPARATION_M) -> Fit | None:
     """Fit ``k`` zones to the change whose products are ``b`` (the problem's by default): the
     best pair over every pair, further zones one at a time, then each zone moved to its best
@@ -244,7 +229,7 @@ def fit(p: Problem, k: int, b: np.ndarray | None = None, separation: float = SEP
         c = _add(p, b, [], separation)
         chosen = [] if c is None else [c]
     else:
-        chosen = _best_pair(p, b, separation) or []
+        chosen = best_pair(p.gram, b, p.x, separation) or []
         while chosen and len(chosen) < k:
             c = _add(p, b, chosen, separation)
             if c is None:
