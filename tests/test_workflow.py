@@ -17,6 +17,10 @@ import yaml
 
 REPO = Path(__file__).resolve().parents[1]
 TINY = yaml.safe_load((REPO / "tests/data/tiny.yaml").read_text())
+# one job a passage, for the tests that follow single passages' jobs, logs and reruns (the
+# studies fixture, which the healing and rerun tests copy); the others run TINY's default
+# layout, a state's passages a job, as a user's study does (15 jobs fewer, 5 of its 22 CPU-s)
+PER_PASSAGE = {**TINY, "passages_per_job": 1}
 
 pytestmark = pytest.mark.workflow
 
@@ -148,7 +152,7 @@ def studies(tmp_path_factory):
     """The tiny study run twice from empty results/, with -j1 and with -j2."""
     runs = {}
     for jobs in ("1", "2"):
-        wd = make_workdir(tmp_path_factory.mktemp(f"j{jobs}"), TINY)
+        wd = make_workdir(tmp_path_factory.mktemp(f"j{jobs}"), PER_PASSAGE)
         # the -j1 run's jobs say which library modules they imported (tests/import_log)
         env = {**os.environ, "VBISHM_IMPORT_LOG": str(wd / "imports.jsonl"), "PYTHONPATH": IMPORT_LOG}
         snakemake(wd, "-j", jobs, env=env if jobs == "1" else None)
@@ -330,7 +334,7 @@ def result_bytes(results: Path) -> dict[str, bytes]:
 
 
 def test_bundled_jobs_write_the_same_bytes_and_a_new_passage_reruns_one_bundle(tmp_path):
-    wd = make_workdir(tmp_path / "study", TINY)
+    wd = make_workdir(tmp_path / "study", PER_PASSAGE)
     snakemake(wd, "-j2", "detection")  # the stages that bundling changes, and what they feed
     res = wd / "results" / "tiny"
     per_passage = result_bytes(res)
@@ -371,15 +375,15 @@ def copy_of(studies, tmp_path):
     return copy
 
 
-def changed(cfg_change):
-    cfg = yaml.safe_load(yaml.safe_dump(TINY))
+def changed(cfg_change, base: dict = TINY):
+    cfg = yaml.safe_load(yaml.safe_dump(base))
     cfg_change(cfg)
     return cfg
 
 
 def test_reordering_config_keys_reruns_nothing(copy_of):
     wd = copy_of()
-    (wd / "config/config.yaml").write_text(yaml.safe_dump(TINY, sort_keys=True))
+    (wd / "config/config.yaml").write_text(yaml.safe_dump(PER_PASSAGE, sort_keys=True))
     assert planned_jobs(wd) == {}
 
 
@@ -420,7 +424,7 @@ DOWNSTREAM = {"all", "order_selection", "report_front"} | {
 def test_a_change_reruns_only_what_depends_on_it(copy_of, what):
     change, expected = INCREMENTAL[what]
     wd = copy_of()
-    write_config(wd, changed(change))
+    write_config(wd, changed(change, PER_PASSAGE))
     jobs = planned_jobs(wd)
     for rule, count in expected.items():
         assert jobs.get(rule) == count, (what, jobs)
@@ -438,7 +442,7 @@ def test_a_change_reruns_only_what_depends_on_it(copy_of, what):
 
 def test_changing_figure_styling_reruns_only_figures(copy_of):
     wd = copy_of()
-    write_config(wd, changed(lambda c: c["plots"].update(dpi=72)))
+    write_config(wd, changed(lambda c: c["plots"].update(dpi=72), PER_PASSAGE))
     jobs = planned_jobs(wd)
     # the report's first page embeds the figures, so it follows them
     assert jobs and all(rule.startswith("plot_") or rule in ("all", "report_front") for rule in jobs), jobs
@@ -561,7 +565,7 @@ def test_a_study_that_drops_its_records_gives_the_same_results_and_heals(studies
     from its passage simulated anew."""
     typed = snakemake(make_workdir(tmp_path / "typed", TINY), "-n", "--config", "keep_records=false")
     assert "(records dropped once fitted)" in typed.stdout + typed.stderr, "--config keep_records=false"
-    wd = make_workdir(tmp_path / "dropped", changed(lambda c: c.update(keep_records=False)))
+    wd = make_workdir(tmp_path / "dropped", changed(lambda c: c.update(keep_records=False), PER_PASSAGE))
     out = snakemake(wd, "-j2")
     assert "(records dropped once fitted)" in out.stdout + out.stderr
     results = wd / "results/tiny"
@@ -581,7 +585,7 @@ def test_a_study_that_drops_its_records_gives_the_same_results_and_heals(studies
 def test_grid_study_runs_and_growing_the_grid_runs_only_new_cells(tmp_path):
     import xarray as xr
 
-    cfg = changed(lambda c: c.update(grid={"simulation.noise_ratio": [0.05]}))
+    cfg = changed(lambda c: c.update(grid={"simulation.noise_ratio": [0.05]}), PER_PASSAGE)
     wd = make_workdir(tmp_path / "grid", cfg)
     snakemake(wd, "-j", "2")
     with xr.open_dataset(wd / "results/tiny/detectability.nc") as ds:
@@ -706,7 +710,7 @@ def test_missing_config_file_is_an_error(tmp_path):
 
 def test_another_config_file_cannot_take_over_a_study(copy_of):
     wd = copy_of()
-    other = changed(lambda c: c["bridge"].update(n_elements=40))
+    other = changed(lambda c: c["bridge"].update(n_elements=40), PER_PASSAGE)
     (wd / "config/other.yaml").write_text(yaml.safe_dump(other))
     before = netcdf_arrays(wd / "results")
     out = snakemake(wd, "-j", "2", "--configfile", "config/other.yaml", check=False)
@@ -840,7 +844,7 @@ def test_corrupt_feature_file_is_named_and_regenerated(copy_of, studies):
     wd = copy_of()
     target = wd / "results/tiny/features/nominal/D1/0.4/test/001.nc"
     flip_used_bytes(target)
-    write_config(wd, changed(lambda c: c["detection"].update(threshold={"level": 0.95})))
+    write_config(wd, changed(lambda c: c["detection"].update(threshold={"level": 0.95}), PER_PASSAGE))
     out = snakemake(wd, "-j", "2", check=False)
     assert out.returncode != 0
     assert "features/nominal/D1/0.4/test/001.nc" in out.stdout + out.stderr
@@ -1007,7 +1011,7 @@ def test_truncated_passage_is_named_and_regenerated(copy_of, studies):
     wd = copy_of()
     target = wd / "results/tiny/passages/nominal/healthy/0/baseline/002.nc"
     target.write_bytes(target.read_bytes()[:5000])
-    write_config(wd, changed(lambda c: c["features"]["arima"].update(order=[2, 0, 1])))
+    write_config(wd, changed(lambda c: c["features"]["arima"].update(order=[2, 0, 1]), PER_PASSAGE))
     out = snakemake(wd, "-j", "2", check=False)
     assert out.returncode != 0 and "baseline/002.nc" in out.stdout + out.stderr
     snakemake(wd, "-j", "2")

@@ -12,5 +12,6 @@ features:
   order_selection: {records: 1, max_p: 1, max_q: 1, d: [0]}
 detection: {existence_sensor: 25.0}
 plots: {dpi: 60, width: 4.0, height: 3.0}
-# one job per passage: the workflow tests follow single passages' jobs, logs and reruns
-passages_per_job: 1
+# passages_per_job is left at its default (auto: a state's passages a job), as a user's study
+# runs; tests/test_workflow.py's PER_PASSAGE (one job a passage) is for the tests that follow
+# single passages' jobs, logs and reruns

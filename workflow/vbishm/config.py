@@ -29,6 +29,7 @@ from .physics_checks import check_cell, check_damage, check_names, check_resolut
 from .size import (
     AGGREGATE_JOBS,
     MAX_JOBS,
+    MAX_PASSAGES,
     StudySize,
     passage_cpu_s,
     passage_file_mb,
@@ -287,7 +288,8 @@ def check_duplicate_keys(path: str) -> None:
 
 def study_size(cfg: Mapping[str, Any], n_cells: int, checked: list, setup: PassageSetup) -> StudySize:
     """A simulated study's passages, jobs, memory, disk and time (``checked``: each cell's
-    :func:`~vbishm.physics_checks.check_cell`), refused beyond :data:`~vbishm.size.MAX_JOBS`."""
+    :func:`~vbishm.physics_checks.check_cell`), refused beyond :data:`~vbishm.size.MAX_JOBS` or
+    :data:`~vbishm.size.MAX_PASSAGES`."""
     obs = cfg["observations"]
     n_states = 1 + len(cfg["damage"]["cases"]) * len(cfg["damage"]["severities"])
     passages = n_cells * (obs["baseline"] + n_states * obs["test"])
@@ -299,11 +301,11 @@ def study_size(cfg: Mapping[str, Any], n_cells: int, checked: list, setup: Passa
     bundles = n_cells * (-(-obs["baseline"] // per_job) + n_states * -(-obs["test"] // per_job))
     # a cell's detection and summary each, and the aggregates
     jobs = stages * bundles + store_jobs(n_cells, n_states) + 2 * n_cells + AGGREGATE_JOBS
-    if jobs > MAX_JOBS:
+    if jobs > MAX_JOBS or passages > MAX_PASSAGES:
         raise ParameterError(
             "observations.baseline / observations.test / grid",
             f"{passages} passages, {jobs} jobs",
-            f"a study of at most {MAX_JOBS} jobs (split it into several studies)",
+            f"a study of at most {MAX_PASSAGES} passages and {MAX_JOBS} jobs (split it into several studies)",
         )
     samples = min(c[1] for c in checked)
     passage_mb = passage_file_mb(typical_samples(setup), len(setup.sensors), setup.road_length())

@@ -9,6 +9,9 @@ from .sampling import filter_half_length
 
 MAX_JOBS = 200_000
 """Jobs a study may plan: Snakemake's DAG of 20,000 jobs takes about 30 s to build."""
+MAX_PASSAGES = 200_000
+"""Passages a study may plan, however they are bundled into jobs: Snakemake plans every file
+(three a passage), and a 20,000-passage study of bundles took about a minute to plan."""
 MAX_JOB_MEMORY_MB = 16_000
 """Predicted peak memory of one simulation job."""
 
