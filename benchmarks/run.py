@@ -11,7 +11,7 @@ Prints a table and writes benchmarks/results/latest.json. Sections:
 2. arima     ARIMA(3,0,2) fits of the same 1000-sample records, default engine vs statsmodels
 3. jobs      per-job fixed cost of each rule: job wall time minus its compute, on a tiny study
 4. study     the default study end to end with -j2, both engines
-5. scaling   dry-run DAG build for ~1k/5k/20k jobs; detection over 10,000 synthetic feature files
+5. scaling   dry runs of 1k/5k/20k default and 10k tiny passages; detection over 10,000 feature files
 6. location  the deflection family's location at the default study's settings (benchmarks/location.py)
 7. zones     several zones over 10 study seeds: number, places, false zones, coverage (benchmarks/zones.py)
 8. bundling  the default study -j2, per passage and bundled, beside its compute (benchmarks/cluster.py)
@@ -191,8 +191,8 @@ def bench_arima(repeat: int) -> list[dict]:
     return rows
 
 
-def snakemake(workdir: Path, *args: str) -> float:
-    cmd = [
+def snakemake_cmd(workdir: Path, *args: str) -> list[str]:
+    return [
         sys.executable,
         "-m",
         "snakemake",
@@ -200,9 +200,13 @@ def snakemake(workdir: Path, *args: str) -> float:
         str(REPO / "Snakefile"),
         "--directory",
         str(workdir),
+        *args,
     ]
+
+
+def snakemake(workdir: Path, *args: str) -> float:
     t = time.perf_counter()
-    subprocess.run(cmd + list(args), check=True, capture_output=True)
+    subprocess.run(snakemake_cmd(workdir, *args), check=True, capture_output=True)
     return time.perf_counter() - t
 
 
@@ -374,21 +378,40 @@ def alarm_rows(chart: list[dict]) -> list[dict]:
     return rows
 
 
+def dry_run(cfg: dict) -> tuple[float, int]:
+    """Wall time of ``snakemake -n`` for ``cfg`` in a fresh folder, and the jobs it planned."""
+    with tempfile.TemporaryDirectory() as tmp:
+        t = time.perf_counter()
+        out = subprocess.run(
+            snakemake_cmd(study_dir(Path(tmp), cfg), "-n"), check=True, capture_output=True, text=True
+        )
+        elapsed = time.perf_counter() - t
+    total = [line.split() for line in (out.stdout + out.stderr).splitlines() if line.startswith("total ")]
+    return elapsed, int(total[-1][1])
+
+
 def bench_scaling() -> list[dict]:
+    """Dry runs (the DAG Snakemake plans) as a study grows, each study in its default layout (a
+    state's passages a job: ``passages_per_job: auto``); detection over 10,000 feature files."""
     import yaml
 
     rows = []
-    cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
-    # three jobs per passage: simulation, ARIMA fit, deflection feature
-    for test in (33, 166, 666):
-        c = yaml.safe_load(yaml.safe_dump(cfg))
-        c["observations"]["test"] = test
-        n_jobs = 3 * (c["observations"]["baseline"] + test * 10)
-        with tempfile.TemporaryDirectory() as tmp:
-            wd = study_dir(Path(tmp), c)
-            t = snakemake(wd, "-n")
-        row = {"section": "scaling", "case": f"dry run, ~{n_jobs} jobs", "wall_s": t}
-        rows.append(judged(row, "< 60 s", t < 60) if n_jobs > 15_000 else row)
+    default = yaml.safe_load((REPO / "config/config.yaml").read_text())
+    tiny = yaml.safe_load((REPO / "tests/data/tiny.yaml").read_text())
+    # (config, name, baseline, test passages per state, target): 1k, 5k and 20k default
+    # passages (10 states), and the tiny physics (2 states) at 10,000: the issue's "under 30 s"
+    sizes = [
+        (default, "default", 20, test, (60, "< 60 s") if test > 1000 else None) for test in (100, 500, 2000)
+    ]
+    sizes.append((tiny, "tiny", 1000, 4500, (30, "< 30 s")))
+    for base, name, baseline, test, target in sizes:
+        c = yaml.safe_load(yaml.safe_dump(base))
+        c["observations"].update(baseline=baseline, test=test)
+        states = 1 + len(c["damage"]["cases"]) * len(c["damage"]["severities"])
+        t, jobs = dry_run(c)
+        case = f"dry run, {name} physics, {baseline + states * test} passages, {jobs} jobs"
+        row = {"section": "scaling", "case": case, "wall_s": t}
+        rows.append(judged(row, target[1], t < target[0]) if target else row)
     rows.extend(bench_detection_at_scale(10_000))
     return rows
 
