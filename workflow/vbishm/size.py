@@ -11,7 +11,7 @@ MAX_JOBS = 200_000
 """Jobs a study may plan: Snakemake's DAG of 20,000 jobs takes about 30 s to build."""
 MAX_PASSAGES = 200_000
 """Passages a study may plan, however they are bundled into jobs: Snakemake plans every file
-(three a passage), and a 20,000-passage study of bundles took about a minute to plan."""
+(three a passage): a 20,000-passage study in bundles took 1-1.5 min to plan (docs/speed.md)."""
 MAX_JOB_MEMORY_MB = 16_000
 """Predicted peak memory of one simulation job."""
 
