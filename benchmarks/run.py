@@ -191,8 +191,8 @@ def bench_arima(repeat: int) -> list[dict]:
     return rows
 
 
-def snakemake_cmd(workdir: Path, *args: str) -> list[str]:
-    return [
+def snakemake(workdir: Path, *args: str) -> float:
+    cmd = [
         sys.executable,
         "-m",
         "snakemake",
@@ -200,13 +200,9 @@ def snakemake_cmd(workdir: Path, *args: str) -> list[str]:
         str(REPO / "Snakefile"),
         "--directory",
         str(workdir),
-        *args,
     ]
-
-
-def snakemake(workdir: Path, *args: str) -> float:
     t = time.perf_counter()
-    subprocess.run(snakemake_cmd(workdir, *args), check=True, capture_output=True)
+    subprocess.run(cmd + list(args), check=True, capture_output=True)
     return time.perf_counter() - t
 
 
@@ -378,40 +374,29 @@ def alarm_rows(chart: list[dict]) -> list[dict]:
     return rows
 
 
-def dry_run(cfg: dict) -> tuple[float, int]:
-    """Wall time of ``snakemake -n`` for ``cfg`` in a fresh folder, and the jobs it planned."""
-    with tempfile.TemporaryDirectory() as tmp:
-        t = time.perf_counter()
-        out = subprocess.run(
-            snakemake_cmd(study_dir(Path(tmp), cfg), "-n"), check=True, capture_output=True, text=True
-        )
-        elapsed = time.perf_counter() - t
-    total = [line.split() for line in (out.stdout + out.stderr).splitlines() if line.startswith("total ")]
-    return elapsed, int(total[-1][1])
-
-
 def bench_scaling() -> list[dict]:
     """Dry runs (the DAG Snakemake plans) as a study grows, each study in its default layout (a
     state's passages a job: ``passages_per_job: auto``); detection over 10,000 feature files."""
+    import cluster
+    import measured
     import yaml
 
     rows = []
     default = yaml.safe_load((REPO / "config/config.yaml").read_text())
     tiny = yaml.safe_load((REPO / "tests/data/tiny.yaml").read_text())
-    # (config, name, baseline, test passages per state, target): 1k, 5k and 20k default
+    # (config, name, baseline, test passages per state, target s): 1k, 5k and 20k default
     # passages (10 states), and the tiny physics (2 states) at 10,000: the issue's "under 30 s"
-    sizes = [
-        (default, "default", 20, test, (60, "< 60 s") if test > 1000 else None) for test in (100, 500, 2000)
-    ]
-    sizes.append((tiny, "tiny", 1000, 4500, (30, "< 30 s")))
-    for base, name, baseline, test, target in sizes:
+    sizes = [(default, "default", 20, test, 60 if test > 1000 else None) for test in (100, 500, 2000)]
+    sizes.append((tiny, "tiny", 1000, 4500, 30))
+    for base, name, baseline, test, limit in sizes:
         c = yaml.safe_load(yaml.safe_dump(base))
         c["observations"].update(baseline=baseline, test=test)
         states = 1 + len(c["damage"]["cases"]) * len(c["damage"]["severities"])
-        t, jobs = dry_run(c)
+        with tempfile.TemporaryDirectory() as tmp:
+            t, jobs = measured.dry_run(cluster.workdir(Path(tmp), c), repeat=1)
         case = f"dry run, {name} physics, {baseline + states * test} passages, {jobs} jobs"
         row = {"section": "scaling", "case": case, "wall_s": t}
-        rows.append(judged(row, target[1], t < target[0]) if target else row)
+        rows.append(judged(row, f"< {limit} s", t < limit) if limit else row)
     rows.extend(bench_detection_at_scale(10_000))
     return rows
 
