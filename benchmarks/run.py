@@ -384,17 +384,21 @@ def bench_scaling() -> list[dict]:
     rows = []
     default = yaml.safe_load((REPO / "config/config.yaml").read_text())
     tiny = yaml.safe_load((REPO / "tests/data/tiny.yaml").read_text())
-    # (config, name, baseline, test passages per state, target s): 1k, 5k and 20k default
-    # passages (10 states), and the tiny physics (2 states) at 10,000: the "under 30 s"
-    sizes = [(default, "default", 20, test, 60 if test > 1000 else None) for test in (100, 500, 2000)]
-    sizes.append((tiny, "tiny", 1000, 4500, 30))
-    for base, name, baseline, test, limit in sizes:
+    # (config, name, baseline, test passages per state, passages_per_job, target s): 1k, 5k and
+    # 20k default passages (10 states), and the tiny physics (2 states) at 10,000: the issue's
+    # "under 30 s", in the default layout (bundles of 50, aligned to the hundreds: vbishm.layout)
+    # and beside it in bundles of 51, a size that names every passage file in a rule of its own
+    sizes = [(default, "default", 20, test, "auto", 60 if test > 1000 else None) for test in (100, 500, 2000)]
+    sizes += [(tiny, "tiny", 1000, 4500, "auto", 30), (tiny, "tiny", 1000, 4500, 51, None)]
+    for base, name, baseline, test, per_job, limit in sizes:
         c = yaml.safe_load(yaml.safe_dump(base))
         c["observations"].update(baseline=baseline, test=test)
+        c["passages_per_job"] = per_job
         states = 1 + len(c["damage"]["cases"]) * len(c["damage"]["severities"])
         with tempfile.TemporaryDirectory() as tmp:
             t, jobs = measured.dry_run(cluster.workdir(Path(tmp), c), repeat=1)
-        case = f"dry run, {name} physics, {baseline + states * test} passages, {jobs} jobs"
+        layout = "default layout" if per_job == "auto" else f"passages_per_job {per_job}"
+        case = f"dry run, {name} physics, {baseline + states * test} passages, {layout}, {jobs} jobs"
         row = {"section": "scaling", "case": case, "wall_s": t}
         rows.append(judged(row, f"< {limit} s", t < limit) if limit else row)
     rows.extend(bench_detection_at_scale(10_000))

@@ -22,9 +22,12 @@ def test_the_plan_of_each_shipped_config_is_the_job_list_of_snakemakes_dry_run(t
 
 
 @pytest.mark.workflow
-@pytest.mark.parametrize("per_job", [3, 4])
-def test_the_plan_of_bundled_jobs_is_snakemakes(tmp_path, per_job):
-    wd = make_workdir(tmp_path, {**TINY, "passages_per_job": per_job})
+@pytest.mark.parametrize(("per_job", "baseline", "test"), [(3, 4, 2), (4, 4, 2), (25, 260, 130)])
+def test_the_plan_of_bundled_jobs_is_snakemakes(tmp_path, per_job, baseline, test):
+    """Bundles of 3 and 4 name each passage file; of 25 in states of more than a hundred, most
+    are jobs of the aligned rules (``{hundreds}`` a wildcard), which Snakemake must plan alike."""
+    obs = {**TINY["observations"], "baseline": baseline, "test": test}
+    wd = make_workdir(tmp_path, {**TINY, "observations": obs, "passages_per_job": per_job})
     out = snakemake(wd, "-n")
     planned = Plan.from_file(wd / "config" / "config.yaml").jobs()
     assert dict(planned) == planned_jobs_of(out.stdout + out.stderr)
@@ -46,15 +49,31 @@ def test_every_passage_of_a_state_is_planned_once_and_bundles_cover_them():
     assert len(keys) == len(set(keys))
     obs = plan.config["observations"]
     assert len(keys) == obs["baseline"] + obs["test"] * len(plan.states)
-    for n_baseline, n_test, per_job in [(20, 10, 4), (7, 3, 5), (1, 1, 2), (20, 10, 1)]:
+    cases = [(20, 10, 4), (7, 3, 5), (1, 1, 2), (20, 10, 1), (260, 130, 25), (1000, 4520, 50)]
+    cases += [(205, 101, 10), (150, 150, 7), (300, 300, 100), (101, 99, 1)]
+    for n_baseline, n_test, per_job in cases:
         found = bundles(n_baseline, n_test, per_job)
         if per_job == 1:
             assert found == [Bundle("", None, "baseline|test")]
             continue
         for role, n in (("baseline", n_baseline), ("test", n_test)):
-            made = [label for b in found if role in b.roles.split("|") for label in b.labels]
-            assert made == [passage_label(i) for i in range(n)], (role, found)
-        assert all(0 < len(b.labels) <= per_job for b in found)
+            made = [label for b in found if role in b.roles.split("|") for job in b.jobs() for label in job]
+            assert sorted(made, key=int) == [passage_label(i) for i in range(n)], (role, found)
+            # every job's passages are consecutive, and only the last one of a role is short
+            jobs = sorted((job for b in found if role in b.roles.split("|") for job in b.jobs()), key=_first)
+            assert all(len(job) == per_job for job in jobs[:-1]), (role, per_job)
+            assert all(
+                list(map(int, job)) == list(range(_first(job), _first(job) + len(job))) for job in jobs
+            )
+        # the aligned rules: only where a role has more than a hundred passages, a size dividing it
+        aligned = [b for b in found if b.hundreds]
+        assert bool(aligned) == (100 % per_job == 0 and max(n_baseline, n_test) > 100), found
+        # the patterns a file lookup walks: at most a hundred a role and its last bundle, not one a passage
+        assert sum(len(b.labels) for b in found) <= (2 * (100 + per_job) if aligned else n_baseline + n_test)
+
+
+def _first(job: tuple[str, ...]) -> int:
+    return int(job[0])
 
 
 def test_detection_reads_a_store_per_state_and_the_stores_gather_every_passage_once():

@@ -357,6 +357,28 @@ def test_bundled_jobs_write_the_same_bytes_and_a_new_passage_reruns_one_bundle(t
     assert "simulate_passage__000_001" not in plan and plan["detect"] == 1
 
 
+def test_an_aligned_bundle_beyond_the_first_hundred_writes_the_bytes_of_one_job_a_passage(tmp_path):
+    """A state of 103 baseline passages in bundles of 2: passages 100-101 are a job of the rule
+    that makes offsets 00-01 of every hundred (``{hundreds}`` = 1); its files, asked for as a
+    user asks for one file, equal one passage a job's."""
+    obs = {**TINY["observations"], "baseline": 103}
+    folder = "results/tiny/{}/nominal/healthy/0/baseline/{}.nc"
+    wanted = [folder.format(family, p) for family in ("features", "deflection") for p in ("100", "101")]
+    wd = make_workdir(tmp_path, {**TINY, "observations": obs, "passages_per_job": 1})
+    found = {}
+    for per_job in (1, 2):
+        write_config(wd, {**TINY, "observations": obs, "passages_per_job": per_job})
+        shutil.rmtree(wd / "results", ignore_errors=True)
+        out = snakemake(wd, "-j2", *wanted)
+        found[per_job] = {f: (wd / f).read_bytes() for f in [*wanted, folder.format("passages", "101")]}
+    jobs = planned_jobs_of(out.stdout + out.stderr)
+    stages = ("simulate_passage", "fit_features", "deflection_features")
+    assert jobs == {f"{r}__each_hundred_00_01_baseline": 1 for r in stages}, jobs
+    log = wd / "results/tiny/logs/simulate/nominal/healthy/0/baseline/100-101.log"
+    assert log.read_text().count("passage ") == 2
+    assert found[2] == found[1]
+
+
 def test_the_slurm_profile_bundles_passages(studies, cluster_env):
     out = snakemake(studies["2"], "--profile", "profiles/slurm", "-n", "--forceall", env=cluster_env)
     text = out.stdout + out.stderr

@@ -27,7 +27,7 @@ for bundle in PLAN.bundles():
                 )
             )
         wildcard_constraints:
-            role=bundle.roles,
+            **bundle.constraints(),
         group:
             PASSAGE_GROUP
         conda:
@@ -64,7 +64,7 @@ for bundle in PLAN.bundles():
                 )
             )
         wildcard_constraints:
-            role=bundle.roles,
+            **bundle.constraints(),
         group:
             PASSAGE_GROUP
         conda:

@@ -58,6 +58,8 @@ def job_metadata(smk: Any, passage: str | None = None) -> dict[str, Any]:
 
     meta = {f"wildcards.{k}": str(v) for k, v in dict(smk.wildcards.items()).items()}
     if passage is not None:
+        # an aligned bundle's hundreds are the passage label's head (vbishm.layout.ALIGNED)
+        meta.pop("wildcards.hundreds", None)
         meta["wildcards.seed"] = passage
     meta["rule"] = str(getattr(smk, "rule", "")).split(BUNDLE_MARK)[0]
     meta.update(code_identity())

@@ -44,6 +44,7 @@ def _per_bundle(plan: Plan, stage: str) -> Counter[str]:
     out: Counter[str] = Counter()
     for bundle in plan.bundles():
         # a bundle's job per (cell, state, role) whose passages it makes
-        made = [set(bundle.labels) <= {k.seed for k in g} for r in bundle.roles.split("|") for g in groups[r]]
+        seeds = [{k.seed for k in g} for r in bundle.roles.split("|") for g in groups[r]]
+        made = [set(labels) <= s for labels in bundle.jobs() for s in seeds]
         out[stage + bundle.suffix] = len(plan.cells) * sum(made)
     return out

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .layout import ALIGNED
 from .passage import PassageSetup
 from .sampling import filter_half_length
 
@@ -185,10 +186,14 @@ starting than computing (the default study's stages compute 0.06-0.2 s a passage
 def passages_per_job(value: int | str, passage_s: float, stages: int, most: int) -> int:
     """The passages of a passage stage's job: ``value`` (the ``passages_per_job`` key), or for
     ``auto`` enough that the job computes about :data:`JOB_TARGET_S` (``passage_s``: one
-    passage's work over its ``stages``), at most ``most`` (a state's passages), at least one."""
+    passage's work over its ``stages``), rounded down to a divisor of
+    :data:`~vbishm.layout.ALIGNED` (so that big states plan fast), at most ``most`` (a state's
+    passages), at least one."""
     if value != "auto":
         return int(value)
-    return int(min(most, max(1, -(-JOB_TARGET_S * stages // passage_s))))
+    wanted = -(-JOB_TARGET_S * stages // passage_s)
+    aligned = max(d for d in range(1, ALIGNED + 1) if ALIGNED % d == 0 and d <= max(1, wanted))
+    return int(min(most, aligned))
 
 
 def study_cpu_s(passages: int, jobs: int, cells: int, passage_s: float) -> float:
