@@ -15,6 +15,16 @@ def test_established_damage_is_the_binomial_tail_below_the_level(n, alpha):
         assert verdict.established(k, n, alpha) == (k > 0 and tail < alpha), (k, n, alpha)
 
 
+@pytest.mark.parametrize("n, alpha", [(1030, 0.05), (4500, 0.01), (20_000, 0.05)])
+def test_established_damage_holds_in_states_of_thousands_of_passages(n, alpha):
+    """Where the binomial coefficients no longer fit a float (a year of passages in a state):
+    the same tail as scipy's, at the counts around the critical one and at the extremes."""
+    critical = int(stats.binom.isf(alpha, n, alpha))
+    for k in {1, 2, n - 1, n, *range(critical - 25, critical + 25)}:
+        tail = stats.binom.sf(k - 1, n, alpha)
+        assert verdict.established(k, n, alpha) == (tail < alpha), (k, n, alpha, tail)
+
+
 def test_healthy_states_are_rarely_called_damaged_by_monte_carlo():
     """Passages above a threshold at rate alpha, as healthy ones are: 'established' at most alpha."""
     rng = np.random.default_rng(np.random.SeedSequence(19))

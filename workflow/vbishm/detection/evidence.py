@@ -24,7 +24,13 @@ the same 2.5 m that ``within_2_5m_deflection`` counts against."""
 def established(k: int, n: int, false_alarm: float) -> bool:
     """Whether k exceedances of n passages are more than false alarms at rate ``false_alarm`` give:
     the binomial tail P(X >= k) below ``false_alarm`` itself (the study's level)."""
-    if n <= 0 or k <= 0:
+    if n <= 0 or k <= 0 or not 0.0 < false_alarm < 1.0:
         return False
-    tail = sum(math.comb(n, j) * false_alarm**j * (1 - false_alarm) ** (n - j) for j in range(k, n + 1))
+    # each term in logarithms: math.comb(n, j) as an int overflows a float from n of about 1030
+    # (a state of thousands of passages), and p**j underflows long before the tail is decided
+    log_p, log_q, log_n = math.log(false_alarm), math.log1p(-false_alarm), math.lgamma(n + 1)
+    tail = math.fsum(
+        math.exp(log_n - math.lgamma(j + 1) - math.lgamma(n - j + 1) + j * log_p + (n - j) * log_q)
+        for j in range(k, n + 1)
+    )
     return tail < false_alarm
