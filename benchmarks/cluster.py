@@ -3,7 +3,8 @@
     python benchmarks/run.py --only bundling cluster
 
 bundling  the default study with `snakemake -j2`, one job per passage (passages_per_job 1)
-          and bundled (auto, the default), beside its compute floor measured in one process
+          and bundled (auto, the default), beside its compute floor measured in one process;
+          10,000 passages of the tiny physics in the default layout beside theirs
 cluster   on the single-node SLURM of tests/cluster/slurm.sh: the tiny and the default study
           through `--profile profiles/slurm` against the same study run locally
           (`-j2`), the scheduler and plugin cost per passage, and a dry run of a
@@ -140,7 +141,37 @@ def bench_bundling() -> list[dict]:
         if per_job == "auto":
             row.update(target="<= 2x the compute floor", status=status(wall <= 2 * floor))
         rows.append(row)
-    return rows
+    return rows + tiny_at_scale()
+
+
+def tiny_at_scale(baseline: int = 1000, test: int = 4500) -> list[dict]:
+    """10,000 passages of the tiny physics (2 states) from empty, -j2, in the default layout,
+    against their compute floor measured the same way as the default study's."""
+    from vbishm.plan import Plan
+
+    cfg = study("tests/data/tiny.yaml")
+    cfg["observations"] = {**cfg["observations"], "baseline": baseline, "test": test}
+    with tempfile.TemporaryDirectory() as tmp:
+        wd = workdir(Path(tmp), cfg)
+        plan = Plan.from_file(wd / "config" / "config.yaml")  # the schema's defaults filled in
+        passages = len(plan.passage_keys())
+        per_passage_s = compute_floor_s(plan.config)
+        floor = passages * per_passage_s / 2
+        wall, _ = run(wd, "-j2")
+        compute = in_job_seconds(wd / "results") / 2
+    return [
+        {
+            "section": "bundling",
+            "case": f"tiny physics, {passages} passages, -j2 from empty (bundles of {plan.per_job}), "
+            f"floor {passages} x {per_passage_s:.4f} CPU-s / 2",
+            "floor_s": floor,
+            "wall_s": wall,
+            "job_wall_per_core_s": compute,
+            "ratio_to_floor": wall / floor,
+            "target": "<= 1.5x the compute floor",
+            "status": status(wall <= 1.5 * floor),
+        }
+    ]
 
 
 def slurm_up() -> str:
