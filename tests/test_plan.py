@@ -7,6 +7,7 @@ from test_workflow import REPO, TINY, make_workdir, planned_jobs_of, snakemake
 
 from vbishm.layout import DEFLECTION, FEATURE, Bundle, bundles, passage_label
 from vbishm.plan import Plan
+from vbishm.size import JOB_TARGET_S, passages_per_job
 from vbishm.states import severity_label
 
 SHIPPED = sorted(p.name for p in (REPO / "config").glob("*.yaml"))
@@ -114,3 +115,17 @@ def test_the_cluster_page_states_the_bundle_auto_gives_a_big_study():
     assert plan.per_job < 900
     said = f"bundles of {plan.per_job} at the default physics"
     assert said in (REPO / "docs" / "cluster.md").read_text(), said
+
+
+def test_auto_bundles_divide_a_hundred_and_compute_at_most_the_job_target():
+    """``auto``: the largest size dividing 100 whose job computes at most about JOB_TARGET_S,
+    unless a state has fewer passages; one passage a job where a passage alone exceeds it."""
+    for passage_s in (0.003, 0.02, 0.07, 0.3, 0.75, 2.0, 40.0):
+        for most in (4, 20, 30, 4500):
+            got = passages_per_job("auto", passage_s, 3, most)
+            wanted = max(1, -(-JOB_TARGET_S * 3 // passage_s))
+            assert got == most or 100 % got == 0, (passage_s, most, got)
+            assert 1 <= got <= min(most, max(1, wanted)), (passage_s, most, got)
+            bigger = [d for d in range(got + 1, 101) if 100 % d == 0 and d <= min(wanted, most)]
+            assert not bigger or got == most, (passage_s, most, got, bigger)
+    assert passages_per_job(7, 0.3, 3, 4500) == 7  # a number is taken as it is
