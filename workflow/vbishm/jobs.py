@@ -54,12 +54,13 @@ def job_metadata(smk: Any, passage: str | None = None) -> dict[str, Any]:
     ``passage`` is the passage label of one file of a bundled job, whose rule has no
     ``seed`` wildcard: the metadata is then what a one-passage job would have written.
     """
+    from .layout import HUNDREDS
     from .provenance import code_identity
 
     meta = {f"wildcards.{k}": str(v) for k, v in dict(smk.wildcards.items()).items()}
     if passage is not None:
-        # an aligned bundle's hundreds are the passage label's head (vbishm.layout.ALIGNED)
-        meta.pop("wildcards.hundreds", None)
+        # an aligned bundle's hundreds are the passage label's head, which "seed" holds whole
+        meta.pop(f"wildcards.{HUNDREDS}", None)
         meta["wildcards.seed"] = passage
     meta["rule"] = str(getattr(smk, "rule", "")).split(BUNDLE_MARK)[0]
     meta.update(code_identity())

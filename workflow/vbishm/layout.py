@@ -46,6 +46,9 @@ rule makes such a bundle in every hundred (the ``{hundreds}`` wildcard, the labe
 two digits). Snakemake finds a file's rule by walking every output pattern that shares its
 prefix, so a rule per bundle, naming each of its files, puts about one pattern per passage of a
 state in every lookup (4,500 in a state of 4,500 passages), aligned rules at most ``ALIGNED``."""
+HUNDREDS = "hundreds"
+"""The aligned rules' wildcard: a passage label less its last two digits. It is the label's
+head, not a key of the passage, so no file's metadata records it (:func:`vbishm.jobs.job_metadata`)."""
 
 
 class Bundle(NamedTuple):
@@ -71,7 +74,7 @@ class Bundle(NamedTuple):
         """``pattern`` for each passage of the bundle, or as it is (``{seed}`` a wildcard)."""
         if self.labels is None:
             return [pattern]
-        head = "{hundreds}" if self.hundreds else ""
+        head = "{" + HUNDREDS + "}" if self.hundreds else ""
         return [pattern.replace("{seed}", head + label) for label in self.labels]
 
     def log(self, pattern: str) -> str:
@@ -83,7 +86,7 @@ class Bundle(NamedTuple):
 
     def constraints(self) -> dict[str, str]:
         """The rule's wildcard constraints: its roles, and an aligned bundle's hundreds."""
-        hundreds = {"hundreds": "|".join(self.hundreds)} if self.hundreds else {}
+        hundreds = {HUNDREDS: "|".join(self.hundreds)} if self.hundreds else {}
         return {"role": self.roles, **hundreds}
 
     def jobs(self) -> list[tuple[str, ...]]:
