@@ -20,6 +20,8 @@ Prints a table and writes benchmarks/results/latest.json. Sections:
 11. startup  a no-op dry run with and without the SLURM plugin installed (benchmarks/startup.py)
 12. seasons  config/seasons.yaml end to end: a monitored year, and its alarm against the damage's day
 13. traffic  config/traffic.yaml end to end, conditioned and not: the deflection family under a fleet
+14. false_alarms  the ARIMA family's false-alarm rate on healthy passages against its stated level,
+             by random splits of 1,500 simulated passages (benchmarks/false_alarms.py)
 
 Timings are medians; the machine is shared, so read ratios measured in the same run.
 """
@@ -451,6 +453,13 @@ def bench_zones() -> list[dict]:
     return zones.run()
 
 
+def bench_false_alarms() -> list[dict]:
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    import false_alarms
+
+    return false_alarms.run()
+
+
 def bench_traffic() -> list[dict]:
     sys.path.insert(0, str(REPO / "benchmarks"))
     import traffic
@@ -498,7 +507,7 @@ def print_table(rows: list[dict]) -> None:
 
 SECTIONS = [
     "passage", "arima", "jobs", "study", "scaling", "location", "zones", "bundling", "cluster", "measured",
-    "startup", "seasons", "traffic",
+    "startup", "seasons", "traffic", "false_alarms",
 ]  # fmt: skip
 
 
@@ -530,6 +539,7 @@ def main() -> None:
             "startup": bench_startup,
             "seasons": bench_seasons,
             "traffic": bench_traffic,
+            "false_alarms": bench_false_alarms,
         }[name]()
         print_table(section)
         print(f"           ({name}: {time.perf_counter() - t:.0f} s)", flush=True)

@@ -25,7 +25,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 README = REPO / "README.md"
-PAGES = (README, REPO / "docs" / "findings.md", REPO / "docs" / "measured.md")
+PAGES = (README, *(REPO / "docs" / page for page in ("findings.md", "measured.md", "validation.md")))
 """The pages that carry generated blocks; each block is on exactly one of them."""
 SHIPPED = REPO / "docs" / "summaries"
 sys.path.insert(0, str(REPO / "workflow"))
@@ -745,6 +745,30 @@ def zones_block(study: Study) -> str:
     return "\n".join([*lines, "", para(text)])
 
 
+def false_alarms_block(study: Study) -> str:
+    """The ARIMA family's false alarms on healthy passages, from ``benchmarks/run.py --only false_alarms``."""
+    rows = benchmark_rows("false_alarms")
+    head, rates = rows[0], rows[1:]
+    lines = [
+        "| coefficients | baseline passages | threshold | false-alarm rate (sd over splits) | target |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for r in rates:
+        name, setting = r["case"].split(": ", 1)
+        n, method = setting.split(" baseline passages, threshold ")
+        lines.append(
+            f"| {name} | {n} | {method} | {100 * r['rate']:.1f} % ({100 * r['split_sd']:.1f} %) | "
+            f"{r['target']}: {r['status']} |"
+        )
+    text = (
+        f"{head['case'][0].upper()}{head['case'][1:]}, {head['passages']:,} converged fits: excess kurtosis "
+        f"{' / '.join(f'{k:g}' for k in head['excess_kurtosis'])} and skewness "
+        f"{' / '.join(f'{k:g}' for k in head['skewness'])} of its AR and MA coefficients "
+        "(0 for a normal law)."
+    )
+    return "\n".join([para(text), "", *lines])
+
+
 def zones_rate() -> float:
     from vbishm.detection.zones import FALSE_ZONE_RATE
 
@@ -762,6 +786,7 @@ BLOCKS: dict[str, tuple[str, Callable[[Study], str]]] = {
     "weather": ("weather", weather_block),
     "seasons": ("seasons", seasons_block),
     "traffic": ("traffic", traffic_block),
+    "false_alarms": ("default", false_alarms_block),
 }
 """Each generated block of the README: the study it reads, and what writes it."""
 
@@ -771,7 +796,7 @@ def block(name: str) -> str:
     return write(STUDIES[study])
 
 
-BENCHMARK_BLOCKS = ("location", "zones")
+BENCHMARK_BLOCKS = ("location", "zones", "false_alarms")
 """The blocks written from a benchmark's kept rows rather than a study's summaries."""
 
 
