@@ -52,9 +52,12 @@ def split_rates(
     x: np.ndarray, n_reference: int, method: str, level: float, splits: int, seed, latent: bool = False
 ) -> np.ndarray:
     """The healthy test passages' detection rate in each of ``splits`` random splits of ``x``
-    (``latent``: with ``detection.compensation.method: latent``, its other keys at their defaults)."""
+    (``latent``: with ``detection.compensation.method: latent``, its other keys at their defaults),
+    and whether Mardia's skewness test (:mod:`vbishm.detection.normality`) rejected the split's
+    reference."""
     from vbishm.detection.compensation import Compensation, distances
     from vbishm.detection.mahalanobis import DetectionSettings, detect
+    from vbishm.detection.normality import NON_NORMAL, reference_normality
 
     settings = DetectionSettings(threshold_method=method, level=level)
     rng = np.random.default_rng(seed)
@@ -63,7 +66,7 @@ def split_rates(
         if latent
         else None
     )
-    out = np.empty(splits)
+    out, non_normal = np.empty(splits), np.empty(splits)
     for k in range(splits):
         order = rng.permutation(len(x))
         ref, test = x[order[:n_reference]], x[order[n_reference:]]
@@ -76,7 +79,8 @@ def split_rates(
             distances=compensated,
         )
         out[k] = result.detection_rate[0, 0]
-    return out
+        non_normal[k] = reference_normality(ref[:, None, :], np.ones((len(ref), 1), bool))[0] < NON_NORMAL
+    return out, non_normal
 
 
 def run(passages: int = 1500, splits: int = 200) -> list[dict]:
@@ -122,7 +126,7 @@ def run(passages: int = 1500, splits: int = 200) -> list[dict]:
         for (n_reference, method, compensated), draws in zip(
             settings + latent, stream.spawn(len(settings + latent)), strict=True
         ):
-            r = split_rates(coef, n_reference, method, level, splits, draws, compensated)
+            r, non_normal = split_rates(coef, n_reference, method, level, splits, draws, compensated)
             rate = float(r.mean())
             how = f"threshold {method}" + (", compensation latent" if compensated else "")
             rows.append(
@@ -131,6 +135,7 @@ def run(passages: int = 1500, splits: int = 200) -> list[dict]:
                     "case": f"{name}: {n_reference} baseline passages, {how}",
                     "rate": rate,
                     "split_sd": float(r.std(ddof=1)),
+                    "references_not_normal": float(non_normal.mean()),
                     "nominal": nominal,
                     "target": f"<= {NOMINAL_FACTOR:g} x the nominal {nominal:g}",
                     "status": "met" if rate <= NOMINAL_FACTOR * nominal else "missed",

@@ -750,14 +750,16 @@ def false_alarms_block(study: Study) -> str:
     rows = benchmark_rows("false_alarms")
     head, rates = rows[0], rows[1:]
     lines = [
-        "| coefficients | baseline passages | threshold | false-alarm rate (sd over splits) | target |",
-        "| --- | --- | --- | --- | --- |",
+        "| coefficients | baseline passages | threshold | false-alarm rate (sd over splits) | "
+        "baselines not normal (Mardia) | target |",
+        "| --- | --- | --- | --- | --- | --- |",
     ]
     for r in rates:
         name, setting = r["case"].split(": ", 1)
         n, method = setting.split(" baseline passages, threshold ")
         lines.append(
             f"| {name} | {n} | {method} | {100 * r['rate']:.1f} % ({100 * r['split_sd']:.1f} %) | "
+            f"{100 * r['references_not_normal']:.0f} % | "
             f"{r['target']}: {r['status']} |"
         )
     text = (

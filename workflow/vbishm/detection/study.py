@@ -14,6 +14,7 @@ import numpy as np
 
 from ..files.detection_file import detection_dataset
 from . import compensation as cmp
+from . import normality as nm
 from . import zones as zn
 from .by_class import fleet_of
 from .compensation import Compensation
@@ -79,17 +80,9 @@ def build_dataset(
     res: DetectionResult = detect(
         mats.test, mats.test_ok, mats.baseline, mats.baseline_ok, settings, healthy, distances
     )
-    centres = [st.centres for st in mats.states]
-    est, err = locate_states(mats.sensor_x, res.damage_index, centres)
-    # beyond the paper: sensors differ in their healthy scatter, so compare each
-    # sensor's index with its own healthy-test index rather than across sensors
-    est_ratio, err_ratio = locate_states(mats.sensor_x, relative_index(res.damage_index, healthy), centres)
-    location = {
-        "estimated_location": est,
-        "location_error": err,
-        "estimated_location_ratio": est_ratio,
-        "location_ratio_error": err_ratio,
-    }
+    normality = reference_normality(mats, settings, compensation)
+    notes = [*res.notes, *filter(None, [nm.note(normality, mats.sensor_x, settings.threshold_method)])]
+    location = contract_locations(mats, res)
     protocol = "in_sample" if settings.reference == "in_sample" else "held-out baseline"
     summary_attrs = {
         "reference": settings.reference,
@@ -102,14 +95,15 @@ def build_dataset(
         "failed_test_fits": int((~mats.test_ok).sum()) - mats.shared_fits("test"),
         "failed_baseline_fits": int((~mats.baseline_ok).sum()) - mats.shared_fits("baseline"),
         "shared_passages_excluded": mats.shared_passages(),
-        "notes": "; ".join(res.notes) if res.notes else "none",
+        "notes": "; ".join(notes) if notes else "none",
         **(attrs or {}),
     }
     ds = detection_dataset(
         mats, res, location, severity_trend(mats.states, res.damage_index, healthy), summary_attrs
     )
-    extra = arima_location_variables(mats, res, est, err)
+    extra = arima_location_variables(mats, res, location["estimated_location"], location["location_error"])
     extra.update(as_variables(weather_variables(mats, res, settings, compensation)))
+    extra.update(as_variables({"reference_normality_p": ("sensor", normality)}))
     ds.attrs["compensation"] = compensation.method
     coords = {}
     if deflection is not None:
@@ -121,6 +115,35 @@ def build_dataset(
     fleet_coords, fleet = fleet_of(mats, res, existence_sensor, extra)
     extra.update(as_variables(fleet))
     return ds.assign_coords(coords | fleet_coords).assign(extra)
+
+
+def contract_locations(mats: ParameterMatrices, res: DetectionResult) -> dict[str, np.ndarray]:
+    """The contract's location variables, each (state,), m: the paper's rule (the sensor of the
+    largest summed D^2) and the same over each sensor's own healthy index."""
+    centres = [st.centres for st in mats.states]
+    est, err = locate_states(mats.sensor_x, res.damage_index, centres)
+    # beyond the paper: sensors differ in their healthy scatter, so compare each
+    # sensor's index with its own healthy-test index rather than across sensors
+    relative = relative_index(res.damage_index, mats.healthy)
+    est_ratio, err_ratio = locate_states(mats.sensor_x, relative, centres)
+    return {
+        "estimated_location": est,
+        "location_error": err,
+        "estimated_location_ratio": est_ratio,
+        "location_ratio_error": err_ratio,
+    }
+
+
+def reference_normality(
+    mats: ParameterMatrices, settings: DetectionSettings, compensation: Compensation
+) -> np.ndarray:
+    """Each sensor's Mardia skewness p-value of the reference's coefficients (:mod:`.normality`);
+    NaN throughout where the distances are compensated, whose raw coefficients follow the weather."""
+    if compensation.method != "none" or compensation.regimes > 1:
+        return np.full(len(mats.sensor_x), np.nan)
+    if settings.reference == "in_sample":
+        return nm.reference_normality(mats.test[mats.healthy], mats.test_ok[mats.healthy])
+    return nm.reference_normality(mats.baseline, mats.baseline_ok)
 
 
 def weather_variables(

@@ -72,6 +72,11 @@ METHOD_VARIABLES = {
     "threshold_uncompensated": ("1", "threshold of the plain ARIMA distance"),
     "compensation_terms": (None, "regression columns fitted, or latent directions removed, per sensor"),
     "reference_regimes": (None, "clusters of the healthy reference, each its own Gaussian, per sensor"),
+    "reference_normality_p": (
+        "1",
+        "Mardia's skewness test p-value of the reference's ARIMA coefficients "
+        "(NaN: too few fits, or compensated distances)",
+    ),
 }
 
 ZONE_VARIABLES = [name for name in METHOD_VARIABLES if name.startswith("zone_")]

@@ -1,0 +1,89 @@
+"""Is a sensor's healthy reference normal? Mardia's test of multivariate skewness.
+
+The F threshold (Hotelling's T^2 for a new observation) holds its level when a sensor's
+coefficients are normal. A truck whose speed and mass vary from passage to passage gives
+coefficients that follow those variations along a curve, and the ARIMA family's healthy
+passages then exceed the threshold more often than the level says (``docs/validation.md``,
+``python benchmarks/run.py --only false_alarms``). The detection file carries each sensor's
+p-value of Mardia's skewness test [1]_ on the reference coefficients, with the small-sample
+correction [2]_, and the notes name the sensors where it rejects normality.
+
+The test's power grows with the reference (the benchmark's rows say how often it rejects the
+default study's references of 20 and of 200 passages): a small reference that passes it is not
+thereby shown normal. Where the distances are compensated (``detection.compensation``) the raw
+coefficients follow the weather by design, and the test is not made.
+
+References
+----------
+.. [1] Mardia, K. V. (1970). Measures of multivariate skewness and kurtosis with
+   applications. *Biometrika* 57(3), 519-530.
+.. [2] Mardia, K. V. (1974). Applications of some measures of multivariate skewness and
+   kurtosis in testing normality and robustness studies. *Sankhya B* 36(2), 115-128.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+NON_NORMAL = 0.01
+"""The p-value below which the notes say a sensor's reference coefficients are not normal."""
+
+
+def mardia_skewness(x: np.ndarray) -> tuple[float, float]:
+    """Mardia's skewness statistic of the rows of ``x`` (n, p) with its small-sample correction,
+    and its p-value against chi-square with p (p + 1) (p + 2) / 6 degrees of freedom.
+
+    (NaN, NaN) where the rows cannot carry the test: n <= p + 1, or a singular covariance.
+    """
+    from scipy.stats import chi2
+
+    n, p = x.shape
+    if n <= p + 1:
+        return float("nan"), float("nan")
+    centred = x - x.mean(axis=0)
+    # the statistic is affine invariant: columns scaled first, so that conditioning does not
+    # depend on the coefficients' magnitudes
+    scale = np.std(centred, axis=0)
+    if not np.all(scale > 0):
+        return float("nan"), float("nan")
+    z = centred / scale
+    s = z.T @ z / n  # the maximum-likelihood covariance, as Mardia defines b_1,p
+    try:
+        m = z @ np.linalg.solve(s, z.T)
+    except np.linalg.LinAlgError:
+        return float("nan"), float("nan")
+    b1 = float(np.sum(m**3)) / n**2
+    k = (p + 1) * (n + 1) * (n + 3) / (n * ((n + 1) * (p + 1) - 6))
+    statistic = n * k * b1 / 6
+    dof = p * (p + 1) * (p + 2) / 6
+    return statistic, float(chi2.sf(statistic, dof))
+
+
+def reference_normality(reference: np.ndarray, reference_ok: np.ndarray) -> np.ndarray:
+    """Mardia's skewness p-value of each sensor's converged reference coefficients: (sensor,).
+
+    ``reference`` is (observation, sensor, term), ``reference_ok`` (observation, sensor)."""
+    n_sensor = reference.shape[1]
+    out = np.full(n_sensor, np.nan)
+    for s in range(n_sensor):
+        rows = reference[reference_ok[:, s], s]
+        rows = rows[np.all(np.isfinite(rows), axis=1)]
+        out[s] = mardia_skewness(rows)[1]
+    return out
+
+
+def note(p_values: np.ndarray, sensor_x: np.ndarray, threshold_method: str) -> str | None:
+    """What the notes say where the reference is not normal at some sensor, or None."""
+    bad = [f"{x:g}" for x, p in zip(sensor_x, p_values, strict=True) if p < NON_NORMAL]
+    if not bad:
+        return None
+    consequence = (
+        "the F threshold's false-alarm rate there can exceed its level; threshold.method: empirical "
+        "holds it with a few hundred baseline passages (docs/validation.md)"
+        if threshold_method == "f"
+        else "the ARIMA family's distances there are not chi-square"
+    )
+    return (
+        f"the reference's ARIMA coefficients are not normal at x = {', '.join(bad)} m "
+        f"(Mardia's skewness test, p < {NON_NORMAL:g}): {consequence}"
+    )
