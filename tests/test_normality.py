@@ -50,8 +50,11 @@ def test_too_few_or_degenerate_rows_give_no_p_value():
 
 def test_the_note_names_the_sensors_that_reject_and_what_it_means_for_the_threshold():
     said = nm.note(np.array([0.5, 1e-4, np.nan, 0.002]), np.array([5.0, 25.0, 30.0, 45.0]), "f")
-    assert "x = 25, 45 m" in said and "F threshold" in said
+    assert "x = 25 / 45 m" in said and "F threshold assumes" in said and "," not in said
     assert nm.note(np.array([0.5, np.nan]), np.array([5.0, 25.0]), "f") is None
+    # the empirical threshold, a quantile of the baseline's own distances, assumes no normal law
+    assert nm.note(np.array([1e-4]), np.array([25.0]), "empirical") is None
+    assert "chi-square threshold assumes" in nm.note(np.array([1e-4]), np.array([25.0]), "chi2")
 
 
 def detection_of(baseline: np.ndarray):

@@ -72,18 +72,21 @@ def reference_normality(reference: np.ndarray, reference_ok: np.ndarray) -> np.n
     return out
 
 
+THRESHOLD_NAMES = {"f": "F", "chi2": "chi-square"}
+"""The thresholds that assume normal coefficients, as the note names them."""
+
+
 def note(p_values: np.ndarray, sensor_x: np.ndarray, threshold_method: str) -> str | None:
-    """What the notes say where the reference is not normal at some sensor, or None."""
+    """What the notes say where the reference is not normal at some sensor, or None: also None
+    for ``threshold.method: empirical``, the quantile of the baseline's own distances, which
+    assumes no normal law."""
     bad = [f"{x:g}" for x, p in zip(sensor_x, p_values, strict=True) if p < NON_NORMAL]
-    if not bad:
+    if not bad or threshold_method == "empirical":
         return None
-    consequence = (
-        "the F threshold's false-alarm rate there can exceed its level; threshold.method: empirical "
-        "holds it with a few hundred baseline passages (docs/validation.md)"
-        if threshold_method == "f"
-        else "the ARIMA family's distances there are not chi-square"
-    )
+    # no commas: summary.csv's header carries the notes in a comment line of a CSV file
     return (
-        f"the reference's ARIMA coefficients are not normal at x = {', '.join(bad)} m "
-        f"(Mardia's skewness test, p < {NON_NORMAL:g}): {consequence}"
+        f"the reference's ARIMA coefficients are not normal at x = {' / '.join(bad)} m "
+        f"(Mardia's skewness test p < {NON_NORMAL:g}): the {THRESHOLD_NAMES[threshold_method]} threshold "
+        "assumes they are and its false-alarm rate there can exceed its level; threshold.method: empirical "
+        "holds it with a few hundred baseline passages (docs/validation.md)"
     )
