@@ -36,8 +36,9 @@ def _states(setup):
     return states
 
 
-def one_seed(seed: int, n_baseline: int = 20, n_test: int = 10) -> tuple[dict, float]:
-    """Every state's zones for one study seed, and the zone fits' seconds per state."""
+def one_seed(seed: int, n_baseline: int = 20, n_test: int = 10, keep=None) -> tuple[dict, float]:
+    """Every state's zones for one study seed (``keep``: only the damaged states of these names),
+    and the zone fits' seconds per state."""
     import sys
     from pathlib import Path
 
@@ -54,6 +55,8 @@ def one_seed(seed: int, n_baseline: int = 20, n_test: int = 10) -> tuple[dict, f
     setup, spec, grid = _study("default study")
     vs = setup.vehicle.system()
     states = _states(setup)
+    if keep is not None:
+        states = [states[0], *(st for st in states[1:] if st.case in keep)]
 
     def feature(st, role, i):
         p = simulate(setup, physics.zones(st), study_seed=seed, role=role, index=i)
@@ -71,8 +74,20 @@ def one_seed(seed: int, n_baseline: int = 20, n_test: int = 10) -> tuple[dict, f
     return {name: np.asarray(v[name][1]) for name in v} | {"states": states}, seconds
 
 
-def run(seeds: int = 10) -> list[dict]:
-    results = [one_seed(2024 + s) for s in range(seeds)]
+NEAR_SUPPORTS = ("two 5+45", "one 3", "one 47")
+"""The states whose targets the default settings miss (docs/findings.md): run again with more
+passages, to show how far the shortfall is the noise's."""
+
+
+def more_passages(seeds: int = 10, n_baseline: int = 40, n_test: int = 20) -> list[dict]:
+    """The near-support states over the same seeds with twice the default study's passages."""
+    results = [one_seed(2024 + s, n_baseline, n_test, keep=NEAR_SUPPORTS) for s in range(seeds)]
+    return state_rows(results, seeds, f", {n_baseline} baseline + {n_test} test passages")
+
+
+def state_rows(results: list, seeds: int, label: str = "") -> list[dict]:
+    """One row per damaged state of ``results`` (:func:`one_seed`'s, seed by seed); ``label``
+    follows each state's name."""
     states = results[0][0]["states"]
     true_extent = SEVERITY / (1 - SEVERITY) * LENGTH
     rows = []
@@ -101,7 +116,7 @@ def run(seeds: int = 10) -> list[dict]:
         rows.append(
             {
                 "section": "zones",
-                "case": f"{st.case} ({len(st.centres)} zone{'s' * two}, 1 m x 40 %)",
+                "case": f"{st.case} ({len(st.centres)} zone{'s' * two}, 1 m x 40 %){label}",
                 "right_seeds": good,
                 "seeds": seeds,
                 "zones_found": "/".join(str(int(v["zones_deflection"][k])) for v, _ in results),
@@ -113,6 +128,13 @@ def run(seeds: int = 10) -> list[dict]:
                 "status": "met" if good >= 0.9 * seeds else "missed",
             }
         )
+    return rows
+
+
+def run(seeds: int = 10) -> list[dict]:
+    results = [one_seed(2024 + s) for s in range(seeds)]
+    states = results[0][0]["states"]
+    rows = state_rows(results, seeds)
     one = [k for k, st in enumerate(states) if len(st.centres) == 1]
     false_healthy = np.mean([v["zones_deflection"][0] > 0 for v, _ in results])
     false_one = np.mean([v["zones_deflection"][k] > 1 for v, _ in results for k in one])
