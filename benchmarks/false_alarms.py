@@ -50,7 +50,7 @@ def coefficients(cfg: dict, passages: int) -> np.ndarray:
 
 def split_rates(
     x: np.ndarray, n_reference: int, method: str, level: float, splits: int, seed, latent: bool = False
-) -> np.ndarray:
+) -> tuple[np.ndarray, np.ndarray]:
     """The healthy test passages' detection rate in each of ``splits`` random splits of ``x``
     (``latent``: with ``detection.compensation.method: latent``, its other keys at their defaults),
     and whether Mardia's skewness test (:mod:`vbishm.detection.normality`) rejected the split's

@@ -49,10 +49,13 @@ def mardia_skewness(x: np.ndarray) -> tuple[float, float]:
     z = centred / scale
     s = z.T @ z / n  # the maximum-likelihood covariance, as Mardia defines b_1,p
     try:
-        m = z @ np.linalg.solve(s, z.T)
+        w = np.linalg.solve(np.linalg.cholesky(s), z.T).T  # whitened rows: w_i . w_j = m_ij
     except np.linalg.LinAlgError:
         return float("nan"), float("nan")
-    b1 = float(np.sum(m**3)) / n**2
+    # b_1,p = (1/n^2) sum_ij m_ij^3 is the squared norm of the whitened third-moment tensor:
+    # p^3 numbers instead of the n x n matrix of m_ij (800 MB at 10,000 reference passages)
+    third = np.einsum("ia,ib,ic->abc", w, w, w) / n
+    b1 = float(np.sum(third**2))
     k = (p + 1) * (n + 1) * (n + 3) / (n * ((n + 1) * (p + 1) - 6))
     statistic = n * k * b1 / 6
     dof = p * (p + 1) * (p + 2) / 6
