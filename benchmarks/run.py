@@ -13,8 +13,9 @@ Prints a table and writes benchmarks/results/latest.json. Sections:
 4. study     the default study end to end with -j2, both engines
 5. scaling   dry runs of 1k/5k/20k default and 10k tiny passages; detection over 10,000 feature files
 6. location  the deflection family's location at the default study's settings (benchmarks/location.py)
-7. zones     several zones over 10 study seeds: number, places, false zones, coverage, and the near-
-             support states again with twice the passages (benchmarks/zones.py)
+7. zones     several zones over 10 study seeds: number, places, false zones, coverage, the bound, the near-
+             support states again with twice the passages, and with sensors 2.5 m from the supports
+             (benchmarks/zones.py)
 8. bundling  the default study -j2, per passage and bundled, and 10,000 tiny passages, beside their compute
 9. cluster   tiny and default study on a single-node SLURM vs locally; 20,000-passage dry run
 10. measured ingest per record; ingest vs simulate job fixed cost; planning per job (benchmarks/measured.py)
@@ -451,7 +452,7 @@ def bench_zones() -> list[dict]:
     sys.path.insert(0, str(REPO / "benchmarks"))
     import zones
 
-    return zones.run() + zones.more_passages()
+    return zones.run() + zones.more_passages() + zones.more_sensors()
 
 
 def bench_false_alarms() -> list[dict]:

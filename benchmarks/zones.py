@@ -36,10 +36,13 @@ def _states(setup):
     return states
 
 
-def one_seed(seed: int, n_baseline: int = 20, n_test: int = 10, keep=None) -> tuple[dict, float]:
-    """Every state's zones for one study seed (``keep``: only the damaged states of these names),
-    and the zone fits' seconds per state."""
+def one_seed(
+    seed: int, n_baseline: int = 20, n_test: int = 10, keep=None, sensors=None
+) -> tuple[dict, float]:
+    """Every state's zones for one study seed (``keep``: only the damaged states of these names;
+    ``sensors``: in place of the default study's), and the zone fits' seconds per state."""
     import sys
+    from dataclasses import replace
     from pathlib import Path
 
     sys.path.insert(0, str(Path(__file__).parent))
@@ -53,6 +56,8 @@ def one_seed(seed: int, n_baseline: int = 20, n_test: int = 10, keep=None) -> tu
     from vbishm.passage import simulate
 
     setup, spec, grid = _study("default study")
+    if sensors is not None:
+        setup = replace(setup, sensors=tuple(sensors))
     vs = setup.vehicle.system()
     states = _states(setup)
     if keep is not None:
@@ -74,6 +79,48 @@ def one_seed(seed: int, n_baseline: int = 20, n_test: int = 10, keep=None) -> tu
     return {name: np.asarray(v[name][1]) for name in v} | {"states": states}, seconds
 
 
+def bounds(n_baseline: int = 20, n_test: int = 10, sensors=None) -> dict[str, np.ndarray]:
+    """Each damaged state's Cramér-Rao standard deviation of its zones' centres, m
+    (``vbishm.detection.bound``): the default study's white displacement noise on the mean of
+    ``n_test`` passages less the mean of ``n_baseline``, in the band the records' low-pass keeps,
+    about one noise-free healthy passage (its record's samples, its RMS setting the noise)."""
+    import sys
+    from pathlib import Path
+
+    import yaml
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from location import REPO
+
+    from vbishm import physics
+    from vbishm.detection import deflection as dfl
+    from vbishm.detection.bound import centre_bound
+    from vbishm.features.deflection import DeflectionSpec
+    from vbishm.passage import simulate
+    from vbishm.states import HEALTHY_STATE
+
+    cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
+    ratio = float(cfg["simulation"]["displacement_noise_ratio"])
+    cfg["simulation"]["displacement_noise_ratio"] = 0.0
+    if sensors is not None:
+        cfg["sensors"] = list(sensors)
+    setup = physics.passage_setup(cfg)
+    p = simulate(setup, physics.zones(HEALTHY_STATE), study_seed=2024, role="baseline", index=0)
+    record = np.asarray(p.displacement)
+    sd = ratio * np.sqrt(np.mean(record**2, axis=-1)) * np.sqrt(1 / n_test + 1 / n_baseline)
+    vs = setup.vehicle.system()
+    vehicle = dfl.Vehicle(tuple(vs.offsets), tuple(vs.static_loads))
+    band = 1.5 * DeflectionSpec().cutoff / p.speed  # the raised cosine's last passed frequency
+    extent = SEVERITY / (1 - SEVERITY) * LENGTH
+    out = {}
+    for st in _states(setup)[1:]:
+        out[st.case] = centre_bound(
+            st.centres, [extent] * len(st.centres), np.asarray(setup.sensors), p.speed * np.asarray(p.time),
+            record, sd, vehicle, setup.bridge.span, setup.bridge.flexural_rigidity, band,
+        )  # fmt: skip
+    return out
+
+
 NEAR_SUPPORTS = ("two 5+45", "one 3", "one 47")
 """The states whose targets the default settings miss (docs/findings.md): run again with more
 passages, to show how far the shortfall is the noise's."""
@@ -82,12 +129,31 @@ passages, to show how far the shortfall is the noise's."""
 def more_passages(seeds: int = 10, n_baseline: int = 40, n_test: int = 20) -> list[dict]:
     """The near-support states over the same seeds with twice the default study's passages."""
     results = [one_seed(2024 + s, n_baseline, n_test, keep=NEAR_SUPPORTS) for s in range(seeds)]
-    return state_rows(results, seeds, f", {n_baseline} baseline + {n_test} test passages")
+    label = f", {n_baseline} baseline + {n_test} test passages"
+    return state_rows(results, seeds, label, bounds(n_baseline, n_test))
 
 
-def state_rows(results: list, seeds: int, label: str = "") -> list[dict]:
+NEAR_SUPPORT_SENSORS = (2.5, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 47.5)
+"""The default study's sensors and one more 2.5 m from each support."""
+
+
+def more_sensors(seeds: int = 10) -> list[dict]:
+    """Every state over the same seeds and passages with a sensor 2.5 m from each support
+    added: the zone-count rates beside the rows, since more sensors also give the noise more
+    room to look like a zone."""
+    results = [one_seed(2024 + s, sensors=NEAR_SUPPORT_SENSORS) for s in range(seeds)]
+    label = ", sensors also at 2.5 and 47.5 m"
+    rows = state_rows(results, seeds, label, bounds(sensors=NEAR_SUPPORT_SENSORS))
+    return rows + zone_count_rows(results, label)
+
+
+def state_rows(results: list, seeds: int, label: str = "", bound: dict | None = None) -> list[dict]:
     """One row per damaged state of ``results`` (:func:`one_seed`'s, seed by seed); ``label``
-    follows each state's name."""
+    follows each state's name; ``bound`` (:func:`bounds`) gives each row the Cramér-Rao
+    standard deviation of its centres and the chance that Gaussian errors of that size all
+    fall within 1.5 m."""
+    from vbishm.detection.bound import within_probability
+
     states = results[0][0]["states"]
     true_extent = SEVERITY / (1 - SEVERITY) * LENGTH
     rows = []
@@ -128,34 +194,42 @@ def state_rows(results: list, seeds: int, label: str = "") -> list[dict]:
                 "status": "met" if good >= 0.9 * seeds else "missed",
             }
         )
+        if bound is not None:
+            sd = bound[st.case]
+            rows[-1]["bound_sd_m"] = [float(v) for v in sd]
+            rows[-1]["bound_within"] = float(np.prod(within_probability(sd, 1.5)))
     return rows
+
+
+def zone_count_rows(results: list, label: str = "") -> list[dict]:
+    """The healthy states given a zone and the one-zone states given a second, over ``results``."""
+    states = results[0][0]["states"]
+    one = [k for k, st in enumerate(states) if len(st.centres) == 1]
+    false_healthy = np.mean([v["zones_deflection"][0] > 0 for v, _ in results])
+    false_one = np.mean([v["zones_deflection"][k] > 1 for v, _ in results for k in one])
+    return [
+        {
+            "section": "zones",
+            "case": f"healthy states given a zone{label}",
+            "rate": float(false_healthy),
+            "target": "<= 0.05",
+            "status": "met" if false_healthy <= 0.05 else "missed",
+        },
+        {
+            "section": "zones",
+            "case": f"one-zone states given a second zone{label}",
+            "rate": float(false_one),
+            "target": "<= 0.05 (detection.zones.false_zone_rate)",
+            "status": "met" if false_one <= 0.05 else "missed",
+        },
+    ]
 
 
 def run(seeds: int = 10) -> list[dict]:
     results = [one_seed(2024 + s) for s in range(seeds)]
     states = results[0][0]["states"]
-    rows = state_rows(results, seeds)
-    one = [k for k, st in enumerate(states) if len(st.centres) == 1]
-    false_healthy = np.mean([v["zones_deflection"][0] > 0 for v, _ in results])
-    false_one = np.mean([v["zones_deflection"][k] > 1 for v, _ in results for k in one])
-    rows.append(
-        {
-            "section": "zones",
-            "case": "healthy states given a zone",
-            "rate": float(false_healthy),
-            "target": "<= 0.05",
-            "status": "met" if false_healthy <= 0.05 else "missed",
-        }
-    )
-    rows.append(
-        {
-            "section": "zones",
-            "case": "one-zone states given a second zone",
-            "rate": float(false_one),
-            "target": "<= 0.05 (detection.zones.false_zone_rate)",
-            "status": "met" if false_one <= 0.05 else "missed",
-        }
-    )
+    rows = state_rows(results, seeds, bound=bounds())
+    rows += zone_count_rows(results)
     covered, total = 0, 0
     for v, _ in results:
         for k in range(len(states)):

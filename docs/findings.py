@@ -719,16 +719,20 @@ def zones_block(study: Study) -> str:
     states = [r for r in rows if "right_seeds" in r]
     lines = [
         "| state | right in (of seeds) | zones found, seed by seed | largest error | 95 % centre interval, "
-        "median half-width | target |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "median half-width | the data's bound: centre sd, all within 1.5 m | target |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in states:
         error = "-" if not math.isfinite(r["max_error_m"]) else f"{r['max_error_m']:g} m"
         width = r.get("median_half_width_m", math.nan)
         width = "-" if not math.isfinite(width) else f"+-{width:.2g} m"
+        bound = "-"
+        if "bound_sd_m" in r:
+            sd = " / ".join(f"{v:.2g}" for v in r["bound_sd_m"])
+            bound = f"{sd} m, {r['bound_within']:.2f}"
         lines.append(
             f"| {r['case']} | {r['right_seeds']} of {r['seeds']} | {r['zones_found']} | {error} | {width} | "
-            f"{r['target']}: {r['status']} |"
+            f"{bound} | {r['target']}: {r['status']} |"
         )
     by = {r["case"]: r for r in rows}
     healthy = by["healthy states given a zone"]
@@ -742,6 +746,15 @@ def zones_block(study: Study) -> str:
         f"({cover['status']}); the family's fit per state, zones and intervals included: {cost['s']:.2f} s "
         f"({cost['status']})."
     )
+    label = ", sensors also at 2.5 and 47.5 m"
+    if f"healthy states given a zone{label}" in by:
+        healthy = by[f"healthy states given a zone{label}"]
+        second = by[f"one-zone states given a second zone{label}"]
+        text += (
+            f" With sensors also at 2.5 and 47.5 m: healthy states given a zone {healthy['rate']:.2g} "
+            f"({healthy['status']}), one-zone states given a second zone {second['rate']:.2g} "
+            f"({second['status']})."
+        )
     return "\n".join([*lines, "", para(text)])
 
 

@@ -5,6 +5,7 @@
 - :mod:`.location`: the ARIMA family's location rules;
 - :mod:`.deflection`, :mod:`.zones`, :mod:`.subspace`: the deflection family's existence,
   location and extent, its zones with their intervals, and its healthy directions;
+- :mod:`.bound`: how well the records can place a zone at all (the Cramér-Rao bound);
 - :mod:`.evidence`: when a state's passages establish damage;
 - :mod:`.inputs`: a study's feature files read, checked and grouped by state;
 - :mod:`.study`, :mod:`.variables`, :mod:`.deflection_variables`, :mod:`.by_class`: the

@@ -1,0 +1,113 @@
+"""The Cramér-Rao bound of a zone's centre (vbishm.detection.bound) against Monte Carlo.
+
+The bound's algebra (the template's derivative in the centre, the amplitudes and the nuisance
+estimated alongside, the sensors' weights, the low-pass band) is checked against the scatter of
+an independent estimate: maximum likelihood by ``scipy.optimize.least_squares`` with numerical
+derivatives, on synthetic changes with white noise, at a signal-to-noise where the estimate is
+nearly linear and its standard deviation reaches the bound. The band is applied in the test
+through a cosine basis written out from its formula.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.optimize import least_squares
+
+from vbishm.detection.bound import centre_bound, within_probability
+from vbishm.detection.deflection import Vehicle, templates
+
+SPAN = 50.0
+EI = 6.96e10
+SENSORS = np.array([10.0, 25.0, 40.0])
+POSITIONS = np.arange(0.0, 54.0, 0.1)
+VEHICLE = Vehicle((0.0, -4.267), (6.0e4, 1.2e5))
+
+
+def static_deflection(x: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """Deflection (m, downward negative) at x under a unit load at a on the simply supported
+    span, the textbook closed form (x on the shorter side of the load); 0 off the span."""
+    x, a = np.broadcast_arrays(x, a)
+    near = np.where(x <= a, x, SPAN - x)
+    b = np.where(x <= a, SPAN - a, a)
+    w = -b * near * (SPAN**2 - b**2 - near**2) / (6 * SPAN * EI)
+    return np.where((a >= 0) & (a <= SPAN), w, 0.0)
+
+
+# the nuisance's shape: the healthy static deflection under the vehicle
+REFERENCE = sum(
+    w * static_deflection(SENSORS[:, None], POSITIONS[None, :] + o)
+    for o, w in zip(VEHICLE.offsets, VEHICLE.loads, strict=True)
+)
+NOISE = np.array([1.0, 2.0, 1.5])  # relative: each case scales it to its target scatter
+
+
+def basis(n: int, step: float, band: float | None) -> np.ndarray:
+    """The orthonormal DCT-II basis (k, j) = c_k cos(pi k (2j + 1) / 2n), rows up to ``band`` cycles per m."""
+    k = np.arange(n)[:, None]
+    rows = np.sqrt(2.0 / n) * np.cos(np.pi * k * (2 * np.arange(n)[None, :] + 1) / (2 * n))
+    rows[0] /= np.sqrt(2.0)
+    keep = np.ones(n, bool) if band is None else (np.arange(n) / (2 * n * step) <= band)
+    return rows[keep]
+
+
+def model(theta: np.ndarray, k: int) -> np.ndarray:
+    centres, amplitudes, nuisance = theta[:k], theta[k : 2 * k], theta[2 * k]
+    g = templates(np.asarray(centres), SENSORS, POSITIONS, VEHICLE, SPAN)
+    return np.einsum("k,ksp->sp", amplitudes, g) + nuisance * REFERENCE
+
+
+@pytest.mark.parametrize(
+    ("centres", "band"),
+    [((20.3,), None), ((14.8, 35.2), None), ((20.3,), 0.15)],
+    ids=["one zone", "two zones", "one zone, low-passed"],
+)
+def test_the_bound_is_the_scatter_of_maximum_likelihood(centres, band):
+    k = len(centres)
+    extents = np.full(k, 0.5)
+    unit = centre_bound(centres, extents, SENSORS, POSITIONS, REFERENCE, NOISE, VEHICLE, SPAN, EI, band)
+    sigma = NOISE * 0.05 / unit.max()  # the worst centre's bound 0.05 m: a nearly linear regime
+    expected = centre_bound(centres, extents, SENSORS, POSITIONS, REFERENCE, sigma, VEHICLE, SPAN, EI, band)
+    np.testing.assert_allclose(expected, unit * sigma[0] / NOISE[0], rtol=1e-9)  # linear in the noise
+    b = basis(POSITIONS.size, 0.1, band)
+    truth = np.concatenate([centres, extents / EI, [0.3]])
+    scale = np.concatenate([np.ones(k), np.full(k, 1 / EI), [1.0]])  # the solver's parameters O(1)
+    rng = np.random.default_rng(np.random.SeedSequence(20261224))
+    estimates = []
+    for _ in range(500):
+        y = (model(truth, k) + sigma[:, None] * rng.standard_normal(REFERENCE.shape)) @ b.T
+
+        def residual(p, y=y):
+            return ((model(p * scale, k) @ b.T - y) / sigma[:, None]).ravel()
+
+        fit = least_squares(residual, truth / scale, diff_step=1e-6)
+        estimates.append(fit.x[:k])
+    spread = np.std(estimates, axis=0, ddof=1)
+    # 500 draws estimate a standard deviation to about 3 %; leaving out the nuisance or the
+    # amplitudes, or the slope of the sensor's own influence line, moves the bound by 10-35 %
+    np.testing.assert_allclose(spread, expected, rtol=0.1)
+
+
+def test_a_narrower_band_or_more_noise_can_only_widen_the_bound():
+    args = (SENSORS, POSITIONS, REFERENCE, NOISE * 1e-5, VEHICLE, SPAN, EI)
+    full = centre_bound([20.3], [0.5], *args)
+    nyquist = centre_bound([20.3], [0.5], *args, band_per_m=1 / (2 * 0.1))
+    bands = [centre_bound([20.3], [0.5], *args, band_per_m=b)[0] for b in (1.0, 0.3, 0.15, 0.08)]
+    np.testing.assert_allclose(nyquist, full, rtol=1e-9)
+    assert np.all(np.diff(bands) > 0) and bands[0] >= full[0]
+    noisier = centre_bound([20.3], [0.5], SENSORS, POSITIONS, REFERENCE, NOISE * 2e-5, VEHICLE, SPAN, EI)
+    np.testing.assert_allclose(noisier, 2 * full, rtol=1e-9)
+
+
+def test_unequal_sample_positions_are_refused():
+    positions = np.sort(np.random.default_rng(1).uniform(0, 54, POSITIONS.size))
+    with pytest.raises(ValueError, match="equally spaced"):
+        centre_bound([20.0], [0.5], SENSORS, positions, REFERENCE, NOISE, VEHICLE, SPAN, EI)
+
+
+def test_within_probability_is_the_gaussian_interval():
+    from scipy.stats import norm
+
+    sd = np.array([0.3, 1.0, 2.5])
+    gaussian = norm.cdf(1.5 / sd) - norm.cdf(-1.5 / sd)
+    np.testing.assert_allclose(within_probability(sd, 1.5), gaussian, rtol=1e-12)
