@@ -80,10 +80,9 @@ def one_seed(
 
 
 def bounds(n_baseline: int = 20, n_test: int = 10, sensors=None) -> dict[str, np.ndarray]:
-    """Each damaged state's Cramér-Rao standard deviation of its zones' centres, m
-    (``vbishm.detection.bound``): the default study's white displacement noise on the mean of
-    ``n_test`` passages less the mean of ``n_baseline``, in the band the records' low-pass keeps,
-    about one noise-free healthy passage (its record's samples, its RMS setting the noise)."""
+    """Each damaged state's Cramér-Rao standard deviation of its zones' centres, m, with the
+    default study's sensors (or ``sensors``) and noise on the mean of ``n_test`` passages less
+    the mean of ``n_baseline`` (``vbishm.design``, as ``python -m vbishm.design`` prints it)."""
     import sys
     from pathlib import Path
 
@@ -93,32 +92,16 @@ def bounds(n_baseline: int = 20, n_test: int = 10, sensors=None) -> dict[str, np
     from location import REPO
 
     from vbishm import physics
-    from vbishm.detection import deflection as dfl
-    from vbishm.detection.bound import centre_bound
-    from vbishm.features.deflection import DeflectionSpec
-    from vbishm.passage import simulate
-    from vbishm.states import HEALTHY_STATE
+    from vbishm.design import case_bounds
 
     cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
-    ratio = float(cfg["simulation"]["displacement_noise_ratio"])
-    cfg["simulation"]["displacement_noise_ratio"] = 0.0
+    cfg["observations"].update(baseline=n_baseline, test=n_test)
+    cfg["damage"]["length"] = LENGTH
     if sensors is not None:
         cfg["sensors"] = list(sensors)
-    setup = physics.passage_setup(cfg)
-    p = simulate(setup, physics.zones(HEALTHY_STATE), study_seed=2024, role="baseline", index=0)
-    record = np.asarray(p.displacement)
-    sd = ratio * np.sqrt(np.mean(record**2, axis=-1)) * np.sqrt(1 / n_test + 1 / n_baseline)
-    vs = setup.vehicle.system()
-    vehicle = dfl.Vehicle(tuple(vs.offsets), tuple(vs.static_loads))
-    band = 1.5 * DeflectionSpec().cutoff / p.speed  # the raised cosine's last passed frequency
-    extent = SEVERITY / (1 - SEVERITY) * LENGTH
-    out = {}
-    for st in _states(setup)[1:]:
-        out[st.case] = centre_bound(
-            st.centres, [extent] * len(st.centres), np.asarray(setup.sensors), p.speed * np.asarray(p.time),
-            record, sd, vehicle, setup.bridge.span, setup.bridge.flexural_rigidity, band,
-        )  # fmt: skip
-    return out
+    states = _states(physics.passage_setup(cfg))[1:]
+    found = case_bounds(cfg, [st.centres for st in states], [SEVERITY])
+    return {st.case: np.asarray(b.sd_m) for st, b in zip(states, found, strict=True)}
 
 
 NEAR_SUPPORTS = ("two 5+45", "one 3", "one 47")

@@ -23,6 +23,7 @@ FLOORS: tuple[tuple[str, tuple[str, ...]], ...] = (
         (
             "grid",
             "size",
+            "design",
             "measured.study",
             "measured.export",
             "physics_checks",

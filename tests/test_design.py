@@ -1,0 +1,86 @@
+"""`python -m vbishm.design`: a study's own bound of each zone's centre, before it runs.
+
+The bound itself is tested against Monte Carlo in tests/test_bound.py; here, that the design
+tool takes the study's settings where they belong (the noise ratio, the numbers of passages,
+the severities) and refuses what its noise model does not cover, naming the key.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vbishm.design import case_bounds
+from vbishm.errors import ParameterError
+from vbishm.plan import Plan
+
+REPO = Path(__file__).resolve().parents[1]
+TINY = REPO / "tests" / "data" / "tiny.yaml"
+
+
+@pytest.fixture(scope="module")
+def tiny() -> dict:
+    return Plan.from_file(TINY).config
+
+
+def changed(cfg: dict, section: str, **values) -> dict:
+    return {**cfg, section: {**cfg[section], **values}}
+
+
+def sds(cfg: dict, cases=((10.0,), (12.0, 38.0))) -> np.ndarray:
+    return np.concatenate([b.sd_m for b in case_bounds(cfg, cases, [0.4])])
+
+
+def test_the_bound_scales_with_the_noise_and_the_passages_as_a_mean_change_does(tiny):
+    base = sds(tiny)
+    np.testing.assert_allclose(sds(changed(tiny, "simulation", displacement_noise_ratio=0.04)) / base,
+                               0.04 / tiny["simulation"]["displacement_noise_ratio"], rtol=1e-9)  # fmt: skip
+    obs = tiny["observations"]
+    more = changed(tiny, "observations", baseline=4 * obs["baseline"], test=4 * obs["test"])
+    np.testing.assert_allclose(sds(more) / base, 0.5, rtol=1e-9)
+
+
+def test_a_larger_zone_is_placed_better_and_severities_come_from_the_study(tiny):
+    bounds = case_bounds(tiny, [(20.0,)])
+    assert [b.severity for b in bounds] == list(tiny["damage"]["severities"])
+    ordered = sorted(bounds, key=lambda b: b.severity)
+    assert np.all(np.diff([b.sd_m[0] for b in ordered]) < 0)
+    assert all(0 <= b.within(1.5) <= b.within(2.5) <= 1 for b in bounds)
+
+
+def test_the_command_prints_the_functions_numbers():
+    out = subprocess.run(
+        [sys.executable, "-m", "vbishm.design", str(TINY), "10", "12+38", "--severity", "0.4"],
+        capture_output=True, text=True, timeout=120, cwd=REPO,
+    )  # fmt: skip
+    assert out.returncode == 0, f"python -m vbishm.design failed:\n{out.stderr}"
+    rows = [line.split(" | ") for line in out.stdout.splitlines() if line[:1].isdigit() and " | " in line]
+    assert [r[0] for r in rows] == ["10", "12+38"], out.stdout
+    printed = np.array([float(v) for r in rows for v in r[2].split(" / ")])
+    np.testing.assert_allclose(printed, sds(Plan.from_file(TINY).config), rtol=2e-3)
+
+
+@pytest.mark.parametrize(
+    ("section", "values", "key"),
+    [
+        ("simulation", {"displacement_noise_ratio": 0.0}, "simulation.displacement_noise_ratio"),
+        ("features", {"deflection": {"source": "acceleration", "cutoff": 1.0}}, "features.deflection.source"),
+    ],
+)
+def test_what_the_noise_model_does_not_cover_is_refused_naming_the_key(tiny, section, values, key):
+    with pytest.raises(ParameterError, match=key.replace(".", r"\.")):
+        case_bounds(changed(tiny, section, **values), [(20.0,)])
+
+
+def test_a_centre_off_the_span_is_refused(tiny):
+    with pytest.raises(ParameterError, match="centre"):
+        case_bounds(tiny, [(tiny["bridge"]["span"] + 1,)])
+    out = subprocess.run(
+        [sys.executable, "-m", "vbishm.design", str(TINY), "-3"],
+        capture_output=True, text=True, timeout=120, cwd=REPO,
+    )  # fmt: skip
+    assert out.returncode != 0 and "centre" in out.stderr, f"a negative centre was not refused:\n{out.stderr}"

@@ -1,0 +1,141 @@
+"""What a simulated study's sensors can see before it runs: the bound of each zone's centre.
+
+    python -m vbishm.design config/config.yaml 3 25 47 5+45
+
+prints, for each case (a centre, or several joined by ``+``, fitted jointly) and each of the
+study's severities, the Cramér-Rao standard deviation of every centre
+(:func:`vbishm.detection.bound.centre_bound`) with the study's own sensors, vehicle, white
+displacement noise, numbers of baseline and test passages and low-pass, and the chance that
+Gaussian errors of that size all fall within 1.5 m and within the verdict's 2.5 m. Where that
+chance is low, no unbiased estimate of the records places the zone that well, and a sensor
+nearer the zone, or more passages, is what would (docs/findings.md, "Several zones").
+
+The noise is each record's ``simulation.displacement_noise_ratio`` times its RMS, as the
+simulator draws it, on a noise-free healthy baseline passage of the study (its first); the
+vehicle's dynamics are left out, so a real estimate scatters more.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import sys
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .errors import ParameterError
+
+TOLERANCES_M = (1.5, 2.5)
+"""The zones benchmark's 1.5 m and the verdict's 2.5 m (``vbishm.verdict.LOCATION_TOLERANCE_M``)."""
+
+
+@dataclass(frozen=True)
+class CaseBound:
+    """The bound of one case's centres at one severity."""
+
+    centres_m: tuple[float, ...]
+    severity: float
+    sd_m: tuple[float, ...]
+
+    def within(self, tolerance_m: float) -> float:
+        """The chance that Gaussian errors of these standard deviations all fall within ``tolerance_m``."""
+        from .detection.bound import within_probability
+
+        return float(np.prod(within_probability(np.asarray(self.sd_m), tolerance_m)))
+
+
+def _refuse_unless_bounded(cfg: Mapping[str, Any]) -> None:
+    if cfg.get("traffic"):
+        raise ParameterError("traffic", "a fleet", "the study's one vehicle (the bound's template)")
+    source = cfg["features"]["deflection"].get("source", "displacement")
+    if source != "displacement":
+        raise ParameterError("features.deflection.source", source, "displacement (the bound's noise model)")
+    if float(cfg["simulation"].get("displacement_noise_ratio", 0.0)) <= 0:
+        raise ParameterError(
+            "simulation.displacement_noise_ratio",
+            cfg["simulation"].get("displacement_noise_ratio"),
+            "above 0 (noise-free records place any zone exactly)",
+        )
+
+
+def case_bounds(
+    cfg: Mapping[str, Any], cases: Sequence[Sequence[float]], severities: Sequence[float] | None = None
+) -> list[CaseBound]:
+    """Every case's bound at every severity (the config's ``damage.severities`` by default), for a
+    study config with its schema's defaults filled in (:attr:`vbishm.plan.Plan.config`)."""
+    from . import physics
+    from .detection.bound import centre_bound
+    from .detection.deflection import Vehicle
+    from .passage import simulate
+    from .states import HEALTHY_STATE
+
+    _refuse_unless_bounded(cfg)
+    span = float(cfg["bridge"]["span"])
+    for case in cases:
+        for x in case:
+            if not 0 < x < span:
+                raise ParameterError("centre", x, f"strictly inside the span (0, {span:g}) m")
+    quiet = copy.deepcopy(dict(cfg))
+    quiet["simulation"] = {**cfg["simulation"], "displacement_noise_ratio": 0.0, "noise_ratio": 0.0}
+    setup = physics.passage_setup(quiet)
+    passage = simulate(
+        setup, physics.zones(HEALTHY_STATE), study_seed=cfg["observations"]["seed"], role="baseline"
+    )
+    record = np.asarray(passage.displacement)
+    obs = cfg["observations"]
+    noise = float(cfg["simulation"]["displacement_noise_ratio"]) * np.sqrt(np.mean(record**2, axis=-1))
+    noise = noise * np.sqrt(1 / obs["test"] + 1 / obs["baseline"])  # a state's mean change
+    system = setup.vehicle.system()
+    vehicle = Vehicle(tuple(system.offsets), tuple(system.static_loads))
+    # the raised-cosine low-pass passes up to 1.5 x its cutoff (vbishm.features.deflection.lowpass)
+    band = 1.5 * float(cfg["features"]["deflection"]["cutoff"]) / passage.speed
+    length = float(cfg["damage"]["length"])
+    positions = passage.speed * np.asarray(passage.time)  # the front axle at every sample
+    out = []
+    for s in severities if severities is not None else cfg["damage"]["severities"]:
+        extent = s / (1 - s) * length
+        for case in cases:
+            sd = centre_bound(
+                list(case), [extent] * len(case), np.asarray(setup.sensors), positions, record, noise,
+                vehicle, span, setup.bridge.flexural_rigidity, band,
+            )  # fmt: skip
+            out.append(CaseBound(tuple(float(x) for x in case), float(s), tuple(float(v) for v in sd)))
+    return out
+
+
+def _case(text: str) -> tuple[float, ...]:
+    try:
+        return tuple(float(x) for x in text.split("+"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: a centre in m, or centres joined by + (5+45)") from None
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m vbishm.design", description=__doc__.split("\n\n")[0])
+    parser.add_argument("config", help="the study's config file")
+    parser.add_argument("cases", nargs="+", type=_case, help="a zone's centre (m), or centres joined by +")
+    parser.add_argument("--severity", type=float, action="append", help="in place of damage.severities")
+    args = parser.parse_args(argv)
+    from .plan import Plan
+
+    try:
+        cfg = Plan.from_file(args.config).config
+        bounds = case_bounds(cfg, args.cases, args.severity)
+    except ParameterError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    obs = cfg["observations"]
+    print(f"{len(cfg['sensors'])} sensors, {obs['baseline']} baseline and {obs['test']} test passages")
+    print("case | severity | centre sd (m) | all within 1.5 m | all within 2.5 m")
+    for b in bounds:
+        case = "+".join(f"{x:g}" for x in b.centres_m)
+        sd = " / ".join(f"{v:.3g}" for v in b.sd_m)
+        print(f"{case} | {b.severity:g} | {sd} | {b.within(1.5):.3f} | {b.within(2.5):.3f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
