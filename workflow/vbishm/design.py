@@ -11,8 +11,10 @@ chance is low, no unbiased estimate of the records places the zone that well, an
 nearer the zone, or more passages, is what would (docs/findings.md, "Several zones").
 
 The noise is each record's ``simulation.displacement_noise_ratio`` times its RMS, as the
-simulator draws it, on a noise-free healthy baseline passage of the study (its first); the
-vehicle's dynamics are left out, so a real estimate scatters more.
+simulator draws it, on a noise-free healthy baseline passage of the study (its first). What
+the bound leaves out (the vehicle's and the deck's dynamics, the weather's stiffness changes
+in a study with an ``environment``) only adds scatter: the bound is what the study could do
+at best, and a real estimate scatters more.
 """
 
 from __future__ import annotations
