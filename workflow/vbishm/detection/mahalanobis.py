@@ -236,16 +236,11 @@ def detect(
     thr = np.full(n_sensor, np.nan)
     n_ref = np.zeros(n_sensor, dtype=int)
     notes: list[str] = []
-    # a "converged" fit whose coefficients are not finite is no fit: excluded and said
-    finite_test, finite_base = np.all(np.isfinite(test), axis=-1), np.all(np.isfinite(baseline), axis=-1)
-    n_bad = int((test_ok & ~finite_test).sum() + (baseline_ok & ~finite_base).sum())
+    test_ok, baseline_ok, n_bad = usable_fits(test, test_ok, baseline, baseline_ok)
     if n_bad:
         notes.append(f"{n_bad} fit(s) marked converged had non-finite coefficients and were excluded")
-    test_ok, baseline_ok = test_ok & finite_test, baseline_ok & finite_base
-    reference, reference_ok = (
-        (baseline, baseline_ok)
-        if settings.reference == "baseline"
-        else (test[healthy_state], test_ok[healthy_state])
+    reference, reference_ok = reference_set(
+        test, test_ok, baseline, baseline_ok, settings.reference, healthy_state
     )
     ref_sq = np.full((reference.shape[0], n_sensor), np.nan)
     for s in range(n_sensor):
@@ -263,6 +258,31 @@ def detect(
         regimes[s] = found[0] if found else 1
     rate, di, auc, n_valid = rates(d2, thr, healthy_state)
     return DetectionResult(d2, ref_sq, thr, rate, di, auc, n_valid, n_ref, tuple(notes), terms, regimes)
+
+
+def usable_fits(
+    test: np.ndarray, test_ok: np.ndarray, baseline: np.ndarray, baseline_ok: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """The fits detection uses, test and baseline masks: converged with finite coefficients (a
+    "converged" fit whose coefficients are not finite is no fit); and how many it drops so."""
+    finite_test, finite_base = np.all(np.isfinite(test), axis=-1), np.all(np.isfinite(baseline), axis=-1)
+    n_bad = int((test_ok & ~finite_test).sum() + (baseline_ok & ~finite_base).sum())
+    return test_ok & finite_test, baseline_ok & finite_base, n_bad
+
+
+def reference_set(
+    test: np.ndarray,
+    test_ok: np.ndarray,
+    baseline: np.ndarray,
+    baseline_ok: np.ndarray,
+    reference: str,
+    healthy_state: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The healthy reference's coefficients (observation, sensor, term) and mask, as
+    ``detection.reference`` names it: the baseline, or the healthy test set (``in_sample``)."""
+    if reference == "baseline":
+        return baseline, baseline_ok
+    return test[healthy_state], test_ok[healthy_state]
 
 
 def rates(d2: np.ndarray, thr: np.ndarray, healthy_state: int):

@@ -63,16 +63,12 @@ def mardia_skewness(x: np.ndarray) -> tuple[float, float]:
 
 
 def reference_normality(reference: np.ndarray, reference_ok: np.ndarray) -> np.ndarray:
-    """Mardia's skewness p-value of each sensor's converged reference coefficients: (sensor,).
+    """Mardia's skewness p-value of each sensor's reference coefficients: (sensor,).
 
-    ``reference`` is (observation, sensor, term), ``reference_ok`` (observation, sensor)."""
+    ``reference`` is (observation, sensor, term), ``reference_ok`` (observation, sensor) the fits
+    detection uses (:func:`vbishm.detection.mahalanobis.usable_fits`)."""
     n_sensor = reference.shape[1]
-    out = np.full(n_sensor, np.nan)
-    for s in range(n_sensor):
-        rows = reference[reference_ok[:, s], s]
-        rows = rows[np.all(np.isfinite(rows), axis=1)]
-        out[s] = mardia_skewness(rows)[1]
-    return out
+    return np.array([mardia_skewness(reference[reference_ok[:, s], s])[1] for s in range(n_sensor)])
 
 
 THRESHOLD_NAMES = {"f": "F", "chi2": "chi-square"}

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..files.detection_file import detection_dataset
 from . import compensation as cmp
+from . import mahalanobis as mh
 from . import normality as nm
 from . import zones as zn
 from .by_class import fleet_of
@@ -141,9 +142,12 @@ def reference_normality(
     NaN throughout where the distances are compensated, whose raw coefficients follow the weather."""
     if compensation.method != "none" or compensation.regimes > 1:
         return np.full(len(mats.sensor_x), np.nan)
-    if settings.reference == "in_sample":
-        return nm.reference_normality(mats.test[mats.healthy], mats.test_ok[mats.healthy])
-    return nm.reference_normality(mats.baseline, mats.baseline_ok)
+    # the fits and the reference that detection's distances use (mahalanobis.detect)
+    test_ok, baseline_ok, _ = mh.usable_fits(mats.test, mats.test_ok, mats.baseline, mats.baseline_ok)
+    reference = mh.reference_set(
+        mats.test, test_ok, mats.baseline, baseline_ok, settings.reference, mats.healthy
+    )
+    return nm.reference_normality(*reference)
 
 
 def weather_variables(
