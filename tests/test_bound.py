@@ -13,27 +13,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy.optimize import least_squares
+from test_zones import EI, SPAN, static_deflection  # the closed-form healthy deflection
 
 from vbishm.detection.bound import centre_bound, within_probability
 from vbishm.detection.deflection import Vehicle, templates
 
-SPAN = 50.0
-EI = 6.96e10
 SENSORS = np.array([10.0, 25.0, 40.0])
 POSITIONS = np.arange(0.0, 54.0, 0.1)
 VEHICLE = Vehicle((0.0, -4.267), (6.0e4, 1.2e5))
-
-
-def static_deflection(x: np.ndarray, a: np.ndarray) -> np.ndarray:
-    """Deflection (m, downward negative) at x under a unit load at a on the simply supported
-    span, the textbook closed form (x on the shorter side of the load); 0 off the span."""
-    x, a = np.broadcast_arrays(x, a)
-    near = np.where(x <= a, x, SPAN - x)
-    b = np.where(x <= a, SPAN - a, a)
-    w = -b * near * (SPAN**2 - b**2 - near**2) / (6 * SPAN * EI)
-    return np.where((a >= 0) & (a <= SPAN), w, 0.0)
-
-
 # the nuisance's shape: the healthy static deflection under the vehicle
 REFERENCE = sum(
     w * static_deflection(SENSORS[:, None], POSITIONS[None, :] + o)

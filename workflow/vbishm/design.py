@@ -20,7 +20,6 @@ at best, and a real estimate scatters more.
 from __future__ import annotations
 
 import argparse
-import copy
 import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -28,10 +27,11 @@ from typing import Any
 
 import numpy as np
 
+from .detection.evidence import LOCATION_TOLERANCE_M
 from .errors import ParameterError
 
-TOLERANCES_M = (1.5, 2.5)
-"""The zones benchmark's 1.5 m and the verdict's 2.5 m (``vbishm.verdict.LOCATION_TOLERANCE_M``)."""
+TOLERANCES_M = (1.5, LOCATION_TOLERANCE_M)
+"""The zones benchmark's 1.5 m and the verdict's 2.5 m, the tolerances the command prints."""
 
 
 @dataclass(frozen=True)
@@ -71,6 +71,7 @@ def case_bounds(
     from . import physics
     from .detection.bound import centre_bound
     from .detection.deflection import Vehicle
+    from .features.deflection import TAPER_END
     from .passage import simulate
     from .states import HEALTHY_STATE
 
@@ -80,8 +81,7 @@ def case_bounds(
         for x in case:
             if not 0 < x < span:
                 raise ParameterError("centre", x, f"strictly inside the span (0, {span:g}) m")
-    quiet = copy.deepcopy(dict(cfg))
-    quiet["simulation"] = {**cfg["simulation"], "displacement_noise_ratio": 0.0, "noise_ratio": 0.0}
+    quiet = {**cfg, "simulation": {**cfg["simulation"], "displacement_noise_ratio": 0.0, "noise_ratio": 0.0}}
     setup = physics.passage_setup(quiet)
     passage = simulate(
         setup, physics.zones(HEALTHY_STATE), study_seed=cfg["observations"]["seed"], role="baseline"
@@ -92,8 +92,7 @@ def case_bounds(
     noise = noise * np.sqrt(1 / obs["test"] + 1 / obs["baseline"])  # a state's mean change
     system = setup.vehicle.system()
     vehicle = Vehicle(tuple(system.offsets), tuple(system.static_loads))
-    # the raised-cosine low-pass passes up to 1.5 x its cutoff (vbishm.features.deflection.lowpass)
-    band = 1.5 * float(cfg["features"]["deflection"]["cutoff"]) / passage.speed
+    band = TAPER_END * float(cfg["features"]["deflection"]["cutoff"]) / passage.speed
     length = float(cfg["damage"]["length"])
     positions = passage.speed * np.asarray(passage.time)  # the front axle at every sample
     out = []
@@ -131,11 +130,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     obs = cfg["observations"]
     print(f"{len(cfg['sensors'])} sensors, {obs['baseline']} baseline and {obs['test']} test passages")
-    print("case | severity | centre sd (m) | all within 1.5 m | all within 2.5 m")
+    print(" | ".join(["case", "severity", "centre sd (m)", *(f"all within {t:g} m" for t in TOLERANCES_M)]))
     for b in bounds:
         case = "+".join(f"{x:g}" for x in b.centres_m)
         sd = " / ".join(f"{v:.3g}" for v in b.sd_m)
-        print(f"{case} | {b.severity:g} | {sd} | {b.within(1.5):.3f} | {b.within(2.5):.3f}")
+        print(" | ".join([case, f"{b.severity:g}", sd, *(f"{b.within(t):.3f}" for t in TOLERANCES_M)]))
     return 0
 
 

@@ -212,6 +212,11 @@ def position_grid(span: float, wheelbase: float, step: float) -> np.ndarray:
     return step * np.arange(n)
 
 
+TAPER_END = 1.5
+"""The low-pass's gain falls from 1 at (TAPER_END - 1) x its cutoff to 0 at TAPER_END x it: the
+highest frequency a record keeps (:mod:`vbishm.design` bounds what that band can tell)."""
+
+
 def lowpass(records: np.ndarray, sampling_rate: float, cutoff: float) -> np.ndarray:
     """Zero-phase low-pass along the last axis: a raised-cosine taper from 0.5 to 1.5 x ``cutoff``.
 
@@ -222,7 +227,7 @@ def lowpass(records: np.ndarray, sampling_rate: float, cutoff: float) -> np.ndar
     n = records.shape[-1]
     padded = np.concatenate([records[..., ::-1], records, records[..., ::-1]], axis=-1)
     freq = np.fft.rfftfreq(padded.shape[-1], 1.0 / sampling_rate)
-    gain = np.clip((1.5 * cutoff - freq) / cutoff, 0.0, 1.0)
+    gain = np.clip((TAPER_END * cutoff - freq) / cutoff, 0.0, 1.0)
     gain = 0.5 - 0.5 * np.cos(np.pi * gain)
     out = np.fft.irfft(np.fft.rfft(padded, axis=-1) * gain, n=padded.shape[-1], axis=-1)
     return out[..., n : 2 * n]
