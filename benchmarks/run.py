@@ -452,7 +452,7 @@ def bench_zones() -> list[dict]:
     sys.path.insert(0, str(REPO / "benchmarks"))
     import zones
 
-    return zones.run() + zones.more_passages() + zones.more_sensors()
+    return zones.run() + zones.more_passages() + zones.more_sensors() + zones.noise_free_rows()
 
 
 def bench_false_alarms() -> list[dict]:

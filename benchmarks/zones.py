@@ -79,10 +79,11 @@ def one_seed(
     return {name: np.asarray(v[name][1]) for name in v} | {"states": states}, seconds
 
 
-def bounds(n_baseline: int = 20, n_test: int = 10, sensors=None) -> dict[str, np.ndarray]:
-    """Each damaged state's Cramér-Rao standard deviation of its zones' centres, m, with the
-    default study's sensors (or ``sensors``) and noise on the mean of ``n_test`` passages less
-    the mean of ``n_baseline`` (``vbishm.design``, as ``python -m vbishm.design`` prints it)."""
+def bounds(n_baseline: int = 20, n_test: int = 10, sensors=None) -> dict:
+    """Each damaged state's Cramér-Rao bound of its zones' centres and extents
+    (``vbishm.detection.bound.ZoneBound``), with the default study's sensors (or ``sensors``) and
+    noise on the mean of ``n_test`` passages less the mean of ``n_baseline`` (``vbishm.design``,
+    as ``python -m vbishm.design`` prints it)."""
     import sys
     from pathlib import Path
 
@@ -101,7 +102,7 @@ def bounds(n_baseline: int = 20, n_test: int = 10, sensors=None) -> dict[str, np
         cfg["sensors"] = list(sensors)
     states = _states(physics.passage_setup(cfg))[1:]
     found = case_bounds(cfg, [st.centres for st in states], [SEVERITY])
-    return {st.case: np.asarray(b.sd_m) for st, b in zip(states, found, strict=True)}
+    return {st.case: b.zones for st, b in zip(states, found, strict=True)}
 
 
 NEAR_SUPPORTS = ("two 5+45", "one 3", "one 47")
@@ -133,9 +134,10 @@ def more_sensors(seeds: int = 10) -> list[dict]:
 def state_rows(results: list, seeds: int, label: str = "", bound: dict | None = None) -> list[dict]:
     """One row per damaged state of ``results`` (:func:`one_seed`'s, seed by seed); ``label``
     follows each state's name; ``bound`` (:func:`bounds`) gives each row the Cramér-Rao
-    standard deviation of its centres and the chance that Gaussian errors of that size all
-    fall within 1.5 m."""
-    from vbishm.detection.bound import within_probability
+    standard deviations of its centres and extents and the chance that Gaussian errors of that
+    covariance meet the row's target (every centre within 1.5 m; two zones' extents within 25 %
+    too): for errors that are Gaussian and unbiased, the most any method can get."""
+    from vbishm.design import EXTENT_TOLERANCE
 
     states = results[0][0]["states"]
     true_extent = SEVERITY / (1 - SEVERITY) * LENGTH
@@ -147,7 +149,7 @@ def state_rows(results: list, seeds: int, label: str = "", bound: dict | None = 
         err = v["zone_error_deflection_m"][k, :n]
         ext = v["zone_extent_deflection_m"][k, :n]
         right = n == len(states[k].centres) and np.all(np.isfinite(err)) and np.all(err <= 1.5)
-        return bool(right and (n == 1 or np.all(np.abs(ext / true_extent - 1) <= 0.25)))
+        return bool(right and (n == 1 or np.all(np.abs(ext / true_extent - 1) <= EXTENT_TOLERANCE)))
 
     for k, st in enumerate(states):
         if st.is_healthy:
@@ -178,9 +180,11 @@ def state_rows(results: list, seeds: int, label: str = "", bound: dict | None = 
             }
         )
         if bound is not None:
-            sd = bound[st.case]
-            rows[-1]["bound_sd_m"] = [float(v) for v in sd]
-            rows[-1]["bound_within"] = float(np.prod(within_probability(sd, 1.5)))
+            b = bound[st.case]
+            rows[-1]["bound_sd_m"] = [float(v) for v in b.centre_sd_m]
+            relative = b.extent_sd_m / np.asarray(b.extents_m)
+            rows[-1]["bound_extent_sd"] = [float(v) for v in relative]
+            rows[-1]["bound_within"] = b.within(1.5, EXTENT_TOLERANCE if two else None)
     return rows
 
 
@@ -206,6 +210,67 @@ def zone_count_rows(results: list, label: str = "") -> list[dict]:
             "status": "met" if false_one <= 0.05 else "missed",
         },
     ]
+
+
+NOISE_FREE_CASES = ((3.0,), (47.0,), (5.0, 45.0), (5.5, 45.5))
+QUASI_STATIC_SPEED = 2.5
+"""m/s: a quarter of the default speed, where the deck's response is quasi-static in the band."""
+
+
+def noise_free_rows(speeds: tuple[float, ...] = (10.0, QUASI_STATIC_SPEED)) -> list[dict]:
+    """Where the near-support cases land with no noise at all: one noise-free passage of the
+    default study's bridge and truck (nominal speed and mass, a smooth road) per state, its
+    low-pass's cutoff scaled with the speed (the same band in cycles per metre), fitted with the
+    true number of zones. What remains is what the deck's and the truck's dynamics inside the
+    low-pass's band do to the quasi-static template, beside the noise's scatter."""
+    import yaml
+    from location import REPO
+
+    from vbishm import physics
+    from vbishm.bridge import DamageZone
+    from vbishm.detection import deflection as dfl
+    from vbishm.detection import zones as zn
+    from vbishm.features.deflection import DeflectionSpec, position_grid, quasi_static
+    from vbishm.passage import simulate
+
+    cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
+    cfg["simulation"].update(noise_ratio=0.0, displacement_noise_ratio=0.0)
+    cfg["vehicle"].update(speed_variation=0.0, mass_variation=0.0)
+    cfg["roughness"] = {"smooth": True, "approach_length": cfg["roughness"]["approach_length"]}
+    default_speed = float(cfg["vehicle"]["speed"])
+    rows = []
+    for speed in speeds:
+        cfg["vehicle"]["speed"] = speed
+        setup = physics.passage_setup(cfg)
+        spec = DeflectionSpec(cutoff=cfg["features"]["deflection"]["cutoff"] * speed / default_speed)
+        vehicle = setup.vehicle.system()
+        grid = position_grid(setup.bridge.span, vehicle.length, spec.position_step)
+        x = dfl.candidates(setup.bridge.span)
+        load = dfl.Vehicle(tuple(vehicle.offsets), tuple(vehicle.static_loads))
+        g = dfl.templates(x, np.asarray(setup.sensors), grid, load, setup.bridge.span)
+        g = dfl.filtered(g, grid, spec.cutoff / speed)
+
+        def deflection(zones, setup=setup, spec=spec, grid=grid):
+            p = simulate(setup, zones, study_seed=2024, role="test", index=0)
+            return quasi_static(p.displacement, p.time, p.speed, grid, spec)
+
+        healthy = deflection([])
+        base = np.array([healthy * (1 + 0.01 * k) for k in (-1, 0, 1)])  # only the load scale varies
+        for case in NOISE_FREE_CASES:
+            w = deflection([DamageZone(c, LENGTH, SEVERITY) for c in case])
+            found = zn.fit(zn.Problem.of(w - healthy, healthy, g, x, base, 10), len(case))
+            extent = found.amplitudes * setup.bridge.flexural_rigidity / (SEVERITY / (1 - SEVERITY) * LENGTH)
+            rows.append(
+                {
+                    "section": "zones",
+                    "case": f"noise-free passage at {speed:g} m/s: {'+'.join(f'{c:g}' for c in case)} m",
+                    "centres_m": [float(c) for c in found.centres],
+                    "extent_ratio": [float(e) for e in extent],
+                    "target": "none: what the dynamics alone do",
+                    "status": "shown",
+                }
+            )
+    return rows
 
 
 def run(seeds: int = 10) -> list[dict]:

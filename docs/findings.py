@@ -719,7 +719,7 @@ def zones_block(study: Study) -> str:
     states = [r for r in rows if "right_seeds" in r]
     lines = [
         "| state | right in (of seeds) | zones found, seed by seed | largest error | 95 % centre interval, "
-        "median half-width | the data's bound: centre sd, all within 1.5 m | target |",
+        "median half-width | the data's bound: centre sd; extent sd; the target's best chance | target |",
         "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in states:
@@ -729,7 +729,8 @@ def zones_block(study: Study) -> str:
         bound = "-"
         if "bound_sd_m" in r:
             sd = " / ".join(f"{v:.2g}" for v in r["bound_sd_m"])
-            bound = f"{sd} m, {r['bound_within']:.2f}"
+            extent = " / ".join(f"{100 * v:.2g}" for v in r["bound_extent_sd"])
+            bound = f"{sd} m; {extent} %; {r['bound_within']:.2f}"
         lines.append(
             f"| {r['case']} | {r['right_seeds']} of {r['seeds']} | {r['zones_found']} | {error} | {width} | "
             f"{bound} | {r['target']}: {r['status']} |"
@@ -755,7 +756,32 @@ def zones_block(study: Study) -> str:
             f"({healthy['status']}), one-zone states given a second zone {second['rate']:.2g} "
             f"({second['status']})."
         )
+    text += " " + noise_free_text(rows)
     return "\n".join([*lines, "", para(text)])
+
+
+def noise_free_text(rows: list[dict]) -> str:
+    """The noise-free passages' rows (``zones.noise_free_rows``): what the dynamics alone do."""
+    shown = [r for r in rows if r["case"].startswith("noise-free passage at ")]
+    by_speed: dict[str, list[str]] = {}
+    for r in shown:
+        speed, case = r["case"].removeprefix("noise-free passage at ").split(": ")
+        found = " / ".join(
+            f"{c:g} m ({e:.2f})" for c, e in zip(r["centres_m"], r["extent_ratio"], strict=True)
+        )
+        by_speed.setdefault(speed, []).append(f"{case} placed at {found}")
+    said = "; ".join(f"at {speed}: {', '.join(cases)}" for speed, cases in by_speed.items())
+    return (
+        "Noise-free passages on a smooth road at nominal speed and mass, the low-pass's band the same "
+        "in cycles per metre (`noise-free` rows; each zone where it is placed, its extent over the true "
+        f"one in brackets): {said}. Near a support the deck's dynamics inside the low-pass's band move "
+        "a lone zone by a grid step or two and its extent with it, which the slower, nearly "
+        "quasi-static passage does not. A pair centred on sensors lands a step towards midspan with "
+        "smaller extents at either speed, and the same pair half a metre off the sensors does not: "
+        "the short-zone template's misfit where a zone straddles the kink of a sensor's influence "
+        "line, through the low-pass. Beside the noise's scatter there (the bound's metre, a sixth of "
+        "the extent) both are small."
+    )
 
 
 def false_alarms_block(study: Study) -> str:

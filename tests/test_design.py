@@ -1,4 +1,4 @@
-"""`python -m vbishm.design`: a study's own bound of each zone's centre, before it runs.
+"""`python -m vbishm.design`: a study's own bound of each zone's centre and extent, before it runs.
 
 The bound itself is tested against Monte Carlo in tests/test_bound.py; here, that the design
 tool takes the study's settings where they belong (the noise ratio, the numbers of passages,
@@ -32,7 +32,9 @@ def changed(cfg: dict, section: str, **values) -> dict:
 
 
 def sds(cfg: dict, cases=((10.0,), (12.0, 38.0))) -> np.ndarray:
-    return np.concatenate([b.sd_m for b in case_bounds(cfg, cases, [0.4])])
+    """Every case's centres' and extents' standard deviations, in that order."""
+    found = case_bounds(cfg, cases, [0.4])
+    return np.concatenate([np.r_[b.zones.centre_sd_m, b.zones.extent_sd_m] for b in found])
 
 
 def test_the_bound_scales_with_the_noise_and_the_passages_as_a_mean_change_does(tiny):
@@ -48,8 +50,10 @@ def test_a_larger_zone_is_placed_better_and_severities_come_from_the_study(tiny)
     bounds = case_bounds(tiny, [(20.0,)])
     assert [b.severity for b in bounds] == list(tiny["damage"]["severities"])
     ordered = sorted(bounds, key=lambda b: b.severity)
-    assert np.all(np.diff([b.sd_m[0] for b in ordered]) < 0)
-    assert all(0 <= b.within(1.5) <= b.within(2.5) <= 1 for b in bounds)
+    assert np.all(np.diff([b.zones.centre_sd_m[0] for b in ordered]) < 0)
+    assert all(
+        0 <= b.zones.within(1.5, 0.25) <= b.zones.within(1.5) <= b.zones.within(2.5) <= 1 for b in bounds
+    )
 
 
 def test_the_command_prints_the_functions_numbers():
@@ -60,8 +64,14 @@ def test_the_command_prints_the_functions_numbers():
     assert out.returncode == 0, f"python -m vbishm.design failed:\n{out.stderr}"
     rows = [line.split(" | ") for line in out.stdout.splitlines() if line[:1].isdigit() and " | " in line]
     assert [r[0] for r in rows] == ["10", "12+38"], out.stdout
-    printed = np.array([float(v) for r in rows for v in r[2].split(" / ")])
-    np.testing.assert_allclose(printed, sds(Plan.from_file(TINY).config), rtol=2e-3)
+    found = case_bounds(Plan.from_file(TINY).config, [(10.0,), (12.0, 38.0)], [0.4])
+    for r, b in zip(rows, found, strict=True):
+        z = b.zones
+        relative = 100 * z.extent_sd_m / np.asarray(z.extents_m)
+        for column, expected in [(r[2], z.centre_sd_m), (r[3], relative)]:  # printed to 3 digits
+            np.testing.assert_allclose([float(v) for v in column.split(" / ")], expected, rtol=5e-3)
+        chances = [z.within(1.5), z.within(2.5), z.within(1.5, 0.25)]
+        np.testing.assert_allclose([float(v) for v in r[4:]], chances, atol=6e-4)
 
 
 @pytest.mark.parametrize(

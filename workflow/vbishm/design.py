@@ -1,14 +1,15 @@
-"""What a simulated study's sensors can see before it runs: the bound of each zone's centre.
+"""What a simulated study's sensors can see before it runs: the bound of each zone's centre and extent.
 
     python -m vbishm.design config/config.yaml 3 25 47 5+45
 
 prints, for each case (a centre, or several joined by ``+``, fitted jointly) and each of the
-study's severities, the Cramér-Rao standard deviation of every centre
-(:func:`vbishm.detection.bound.centre_bound`) with the study's own sensors, vehicle, white
+study's severities, the Cramér-Rao standard deviation of every centre and every extent
+(:func:`vbishm.detection.bound.zone_bound`) with the study's own sensors, vehicle, white
 displacement noise, numbers of baseline and test passages and low-pass, and the chance that
-Gaussian errors of that size all fall within 1.5 m and within the verdict's 2.5 m. Where that
-chance is low, no unbiased estimate of the records places the zone that well, and a sensor
-nearer the zone, or more passages, is what would (docs/findings.md, "Several zones").
+Gaussian errors of that covariance put all centres within 1.5 m and within the verdict's
+2.5 m, and all centres within 1.5 m with every extent within 25 % of its own. Where that
+chance is low, no unbiased estimate of the records places or sizes the zone that well, and a
+sensor nearer the zone, or more passages, is what would (docs/findings.md, "Several zones").
 
 The noise is each record's ``simulation.displacement_noise_ratio`` times its RMS, as the
 simulator draws it, on a noise-free healthy baseline passage of the study (its first). What
@@ -23,30 +24,33 @@ import argparse
 import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .detection.evidence import LOCATION_TOLERANCE_M
 from .errors import ParameterError
 
+if TYPE_CHECKING:
+    from .detection.bound import ZoneBound
+
 TOLERANCES_M = (1.5, LOCATION_TOLERANCE_M)
 """The zones benchmark's 1.5 m and the verdict's 2.5 m, the tolerances the command prints."""
+
+EXTENT_TOLERANCE = 0.25
+"""The zones benchmark's tolerance on an extent, a fraction of the true one."""
 
 
 @dataclass(frozen=True)
 class CaseBound:
-    """The bound of one case's centres at one severity."""
+    """The bound of one case's centres and extents at one severity."""
 
-    centres_m: tuple[float, ...]
     severity: float
-    sd_m: tuple[float, ...]
+    zones: ZoneBound
 
-    def within(self, tolerance_m: float) -> float:
-        """The chance that Gaussian errors of these standard deviations all fall within ``tolerance_m``."""
-        from .detection.bound import within_probability
-
-        return float(np.prod(within_probability(np.asarray(self.sd_m), tolerance_m)))
+    @property
+    def centres_m(self) -> tuple[float, ...]:
+        return self.zones.centres_m
 
 
 def _refuse_unless_bounded(cfg: Mapping[str, Any]) -> None:
@@ -69,7 +73,7 @@ def case_bounds(
     """Every case's bound at every severity (the config's ``damage.severities`` by default), for a
     study config with its schema's defaults filled in (:attr:`vbishm.plan.Plan.config`)."""
     from . import physics
-    from .detection.bound import centre_bound
+    from .detection.bound import zone_bound
     from .detection.deflection import Vehicle
     from .features.deflection import TAPER_END
     from .passage import simulate
@@ -99,11 +103,11 @@ def case_bounds(
     for s in severities if severities is not None else cfg["damage"]["severities"]:
         extent = s / (1 - s) * length
         for case in cases:
-            sd = centre_bound(
+            zones = zone_bound(
                 list(case), [extent] * len(case), np.asarray(setup.sensors), positions, record, noise,
                 vehicle, span, setup.bridge.flexural_rigidity, band,
             )  # fmt: skip
-            out.append(CaseBound(tuple(float(x) for x in case), float(s), tuple(float(v) for v in sd)))
+            out.append(CaseBound(float(s), zones))
     return out
 
 
@@ -130,11 +134,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     obs = cfg["observations"]
     print(f"{len(cfg['sensors'])} sensors, {obs['baseline']} baseline and {obs['test']} test passages")
-    print(" | ".join(["case", "severity", "centre sd (m)", *(f"all within {t:g} m" for t in TOLERANCES_M)]))
+    sized = f"within {TOLERANCES_M[0]:g} m, extents within {100 * EXTENT_TOLERANCE:g} %"
+    within = [f"all within {t:g} m" for t in TOLERANCES_M]
+    print(" | ".join(["case", "severity", "centre sd (m)", "extent sd (% of extent)", *within, sized]))
     for b in bounds:
-        case = "+".join(f"{x:g}" for x in b.centres_m)
-        sd = " / ".join(f"{v:.3g}" for v in b.sd_m)
-        print(" | ".join([case, f"{b.severity:g}", sd, *(f"{b.within(t):.3f}" for t in TOLERANCES_M)]))
+        z = b.zones
+        case = "+".join(f"{x:g}" for x in z.centres_m)
+        sd = " / ".join(f"{v:.3g}" for v in z.centre_sd_m)
+        extent = " / ".join(f"{100 * v / e:.3g}" for v, e in zip(z.extent_sd_m, z.extents_m, strict=True))
+        chances = [z.within(t) for t in TOLERANCES_M] + [z.within(TOLERANCES_M[0], EXTENT_TOLERANCE)]
+        print(" | ".join([case, f"{b.severity:g}", sd, extent, *(f"{p:.3f}" for p in chances)]))
     return 0
 
 
