@@ -777,9 +777,10 @@ def noise_free_text(rows: list[dict]) -> str:
         f"one in brackets): {said}. Near a support the deck's dynamics inside the low-pass's band move "
         "a lone zone by a grid step or two and its extent with it, which the slower, nearly "
         "quasi-static passage does not. A pair centred on sensors lands a step towards midspan with "
-        "smaller extents at either speed, and the same pair half a metre off the sensors does not: "
-        "the short-zone template's misfit where a zone straddles the kink of a sensor's influence "
-        "line, through the low-pass. Beside the noise's scatter there (the bound's metre, a sixth of "
+        "smaller extents at either speed, and the same pair half a metre off the sensors does not, "
+        "nor does it in closed-form static records before the low-pass: the short-zone "
+        "template's misfit where a zone straddles the kink of a sensor's influence line, which the "
+        "low-pass turns into a step. Beside the noise's scatter there (the bound's metre, a sixth of "
         "the extent) both are small."
     )
 
