@@ -71,6 +71,10 @@ def band_projection(x: np.ndarray, step: float, band_per_m: float | None) -> np.
     return c[..., frequency <= band_per_m]
 
 
+_BOX_SEED = 19
+"""Entropy of the box integral's quasi-Monte Carlo shifts (a quadrature, not a study's draw)."""
+
+
 @dataclass(frozen=True)
 class ZoneBound:
     """The Cramér-Rao bound of several zones' centres and extents, fitted jointly.
@@ -114,10 +118,6 @@ class ZoneBound:
             return float(within_probability(np.sqrt(cov[0, 0]), half[0]))
         rng = np.random.default_rng(np.random.SeedSequence(_BOX_SEED))
         return float(multivariate_normal.cdf(half, cov=cov, lower_limit=-half, rng=rng))
-
-
-_BOX_SEED = 19
-"""Entropy of the box integral's quasi-Monte Carlo shifts (a quadrature, not a study's draw)."""
 
 
 def zone_bound(
