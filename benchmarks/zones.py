@@ -87,19 +87,16 @@ def bounds(n_baseline: int = 20, n_test: int = 10, sensors=None) -> dict:
     import sys
     from pathlib import Path
 
-    import yaml
-
     sys.path.insert(0, str(Path(__file__).parent))
     from location import REPO
 
     from vbishm import physics
-    from vbishm.design import case_bounds
+    from vbishm.design import case_bounds, what_if
+    from vbishm.plan import Plan
 
-    cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
-    cfg["observations"].update(baseline=n_baseline, test=n_test)
-    cfg["damage"]["length"] = LENGTH
-    if sensors is not None:
-        cfg["sensors"] = list(sensors)
+    cfg = Plan.from_file(REPO / "config/config.yaml").config
+    cfg = what_if(cfg, sorted(set(sensors or ()) - set(cfg["sensors"])), (n_baseline, n_test))
+    cfg["damage"] = {**cfg["damage"], "length": LENGTH}
     states = _states(physics.passage_setup(cfg))[1:]
     found = case_bounds(cfg, [st.centres for st in states], [SEVERITY])
     return {st.case: b.zones for st, b in zip(states, found, strict=True)}

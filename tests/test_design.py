@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vbishm.design import case_bounds
+from vbishm.design import case_bounds, what_if
 from vbishm.errors import ParameterError
 from vbishm.plan import Plan
 
@@ -94,3 +94,29 @@ def test_a_centre_off_the_span_is_refused(tiny):
         capture_output=True, text=True, timeout=120, cwd=REPO,
     )  # fmt: skip
     assert out.returncode != 0 and "centre" in out.stderr, f"a negative centre was not refused:\n{out.stderr}"
+
+
+def test_what_if_adds_sensors_and_passages_as_the_config_would_have_them(tiny):
+    """--add-sensor and --passages: the same numbers as the study's config edited by hand, a
+    sensor near a zone narrows its bound, four times the passages halve it; a sensor off the
+    span is refused, naming the key, as in the config."""
+    span = tiny["bridge"]["span"]
+    near = 0.1 * span
+    edited = {**tiny, "sensors": sorted([*tiny["sensors"], near])}
+    obs = tiny["observations"]
+    edited["observations"] = {**obs, "baseline": 4 * obs["baseline"], "test": 4 * obs["test"]}
+    np.testing.assert_allclose(
+        sds(what_if(tiny, [near], (4 * obs["baseline"], 4 * obs["test"]))), sds(edited), rtol=1e-12
+    )
+    assert sds(what_if(tiny, [near]), cases=((near,),))[0] < sds(tiny, cases=((near,),))[0]
+    with pytest.raises(ParameterError, match="sensors"):
+        what_if(tiny, [span + 1])
+    out = subprocess.run(
+        [sys.executable, "-m", "vbishm.design", str(TINY), f"{near:g}", "--add-sensor", f"{near:g}",
+         "--passages", str(4 * obs["baseline"]), str(4 * obs["test"]), "--severity", "0.4"],
+        capture_output=True, text=True, timeout=120, cwd=REPO,
+    )  # fmt: skip
+    assert out.returncode == 0, f"python -m vbishm.design with a what-if failed:\n{out.stderr}"
+    row = next(line.split(" | ") for line in out.stdout.splitlines() if line.startswith(f"{near:g} |"))
+    expected = case_bounds(edited, [(near,)], [0.4])[0].zones.centre_sd_m[0]
+    assert float(row[2]) == pytest.approx(expected, rel=5e-3), out.stdout

@@ -1,6 +1,7 @@
 """What a simulated study's sensors can see before it runs: the bound of each zone's centre and extent.
 
     python -m vbishm.design config/config.yaml 3 25 47 5+45
+    python -m vbishm.design config/config.yaml 3 47 --add-sensor 2.5 --add-sensor 47.5 --passages 40 20
 
 prints, for each case (a centre, or several joined by ``+``, fitted jointly) and each of the
 study's severities, the Cramér-Rao standard deviation of every centre and every extent
@@ -9,7 +10,9 @@ displacement noise, numbers of baseline and test passages and low-pass, and the 
 Gaussian errors of that covariance put all centres within 1.5 m and within the verdict's
 2.5 m, and all centres within 1.5 m with every extent within 25 % of its own. Where that
 chance is low, no unbiased estimate of the records places or sizes the zone that well, and a
-sensor nearer the zone, or more passages, is what would (docs/findings.md, "Several zones").
+sensor nearer the zone, or more passages, is what would (docs/findings.md, "Several zones"):
+``--add-sensor`` and ``--passages`` ask the same of the study with sensors added or other
+numbers of baseline and test passages, checked as the config itself would be.
 
 The noise is each record's ``simulation.displacement_noise_ratio`` times its RMS, as the
 simulator draws it, on a noise-free healthy baseline passage of the study (its first). What
@@ -111,6 +114,22 @@ def case_bounds(
     return out
 
 
+def what_if(
+    cfg: Mapping[str, Any], add_sensors: Sequence[float] = (), passages: tuple[int, int] | None = None
+) -> dict[str, Any]:
+    """The study's config with sensors added (m) and, unless None, (baseline, test) passages in
+    place of its own; checked as a config is before any job (:func:`vbishm.config.validate`)."""
+    from .config import validate
+
+    out = dict(cfg)
+    if add_sensors:
+        out["sensors"] = sorted([*cfg["sensors"], *(float(x) for x in add_sensors)])
+    if passages is not None:
+        out["observations"] = {**cfg["observations"], "baseline": passages[0], "test": passages[1]}
+    validate(out)
+    return out
+
+
 def _case(text: str) -> tuple[float, ...]:
     try:
         return tuple(float(x) for x in text.split("+"))
@@ -123,17 +142,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("config", help="the study's config file")
     parser.add_argument("cases", nargs="+", type=_case, help="a zone's centre (m), or centres joined by +")
     parser.add_argument("--severity", type=float, action="append", help="in place of damage.severities")
+    parser.add_argument("--add-sensor", type=float, action="append", default=[], metavar="X",
+                        help="a displacement sensor added at X m (repeatable)")  # fmt: skip
+    parser.add_argument("--passages", type=int, nargs=2, metavar=("BASELINE", "TEST"),
+                        help="in place of observations.baseline and observations.test")  # fmt: skip
     args = parser.parse_args(argv)
     from .plan import Plan
 
     try:
-        cfg = Plan.from_file(args.config).config
+        cfg = what_if(Plan.from_file(args.config).config, args.add_sensor, args.passages)
         bounds = case_bounds(cfg, args.cases, args.severity)
     except ParameterError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     obs = cfg["observations"]
-    print(f"{len(cfg['sensors'])} sensors, {obs['baseline']} baseline and {obs['test']} test passages")
+    at = ", ".join(f"{x:g}" for x in cfg["sensors"])
+    print(f"sensors at {at} m; {obs['baseline']} baseline and {obs['test']} test passages")
     sized = f"within {TOLERANCES_M[0]:g} m, extents within {100 * EXTENT_TOLERANCE:g} %"
     within = [f"all within {t:g} m" for t in TOLERANCES_M]
     print(" | ".join(["case", "severity", "centre sd (m)", "extent sd (% of extent)", *within, sized]))
