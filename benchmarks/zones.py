@@ -18,6 +18,8 @@ ONE_ZONE = [3.0, 6.0, 12.5, 25.0, 37.5, 44.0, 47.0]
 """Single 1 m x 40 % zones from end to end (3 and 47 m: the entrance and exit cases)."""
 SEVERITY = 0.4
 LENGTH = 1.0
+TRUE_EXTENT_M = SEVERITY / (1 - SEVERITY) * LENGTH
+"""Every benchmark zone's extent s' L_d, m: what a fitted amplitude times EI should be."""
 
 
 def _states(setup):
@@ -37,10 +39,10 @@ def _states(setup):
 
 
 def one_seed(
-    seed: int, n_baseline: int = 20, n_test: int = 10, keep=None, sensors=None
+    seed: int, n_baseline: int = 20, n_test: int = 10, keep=None, add_sensors=()
 ) -> tuple[dict, float]:
     """Every state's zones for one study seed (``keep``: only the damaged states of these names;
-    ``sensors``: in place of the default study's), and the zone fits' seconds per state."""
+    ``add_sensors``: beside the default study's), and the zone fits' seconds per state."""
     import sys
     from dataclasses import replace
     from pathlib import Path
@@ -56,8 +58,8 @@ def one_seed(
     from vbishm.passage import simulate
 
     setup, spec, grid = _study("default study")
-    if sensors is not None:
-        setup = replace(setup, sensors=tuple(sensors))
+    if add_sensors:
+        setup = replace(setup, sensors=tuple(sorted((*setup.sensors, *add_sensors))))
     vs = setup.vehicle.system()
     states = _states(setup)
     if keep is not None:
@@ -79,9 +81,9 @@ def one_seed(
     return {name: np.asarray(v[name][1]) for name in v} | {"states": states}, seconds
 
 
-def bounds(n_baseline: int = 20, n_test: int = 10, sensors=None) -> dict:
+def bounds(n_baseline: int = 20, n_test: int = 10, add_sensors=()) -> dict:
     """Each damaged state's Cramér-Rao bound of its zones' centres and extents
-    (``vbishm.detection.bound.ZoneBound``), with the default study's sensors (or ``sensors``) and
+    (``vbishm.detection.bound.ZoneBound``), with the default study's sensors (and ``add_sensors``) and
     noise on the mean of ``n_test`` passages less the mean of ``n_baseline`` (``vbishm.design``,
     as ``python -m vbishm.design`` prints it)."""
     import sys
@@ -95,7 +97,7 @@ def bounds(n_baseline: int = 20, n_test: int = 10, sensors=None) -> dict:
     from vbishm.plan import Plan
 
     cfg = Plan.from_file(REPO / "config/config.yaml").config
-    cfg = what_if(cfg, sorted(set(sensors or ()) - set(cfg["sensors"])), (n_baseline, n_test))
+    cfg = what_if(cfg, add_sensors, (n_baseline, n_test))
     cfg["damage"] = {**cfg["damage"], "length": LENGTH}
     states = _states(physics.passage_setup(cfg))[1:]
     found = case_bounds(cfg, [st.centres for st in states], [SEVERITY])
@@ -114,17 +116,17 @@ def more_passages(seeds: int = 10, n_baseline: int = 40, n_test: int = 20) -> li
     return state_rows(results, seeds, label, bounds(n_baseline, n_test))
 
 
-NEAR_SUPPORT_SENSORS = (2.5, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 47.5)
-"""The default study's sensors and one more 2.5 m from each support."""
+NEAR_SUPPORT_SENSORS = (2.5, 47.5)
+"""Added to the default study's sensors: one 2.5 m from each support."""
 
 
 def more_sensors(seeds: int = 10) -> list[dict]:
     """Every state over the same seeds and passages with a sensor 2.5 m from each support
     added: the zone-count rates beside the rows, since more sensors also give the noise more
     room to look like a zone."""
-    results = [one_seed(2024 + s, sensors=NEAR_SUPPORT_SENSORS) for s in range(seeds)]
+    results = [one_seed(2024 + s, add_sensors=NEAR_SUPPORT_SENSORS) for s in range(seeds)]
     label = ", sensors also at 2.5 and 47.5 m"
-    rows = state_rows(results, seeds, label, bounds(sensors=NEAR_SUPPORT_SENSORS))
+    rows = state_rows(results, seeds, label, bounds(add_sensors=NEAR_SUPPORT_SENSORS))
     return rows + zone_count_rows(results, label)
 
 
@@ -137,7 +139,6 @@ def state_rows(results: list, seeds: int, label: str = "", bound: dict | None = 
     from vbishm.design import EXTENT_TOLERANCE
 
     states = results[0][0]["states"]
-    true_extent = SEVERITY / (1 - SEVERITY) * LENGTH
     rows = []
 
     def ok_zones(v, k):
@@ -146,7 +147,7 @@ def state_rows(results: list, seeds: int, label: str = "", bound: dict | None = 
         err = v["zone_error_deflection_m"][k, :n]
         ext = v["zone_extent_deflection_m"][k, :n]
         right = n == len(states[k].centres) and np.all(np.isfinite(err)) and np.all(err <= 1.5)
-        return bool(right and (n == 1 or np.all(np.abs(ext / true_extent - 1) <= EXTENT_TOLERANCE)))
+        return bool(right and (n == 1 or np.all(np.abs(ext / TRUE_EXTENT_M - 1) <= EXTENT_TOLERANCE)))
 
     for k, st in enumerate(states):
         if st.is_healthy:
@@ -256,7 +257,7 @@ def noise_free_rows(speeds: tuple[float, ...] = (10.0, QUASI_STATIC_SPEED)) -> l
         for case in NOISE_FREE_CASES:
             w = deflection([DamageZone(c, LENGTH, SEVERITY) for c in case])
             found = zn.fit(zn.Problem.of(w - healthy, healthy, g, x, base, 10), len(case))
-            extent = found.amplitudes * setup.bridge.flexural_rigidity / (SEVERITY / (1 - SEVERITY) * LENGTH)
+            extent = found.amplitudes * setup.bridge.flexural_rigidity / TRUE_EXTENT_M
             rows.append(
                 {
                     "section": "zones",
