@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 import pytest
-from test_workflow import (
+from helpers.workflow import (
     REPO,
     SNAKEMAKE_TIMEOUT,
     TINY,

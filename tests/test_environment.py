@@ -185,7 +185,7 @@ def test_a_study_with_weather_runs_and_carries_each_passages_temperature_to_dete
     import csv
 
     import netCDF4
-    from test_workflow import changed, make_workdir, snakemake
+    from helpers.workflow import changed, make_workdir, snakemake
 
     def weather(c):
         c["environment"] = {"temperature": {"mean": 8.0}}
@@ -230,7 +230,7 @@ def test_a_study_with_weather_runs_and_carries_each_passages_temperature_to_dete
 def test_a_bare_yaml_date_is_the_campaigns_iso_start(tmp_path):
     # YAML reads 2025-06-01 as a date: the plan takes it as the ISO text the user wrote
     import yaml
-    from test_workflow import TINY
+    from helpers.workflow import TINY
 
     from vbishm.plan import Plan
 
@@ -263,7 +263,7 @@ def test_a_simulated_timeline_charts_its_test_passages_in_time_order_with_the_da
 
     import netCDF4
     import xarray as xr
-    from test_workflow import changed, make_workdir, planned_jobs, snakemake
+    from helpers.workflow import changed, make_workdir, planned_jobs, snakemake
 
     def timeline(c):
         c["environment"] = {
@@ -318,7 +318,7 @@ def test_a_simulated_timeline_charts_its_test_passages_in_time_order_with_the_da
 
 def test_the_weather_is_a_grid_axis_of_a_detectability_map():
     import yaml
-    from test_workflow import TINY
+    from helpers.workflow import TINY
 
     from vbishm.plan import Plan
 

@@ -328,7 +328,7 @@ workflow = pytest.mark.workflow
 
 @pytest.fixture(scope="module")
 def field(tmp_path_factory):
-    from test_workflow import make_workdir, snakemake
+    from helpers.workflow import make_workdir, snakemake
 
     wd = make_workdir(tmp_path_factory.mktemp("field"), measured_config())
     write_campaign(wd / "data")
@@ -384,7 +384,7 @@ def append_record(wd: Path, state: str, order: str, at: int | None = None) -> No
     ],
 )
 def test_adding_a_record_runs_only_its_jobs(field, tmp_path, state, at, reruns):
-    from test_workflow import planned_jobs
+    from helpers.workflow import planned_jobs
 
     wd = tmp_path / "copy"
     shutil.copytree(field[0], wd, symlinks=True)
@@ -397,7 +397,7 @@ def test_adding_a_record_runs_only_its_jobs(field, tmp_path, state, at, reruns):
 
 
 def bad_workdir(tmp_path: Path, case: str) -> tuple[Path, int, str]:
-    from test_workflow import make_workdir
+    from helpers.workflow import make_workdir
 
     wd = make_workdir(tmp_path / "bad", measured_config())
     write_campaign(wd / "data")
@@ -408,7 +408,7 @@ def bad_workdir(tmp_path: Path, case: str) -> tuple[Path, int, str]:
 @workflow
 @pytest.mark.parametrize("case", list(CASES))
 def test_a_bad_record_fails_the_run_before_any_job(tmp_path, case):
-    from test_workflow import snakemake
+    from helpers.workflow import snakemake
 
     wd, row, file = bad_workdir(tmp_path, case)
     out = snakemake(wd, "-j1", check=False)
@@ -424,7 +424,7 @@ def test_an_exported_simulated_study_gives_the_same_features_and_detection(tmp_p
     every coefficient, deflection and detection variable equal to the bit."""
     import netCDF4
     import xarray as xr
-    from test_workflow import TINY, make_workdir, snakemake
+    from helpers.workflow import TINY, make_workdir, snakemake
 
     from vbishm.measured.export import export
 
@@ -545,7 +545,7 @@ def test_a_missing_or_nonsense_temperature_is_refused_naming_its_row(tmp_path, v
 @workflow
 def test_a_measured_study_with_temperatures_compensates_by_regression(tmp_path):
     import xarray as xr
-    from test_workflow import make_workdir, snakemake
+    from helpers.workflow import make_workdir, snakemake
 
     cfg = measured_config()
     cfg["detection"]["compensation"] = {"method": "regression"}
@@ -562,7 +562,7 @@ def test_a_measured_study_with_temperatures_compensates_by_regression(tmp_path):
 
 def run_exported(wd: Path) -> None:
     """Run the measured study that the export wrote to ``wd/exported`` (its manifest relative to ``wd``)."""
-    from test_workflow import snakemake
+    from helpers.workflow import snakemake
 
     study = yaml.safe_load((wd / "exported/config.yaml").read_text())
     study["measured"]["manifest"] = "exported/manifest.csv"
@@ -576,7 +576,7 @@ def test_an_exported_study_with_weather_gives_the_same_compensated_detection(tmp
     run as a measured study: the regression-compensated detection equal to the bit."""
     import netCDF4
     import xarray as xr
-    from test_workflow import changed, make_workdir, snakemake
+    from helpers.workflow import changed, make_workdir, snakemake
 
     from vbishm.measured.export import _passages, export
 
@@ -664,8 +664,8 @@ def test_an_exported_fleet_study_gives_the_same_conditioned_deflection(tmp_path)
     """A simulated fleet, exported (each passage's weigh-in-motion in the manifest's columns) and
     run as a measured study: its records conditioned on the same axles, the same answers."""
     import xarray as xr
+    from helpers.workflow import changed, make_workdir, snakemake
     from test_traffic import FLEET
-    from test_workflow import changed, make_workdir, snakemake
 
     from vbishm.measured.export import export
 

@@ -3,7 +3,7 @@
 from pathlib import Path
 
 import pytest
-from test_workflow import REPO, TINY, make_workdir, planned_jobs_of, snakemake
+from helpers.workflow import REPO, TINY, make_workdir, planned_jobs_of, snakemake
 
 from vbishm.layout import DEFLECTION, FEATURE, Bundle, bundles, passage_label
 from vbishm.plan import Plan

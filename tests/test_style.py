@@ -5,7 +5,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from test_workflow import run_bounded
+from helpers.workflow import run_bounded
 
 REPO = Path(__file__).resolve().parents[1]
 

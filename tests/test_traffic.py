@@ -304,7 +304,7 @@ def test_fleet_nonsense_is_refused_before_any_job_naming_the_key(tmp_path, chang
 
 def test_a_fleet_study_runs_and_each_passage_carries_its_vehicle_to_its_features(tmp_path):
     import netCDF4
-    from test_workflow import REPO, changed, make_workdir, snakemake
+    from helpers.workflow import REPO, changed, make_workdir, snakemake
 
     from vbishm.files.state_store import read_store
 

@@ -14,74 +14,24 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-
-REPO = Path(__file__).resolve().parents[1]
-TINY = yaml.safe_load((REPO / "tests/data/tiny.yaml").read_text())
-# one job a passage, for the tests that follow single passages' jobs, logs and reruns (the
-# studies fixture, which the healing and rerun tests copy); the others run TINY's default
-# layout, a state's passages a job, as a user's study does (15 jobs fewer, 5 of its 22 CPU-s)
-PER_PASSAGE = {**TINY, "passages_per_job": 1}
+from helpers.workflow import (  # noqa: F401 (the names other tests used to import from here)
+    PER_PASSAGE,
+    REPO,
+    SNAKEMAKE,
+    SNAKEMAKE_TIMEOUT,
+    TINY,
+    changed,
+    flip_used_bytes,
+    make_workdir,
+    planned_jobs,
+    planned_jobs_of,
+    run_bounded,
+    snakemake,
+    snakemake_command,
+    write_config,
+)
 
 pytestmark = pytest.mark.workflow
-
-
-def make_workdir(path: Path, cfg: dict) -> Path:
-    """A copy of this checkout (Snakefile, profiles, workflow) with ``cfg`` as its config,
-    so that Snakemake runs there exactly as a user runs it: ``snakemake -j2`` in the folder."""
-    path.mkdir(parents=True, exist_ok=True)
-    shutil.copy2(REPO / "Snakefile", path / "Snakefile")
-    ignore = shutil.ignore_patterns("__pycache__", "*.corrupt")
-    for folder in ("profiles", "workflow"):
-        shutil.copytree(REPO / folder, path / folder, ignore=ignore, dirs_exist_ok=True)
-    (path / "config").mkdir(exist_ok=True)
-    write_config(path, cfg)
-    return path
-
-
-def write_config(path: Path, cfg: dict) -> None:
-    (path / "config" / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
-
-
-SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
-
-
-def snakemake_command(workdir: Path, *args: str) -> list[str]:
-    """What a user types in the study's folder: ``snakemake <args>`` (the profile does the rest)."""
-    return [SNAKEMAKE, *args]
-
-
-# s: the longest a test's Snakemake may take (the tiny study runs in about 20 s, a SLURM run of
-# it in a few minutes); a run that hangs (a status query that never answers) fails with this
-SNAKEMAKE_TIMEOUT = 600.0
-
-
-def run_bounded(cmd: list[str], what: str, timeout: float, **kw) -> subprocess.CompletedProcess:
-    """``subprocess.run`` in a session of its own: past ``timeout`` the whole process group
-    (Snakemake and its jobs) is killed and the test fails, saying what it waited for."""
-    proc = subprocess.Popen(
-        cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True, **kw
-    )
-    try:
-        stdout, stderr = proc.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        stdout, stderr = proc.communicate()
-        raise AssertionError(
-            f"{what} did not finish within {timeout:g} s and was killed:\n{stdout[-3000:]}\n{stderr[-5000:]}"
-        ) from None
-    return subprocess.CompletedProcess(cmd, proc.returncode, stdout, stderr)
-
-
-def snakemake(
-    workdir: Path, *args: str, check: bool = True, env=None, timeout: float = SNAKEMAKE_TIMEOUT
-) -> subprocess.CompletedProcess:
-    what = f"snakemake {' '.join(args)} in {workdir}"
-    out = run_bounded(snakemake_command(workdir, *args), what, timeout, cwd=workdir, env=env)
-    if check and out.returncode != 0:
-        raise AssertionError(
-            f"snakemake {' '.join(args)} failed:\n{out.stdout[-3000:]}\n{out.stderr[-5000:]}"
-        )
-    return out
 
 
 def test_a_run_that_hangs_fails_within_its_timeout_with_a_message(tmp_path):
@@ -103,25 +53,6 @@ def test_a_run_that_hangs_fails_within_its_timeout_with_a_message(tmp_path):
         time.sleep(0.1)
     else:
         raise AssertionError(f"the hanging job's child {pid} is still running")
-
-
-def planned_jobs(workdir: Path) -> dict[str, int]:
-    """Rule -> job count of a dry run ({} when nothing is to be done)."""
-    out = snakemake(workdir, "-n")
-    return planned_jobs_of(out.stdout + out.stderr)
-
-
-def planned_jobs_of(text: str) -> dict[str, int]:
-    """Rule -> job count of a dry run's printed job stats."""
-    counts: dict[str, int] = {}
-    if "Job stats:" not in text:
-        return counts
-    table = text.split("Job stats:")[1].split("\n\n")[0]
-    for line in table.splitlines()[3:]:
-        parts = line.split()
-        if len(parts) == 2 and parts[0] != "total":
-            counts[parts[0]] = int(parts[1])
-    return counts
 
 
 def netcdf_arrays(root: Path) -> dict[str, dict[str, np.ndarray]]:
@@ -395,12 +326,6 @@ def copy_of(studies, tmp_path):
         return wd
 
     return copy
-
-
-def changed(cfg_change, base: dict = TINY):
-    cfg = yaml.safe_load(yaml.safe_dump(base))
-    cfg_change(cfg)
-    return cfg
 
 
 def test_reordering_config_keys_reruns_nothing(copy_of):
@@ -852,14 +777,6 @@ def test_editing_a_module_reruns_exactly_the_jobs_whose_scripts_import_it(copy_o
     with open(wd / module, "a") as fh:
         fh.write("\n# an edit\n")
     assert planned_jobs(wd) == expected, (module, forced)
-
-
-def flip_used_bytes(path: Path, n: int = 40, seed: int = 0) -> None:
-    data = bytearray(path.read_bytes())
-    used = np.flatnonzero(np.frombuffer(bytes(data), dtype=np.uint8))
-    for pos in np.random.default_rng(seed).choice(used, size=n, replace=False):
-        data[pos] ^= 0xFF
-    path.write_bytes(bytes(data))
 
 
 def test_corrupt_feature_file_is_named_and_regenerated(copy_of, studies):

@@ -137,6 +137,7 @@ def check_study(cfg: Mapping[str, Any], results: str, workflow) -> Any:
         raise StudyError(f"Invalid config: {exc}") from None
     main = getattr(workflow, "is_main_process", True)
     if main:
+        check_report_target(cfg, sys.argv[1:])
         if runs_jobs(sys.argv[1:]):
             # a dry run (or a lint, a report) takes no lock: it holds nothing and removes nothing
             hold_study(cfg["study"])
@@ -319,11 +320,91 @@ def remove_stale_locks() -> None:
     _say("Note: removed the locks of an earlier run that ended without releasing them.")
 
 
-def headline(results: str) -> str:
-    """What a finished run tells the user: where the results are, and the answer per state."""
+CONFIG_OPTIONS = ("--configfile", "--configfiles", "--config", "-C")
+"""Snakemake's options that choose the config: a report made without the run's own is another
+study's (the default config's, or the run's without its ``--config`` edits)."""
+
+
+def config_arguments(argv: list[str]) -> list[str]:
+    """The config options of Snakemake's command line ``argv`` with their values, as typed."""
+    out: list[str] = []
+    taking = False
+    for arg in argv:
+        if arg == "--":
+            break
+        if arg.split("=")[0] in CONFIG_OPTIONS:
+            out.append(arg)
+            taking = arg in CONFIG_OPTIONS  # "--config=k=v" carries its one value
+        elif arg.startswith("-"):
+            taking = False
+        elif taking:
+            out.append(arg)
+    return out
+
+
+def report_command(results: str, argv: list[str]) -> str:
+    """The command that writes the report of the study a run with command line ``argv`` made:
+    ``snakemake --report <results>/report.html`` with that run's config options."""
+    import shlex
+
+    return shlex.join(["snakemake", "--report", f"{results}/report.html", *config_arguments(argv)])
+
+
+def check_report_target(cfg: Mapping[str, Any], argv: list[str]) -> None:
+    """Refuse ``--report`` into another study's results folder: the report is always the
+    config's own study's, so a report path inside ``results/<other>/`` would put another study's
+    page (the default config's, typically, with ``--configfile`` left out) into that folder."""
+    target = None
+    for i, arg in enumerate(argv):
+        if arg == "--":
+            break
+        if arg == "--report":
+            following = argv[i + 1] if i + 1 < len(argv) else ""
+            target = following if following and not following.startswith("-") else "report.html"
+        elif arg.startswith("--report="):
+            target = arg.split("=", 1)[1]
+    if target is None:
+        return
+    root = Path("results").resolve()
+    try:
+        parts = Path(target).resolve().relative_to(root).parts
+    except ValueError:
+        return  # outside results/: the user's own place for it
+    if len(parts) < 2 or parts[0] == cfg["study"]:
+        return
+    other = parts[0]
+    made_by = _made_by(root / other / RECORD)
+    hint = (
+        f" results/{other}/ was made by {' '.join(made_by)}: snakemake --report {target} "
+        + " ".join(f"--configfile {f}" for f in made_by)
+        if made_by
+        else f" Add the --configfile of study {other}."
+    )
+    raise StudyError(
+        f"--report {target} is inside results/{other}/, but this run's config is study "
+        f"{cfg['study']!r}'s: the page would be study {cfg['study']}'s report in study {other}'s "
+        f"folder.{hint}"
+    )
+
+
+def _made_by(record: Path) -> list[str]:
+    """The config files a results folder's run record names (none where it has none)."""
+    import yaml
+
+    try:
+        files = (yaml.safe_load(record.read_text()) or {}).get("config_files") or []
+    except (OSError, yaml.YAMLError, AttributeError):
+        return []
+    return [str(f) for f in files] if isinstance(files, list) else []
+
+
+def headline(results: str, argv: list[str] | None = None) -> str:
+    """What a finished run tells the user: where the results are, the command that writes this
+    study's report (with the run's own config options, ``argv`` its command line), and the
+    answer per state."""
     summary = Path(results) / "summary.csv"
     lines = [f"Results in {results}/: summary.csv, detection.nc, figures/*.png"]
-    lines.append(f"  report: snakemake --report {results}/report.html")
+    lines.append(f"  report: {report_command(results, sys.argv[1:] if argv is None else argv)}")
     if not summary.exists():
         return "\n".join(lines)
     rows = _checked_rows(summary, lines)

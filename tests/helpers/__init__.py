@@ -1,0 +1,1 @@
+"""Helpers and fixtures the test files share (no test file imports another)."""

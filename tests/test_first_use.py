@@ -1,0 +1,57 @@
+"""What a new user meets first: the report command the run prints, a summary any CSV reader
+reads, and a misspelt key's message that fits on a screen."""
+
+import re
+import shlex
+
+import pytest
+import yaml
+from helpers.workflow import TINY, make_workdir, snakemake
+
+pytestmark = pytest.mark.workflow
+
+
+@pytest.fixture(scope="module")
+def two_studies(tmp_path_factory):
+    """A checkout whose default config is one study ("default") and a second config file
+    (config/mystudy.yaml) another, the second run as a user runs it; returns its folder and
+    the run's output."""
+    wd = make_workdir(tmp_path_factory.mktemp("mine"), {**TINY, "study": "default"})
+    mine = {**TINY, "study": "mystudy", "observations": {**TINY["observations"], "seed": 11}}
+    (wd / "config" / "mystudy.yaml").write_text(yaml.safe_dump(mine, sort_keys=False))
+    run = snakemake(wd, "-j2", "--configfile", "config/mystudy.yaml")
+    return wd, run.stdout + run.stderr
+
+
+def test_the_report_command_the_run_prints_writes_that_studys_report(two_studies):
+    wd, output = two_studies
+    hint = re.search(r"report: (snakemake --report .*)", output)
+    assert hint, output[-2000:]
+    command = shlex.split(hint.group(1))
+    assert "--configfile" in command and "config/mystudy.yaml" in command, command
+    snakemake(wd, *command[1:])
+    html = (wd / "results/mystudy/report.html").read_text()
+    assert "Study mystudy: the answer" in html
+    assert "Study default" not in html
+
+
+def test_a_report_into_another_studys_folder_is_refused_naming_both(two_studies):
+    wd, _ = two_studies
+    out = snakemake(wd, "--report", "results/mystudy/report.html", check=False, timeout=120)
+    assert out.returncode != 0
+    text = out.stdout + out.stderr
+    assert "mystudy" in text and "'default'" in text, text[-2000:]
+    assert "--configfile config/mystudy.yaml" in text, text[-2000:]
+    assert not (wd / "results/mystudy/report.html").exists() or "Study default" not in (
+        wd / "results/mystudy/report.html"
+    ).read_text()
+
+
+def test_the_default_studys_hint_needs_no_configfile(tmp_path):
+    from vbishm.guards import report_command
+
+    assert report_command("results/default", ["-j2"]) == "snakemake --report results/default/report.html"
+    assert report_command("results/x", ["-j2", "--configfile", "a b.yaml", "--config", "k=1", "-n"]) == (
+        "snakemake --report results/x/report.html --configfile 'a b.yaml' --config k=1"
+    )
+    assert report_command("results/x", ["--configfile=c.yaml", "all"]).endswith("--configfile=c.yaml")
