@@ -6,7 +6,7 @@
 
 ``docs/summaries/<study>/`` holds the data rows of the study's ``summary.csv`` files (and a
 measured study's ``monitoring.csv``) as the shipped study wrote them, at the same paths under
-``results/<study>/``, their provenance comments left out. Each block of a page (:data:`PAGES`) between
+``results/<study>/``, without their sidecars (``summary.json``: the provenance). Each block of a page (:data:`PAGES`) between
 ``<!-- findings:<name> ... -->`` and ``<!-- /findings:<name> -->`` is written here from them and
 from the study's config; the prose around a block carries no number of its own.
 ``tests/test_readme.py`` reruns the rendering against README.md, and against a fresh run's files
@@ -874,10 +874,10 @@ def rewrite(text: str, names: Sequence[str] | None = None) -> str:
 
 
 def copy(study: Study) -> None:
-    """Keep a fresh run's summaries, their provenance comments left out."""
+    """Keep a fresh run's summaries (their provenance is in the sidecars, left out here)."""
     for file in study.files:
         source = REPO / "results" / study.name / file
-        lines = [line for line in source.read_text().splitlines(keepends=True) if not line.startswith("#")]
+        lines = source.read_text().splitlines(keepends=True)
         target = SHIPPED / study.name / file
         target.parent.mkdir(parents=True, exist_ok=True)
         target.write_text("".join(lines))

@@ -3,6 +3,7 @@ reads, and a misspelt key's message that fits on a screen."""
 
 import re
 import shlex
+from pathlib import Path
 
 import pytest
 import yaml
@@ -42,9 +43,10 @@ def test_a_report_into_another_studys_folder_is_refused_naming_both(two_studies)
     text = out.stdout + out.stderr
     assert "mystudy" in text and "'default'" in text, text[-2000:]
     assert "--configfile config/mystudy.yaml" in text, text[-2000:]
-    assert not (wd / "results/mystudy/report.html").exists() or "Study default" not in (
-        wd / "results/mystudy/report.html"
-    ).read_text()
+    assert (
+        not (wd / "results/mystudy/report.html").exists()
+        or "Study default" not in (wd / "results/mystudy/report.html").read_text()
+    )
 
 
 def test_the_default_studys_hint_needs_no_configfile(tmp_path):
@@ -55,3 +57,57 @@ def test_the_default_studys_hint_needs_no_configfile(tmp_path):
         "snakemake --report results/x/report.html --configfile 'a b.yaml' --config k=1"
     )
     assert report_command("results/x", ["--configfile=c.yaml", "all"]).endswith("--configfile=c.yaml")
+
+
+def _shipped_and_fresh_summaries():
+    repo = Path(__file__).resolve().parents[1]
+    shipped = sorted((repo / "docs/summaries").rglob("summary.csv"))
+    fresh = sorted((repo / "results").glob("*/summary.csv"))
+    return shipped + fresh
+
+
+@pytest.mark.parametrize("path", _shipped_and_fresh_summaries(), ids=str)
+def test_any_csv_reader_reads_the_summary_as_it_is(path):
+    import csv
+
+    import pandas as pd
+
+    table = pd.read_csv(path)
+    with open(path, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert list(table.columns) == list(rows[0].keys())
+    assert len(table) == len(rows) > 0
+    assert list(table.columns[:2]) == ["case", "severity"]
+    # each family's answer first: the deflection family's rate and place before the ARIMA's
+    columns = list(table.columns)
+    assert columns.index("location_deflection_m") < columns.index("detection_rate")
+    assert columns.index("location_arima_robust_m") < columns.index("location_arima_sum_m")
+    assert not any(c.startswith("#") for c in columns)
+    assert table["case"].notna().all() and not table["case"].astype(str).str.startswith("#").any()
+    # beside every interval, what it leaves out
+    zoned = table[table["zones_deflection"] > 0]
+    assert zoned["intervals_leave_out"].notna().all()
+    assert zoned["intervals_leave_out"].astype(str).str.contains("the model's error").all()
+
+
+def test_the_tiny_studys_summary_reads_and_its_sidecar_says_what_made_it(two_studies):
+    import json
+
+    import pandas as pd
+
+    from vbishm.detection.summary import read_summary
+    from vbishm.files.store import CorruptFileError
+
+    wd, _ = two_studies
+    path = wd / "results/mystudy/summary.csv"
+    table = pd.read_csv(path)
+    assert list(table["case"]) == ["healthy", "D1"]
+    about = json.loads((wd / "results/mystudy/summary.json").read_text())
+    assert about["settings_sha256"] and about["threshold"].startswith("f at level")
+    # an edited number is caught through the sidecar
+    data = path.read_bytes()
+    path.write_bytes(data.replace(b"D1,0.4,", b"D1,0.5,", 1))
+    with pytest.raises(CorruptFileError, match="checksum in summary.json"):
+        read_summary(path)
+    path.write_bytes(data)
+    read_summary(path)

@@ -913,7 +913,9 @@ def test_another_studys_detection_file_is_refused_and_made_again(copy_of, studie
     makes the study again, captions included (the report page embeds the figures, whose
     metadata name the folder they were drawn in)."""
     wd = copy_of()
-    shutil.copy(other_seed / "results/tiny" / name, wd / "results/tiny" / name)
+    # a table comes with its sidecar (summary.json), which holds its digest and settings
+    for copied in {name, name.replace(".csv", ".json")}:
+        shutil.copy(other_seed / "results/tiny" / copied, wd / "results/tiny" / copied)
     found = scrub(wd)  # the scrub says so too, from the study's run record
     listed = f"results/tiny/{name}: not this study's file"
     assert found.returncode == 1 and listed in found.stdout, found.stdout
@@ -1000,9 +1002,7 @@ def test_a_damaged_output_is_named_moved_aside_and_made_again(copy_of, studies, 
     assert_same_arrays(netcdf_arrays(studies["2"] / "results"), netcdf_arrays(wd / "results"))
     for table in ("summary.csv", "order_selection.csv"):
         fresh, clean = ((root / "results/tiny" / table).read_text() for root in (wd, studies["2"]))
-        own = ("# made by", "# content_sha256")  # the run's provenance, and the digest over it
-        keep = [line for line in fresh.splitlines() if not line.startswith(own)]
-        assert keep == [line for line in clean.splitlines() if not line.startswith(own)], table
+        assert fresh == clean, table
     assert planned_jobs(wd) == {}, "the healed study is not complete"
 
 

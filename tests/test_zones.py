@@ -106,6 +106,13 @@ def test_noise_free_changes_give_the_right_zones_within_the_grid_step(zones):
     expected = np.array([s / (1 - s) * length for _, length, s in zones])
     # the short-zone form at the nearest candidate against the zone's own integral
     assert np.all(np.abs(extents / expected - 1) < 0.1), (extents, expected)
+    # every bootstrap draw is the same fit here, yet no interval is narrower than the grid:
+    # each centre's holds the true one, which lies anywhere between two candidates
+    step = X[1] - X[0]
+    lo, hi = found.centre_interval.T
+    assert np.all(hi - lo >= step - 1e-9) and np.all((lo <= true) & (true <= hi)), (lo, hi, true)
+    a_lo, a_hi = found.amplitude_interval.T
+    assert np.all(a_hi > a_lo), "an extent's interval of no width"
 
 
 def test_no_change_and_no_evidence_give_no_zone():
@@ -211,7 +218,7 @@ def test_95_percent_intervals_cover_the_truth_at_their_rate(zones, reps):
             continue
         for k, (c, length, s) in enumerate(zones):
             lo, hi = found.centre_interval[k]
-            covered["centre"] += lo - 0.125 <= c <= hi + 0.125  # the centres live on a 0.25 m grid
+            covered["centre"] += lo <= c <= hi
             lo, hi = found.amplitude_interval[k] * EI
             covered["extent"] += lo <= s / (1 - s) * length <= hi
             total += 1

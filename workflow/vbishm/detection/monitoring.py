@@ -272,22 +272,20 @@ def dataset(charts: dict[str, tuple[Chart, Sequence[float]]], records: Sequence[
 
 
 def write_summary(rows: Sequence[dict[str, Any]], level: float, rule: AlarmRule, path) -> None:
-    """monitoring.csv: one row per family and sensor; a header comment says what is noise."""
+    """monitoring.csv: one row per family and sensor; its sidecar (monitoring.json) says what is noise."""
     import csv
 
     from ..files.store import writing_table
 
     p = 1 - level
-    with writing_table(path) as fh:
-        fh.write(
-            f"# a healthy record exceeds the threshold with probability {p:.3g} (level {level:g}): "
-            f"expected_by_noise of the records do; noise_p_value is P(at least this many)\n"
-        )
-        fh.write(
-            f"# ALARM: at least {rule.exceedances} of the last {rule.window} records exceed; "
-            f"for independent healthy records P = {alarm_probability(p, rule):.3g} per window\n"
-        )
-        fh.write("# first_exceedance and first_alarm: index of the unknown record (in order); -1 none\n")
+    about = {
+        "noise": f"a healthy record exceeds the threshold with probability {p:.3g} (level {level:g}): "
+        "expected_by_noise of the records do; noise_p_value is P(at least this many)",
+        "alarm": f"ALARM: at least {rule.exceedances} of the last {rule.window} records exceed; "
+        f"for independent healthy records P = {alarm_probability(p, rule):.3g} per window",
+        "index": "first_exceedance and first_alarm: index of the unknown record (in order); -1 none",
+    }
+    with writing_table(path, about) as fh:
         writer = csv.DictWriter(
             fh, fieldnames=[*SUMMARY_COLUMNS, *(k for k in ONSET_COLUMNS if rows and k in rows[0])]
         )

@@ -5,59 +5,72 @@ from __future__ import annotations
 import csv
 import json
 import os
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..files.identity import SETTINGS_MARK, dataset_settings, settings_mismatch, table_settings
-from ..files.store import CorruptFileError, read_table, writing_table
+from ..files.identity import SETTINGS_KEY, dataset_settings, settings_mismatch
+from ..files.store import CorruptFileError, read_table, table_about, writing_table
 from ..states import existence_sensor, healthy_row
 
-SUMMARY_COLUMNS = (
-    "case",
-    "severity",
-    "damaged_length_m",
-    "reference",
-    "sensor_x",
-    "n_valid",
-    "threshold",
-    "detection_rate",
-    "false_alarm_rate",
-    "auc",
-    "damage_index",
-    "estimated_location_m",
-    "location_error_m",
-    "estimated_location_ratio_m",
-    "location_ratio_error_m",
-    "severity_spearman_rho",
-    "best_auc",
-    "best_auc_sensor_x",
-    "location_arima_sum_m",
-    "location_error_arima_sum_m",
-    "location_arima_robust_m",
-    "location_error_arima_robust_m",
-    "location_spread_arima_robust_m",
-    "arima_outlier_passages",
+STATE_COLUMNS = ("case", "severity", "damaged_length_m", "true_extent_m", "zones_true")
+"""What the state is: its case and severity, the girder length that loses stiffness (whole
+elements), the true extent s / (1 - s) L_d and the true number of zones."""
+DEFLECTION_ANSWER = (
     "detection_rate_deflection",
     "false_alarm_rate_deflection",
     "auc_deflection",
+    "established_deflection",
     "location_deflection_m",
     "location_error_deflection_m",
+    "extent_deflection_m",
+    "zones_deflection",
+)
+"""The deflection family's answer: is there damage, where, how large (its zones follow)."""
+DEFLECTION_MORE = (
+    "intervals_leave_out",
     "location_spread_deflection_m",
     "within_2_5m_deflection",
-    "extent_deflection_m",
-    "true_extent_m",
     "severity_spearman_deflection",
     "locatable_deflection",
-    "established_deflection",
-    "zones_deflection",
-    "zones_true",
     "zones_missed_deflection",
     "zones_false_deflection",
     "zones_right_deflection",
     "not_located_deflection",
 )
+ARIMA_ANSWER = (
+    "sensor_x",
+    "detection_rate",
+    "false_alarm_rate",
+    "auc",
+    "location_arima_robust_m",
+    "location_error_arima_robust_m",
+    "location_spread_arima_robust_m",
+)
+"""The ARIMA family's answer at the existence sensor ``sensor_x``, located by the robust rule
+(each sensor's median D^2 over its own healthy median), the one the report's table and the
+verdict use."""
+ARIMA_MORE = (
+    "location_arima_sum_m",
+    "location_error_arima_sum_m",
+    "arima_outlier_passages",
+    "location_arima_ratio_m",
+    "location_error_arima_ratio_m",
+    "damage_index",
+    "severity_spearman_rho",
+    "best_auc",
+    "best_auc_sensor_x",
+    "threshold",
+    "n_valid",
+    "reference",
+)
+"""The ARIMA family's other rules and numbers: the paper's rule (``location_arima_sum_m``, the
+sensor of the largest summed D^2), the same over each sensor's healthy index (``_ratio``), the
+damage index (sum of D^2), its Spearman rho against severity, the best sensor by AUC, the
+threshold, the valid passages and the reference protocol."""
+SUMMARY_COLUMNS = (*STATE_COLUMNS, *DEFLECTION_ANSWER, *DEFLECTION_MORE, *ARIMA_ANSWER, *ARIMA_MORE)
+"""Every study's columns, less the zones' (after ``zones_deflection``), the weather's and the
+fleet's (at the end); docs/reference.md has them in one table."""
 ZONE_COLUMNS = (
     "centre",
     "centre_low",
@@ -69,11 +82,32 @@ ZONE_COLUMNS = (
     "error",
 )
 """Each zone's columns in summary.csv, ``zone<k>_<name>_m`` for k = 1 .. detection.zones.max."""
-PER_STATE = [
-    c
-    for c in SUMMARY_COLUMNS[SUMMARY_COLUMNS.index("location_arima_sum_m") :]
-    if c not in ("false_alarm_rate_deflection", "not_located_deflection")
-]
+PER_STATE = (
+    "location_deflection_m",
+    "location_error_deflection_m",
+    "extent_deflection_m",
+    "zones_deflection",
+    "true_extent_m",
+    "zones_true",
+    "detection_rate_deflection",
+    "auc_deflection",
+    "established_deflection",
+    "location_spread_deflection_m",
+    "within_2_5m_deflection",
+    "severity_spearman_deflection",
+    "locatable_deflection",
+    "zones_missed_deflection",
+    "zones_false_deflection",
+    "zones_right_deflection",
+    "location_arima_robust_m",
+    "location_error_arima_robust_m",
+    "location_spread_arima_robust_m",
+    "location_arima_sum_m",
+    "location_error_arima_sum_m",
+    "arima_outlier_passages",
+)
+"""The columns read as they are from detection.nc's variables of the same name (NaN for a family
+the study did not run)."""
 
 
 def zone_columns(ds) -> list[str]:
@@ -183,6 +217,22 @@ def not_located(ds, k: int) -> str:
     return "no template with a positive extent fits the change"
 
 
+ONE_ROAD_LEFT_OUT = "the study's one road and the model's error (the interval resamples passages)"
+OTHER_LEFT_OUT = "the model's error and what every passage shares (the interval resamples passages)"
+
+
+def intervals_leave_out(ds) -> str:
+    """What the zones' 95 % intervals cannot see, said beside each of them: they resample the
+    state's passages, so what every passage shares is not in them; a simulated study with one road
+    (``roughness.per_passage: false``) shares its road, whose effect on the damaged deck's dynamics
+    is the same in every passage, and every study the model's own error (docs/findings.md
+    measures how often the intervals cover the truth end to end)."""
+    one_road = ds.attrs.get("physics.roughness.per_passage")
+    if one_road is not None and not int(one_road):
+        return ONE_ROAD_LEFT_OUT
+    return OTHER_LEFT_OUT
+
+
 def summary_rows(ds) -> list[dict[str, Any]]:
     """One row per state at the existence sensor (plus its best sensor by AUC)."""
     s = existence_sensor(ds)
@@ -205,10 +255,8 @@ def summary_rows(ds) -> list[dict[str, Any]]:
                 "false_alarm_rate": healthy_rate,
                 "auc": float(auc[s]),
                 "damage_index": float(ds.damage_index.values[k, s]),
-                "estimated_location_m": float(ds.estimated_location.values[k]),
-                "location_error_m": float(ds.location_error.values[k]),
-                "estimated_location_ratio_m": float(ds.estimated_location_ratio.values[k]),
-                "location_ratio_error_m": float(ds.location_ratio_error.values[k]),
+                "location_arima_ratio_m": float(ds.estimated_location_ratio.values[k]),
+                "location_error_arima_ratio_m": float(ds.location_ratio_error.values[k]),
                 "severity_spearman_rho": float(ds.severity_spearman.values[k, s]),
                 "best_auc": float(auc[best]),
                 "best_auc_sensor_x": float(ds.sensor_x.values[best]),
@@ -233,6 +281,8 @@ def _method_columns(ds, k: int, h: int) -> dict[str, Any]:
     rate = ds["detection_rate_deflection"].values[h] if "detection_rate_deflection" in ds else float("nan")
     out["false_alarm_rate_deflection"] = float(rate)
     out["not_located_deflection"] = not_located(ds, k)
+    located = float(out.get("zones_deflection", 0)) > 0  # NaN: the family did not run
+    out["intervals_leave_out"] = intervals_leave_out(ds) if located else ""
     for column in zone_columns(ds):
         zone, name = column.removeprefix("zone").removesuffix("_m").split("_", 1)
         out[column] = float(ds[_zone_source(name)].values[k, int(zone) - 1])
@@ -243,46 +293,59 @@ def _text(value) -> str:
     return str(value.tolist() if hasattr(value, "tolist") else value)
 
 
+def summary_about(ds) -> dict[str, Any]:
+    """What summary.csv's sidecar (summary.json) says of the table: its protocol and threshold,
+    failed fits and notes, the settings (and their digest, which its readers check), who made it."""
+    about: dict[str, Any] = {
+        "reference": ds.attrs["reference_protocol"],
+        "threshold": f"{ds.attrs['threshold_method']} at level {ds.attrs['threshold_level']}",
+        "failed_fits_excluded": {
+            "test": int(ds.attrs["failed_test_fits"]),
+            "baseline": int(ds.attrs["failed_baseline_fits"]),
+        },
+        "notes": ds.attrs.get("notes", "none"),
+        "shared_passages_excluded": ds.attrs.get("shared_passages_excluded", "none"),
+    }
+    excluded = ds.attrs.get("excluded_records", [])
+    about["excluded_records"] = list(json.loads(excluded) if isinstance(excluded, str) else excluded)
+    for group in ("physics", "features", "observations", "detection"):
+        about[group] = {
+            k.removeprefix(group + "."): _plain(v) for k, v in ds.attrs.items() if k.startswith(group + ".")
+        }
+    about[SETTINGS_KEY] = dataset_settings(ds)
+    about["made_by"] = (
+        f"vbishm {ds.attrs.get('vbishm.version', '?')} (git {ds.attrs.get('vbishm.git_commit', '?')})"
+    )
+    about["columns"] = "docs/reference.md#summarycsv"
+    return about
+
+
+def _plain(value) -> Any:
+    value = value.tolist() if hasattr(value, "tolist") else value
+    return value if isinstance(value, str | int | float | list | bool) or value is None else str(value)
+
+
+def summary_columns(ds) -> list[str]:
+    """summary.csv's header: the state, each family's answer first (the deflection family's with
+    its zones), then the rest of each family, the weather's and the fleet's columns."""
+    return [
+        *STATE_COLUMNS,
+        *DEFLECTION_ANSWER,
+        *zone_columns(ds),
+        *DEFLECTION_MORE,
+        *ARIMA_ANSWER,
+        *ARIMA_MORE,
+        *weather_columns(ds),
+        *traffic_columns(ds),
+    ]
+
+
 def write_summary(ds, path: str | os.PathLike) -> None:
-    """The per-state summary CSV; a header comment states protocol and failed fits."""
+    """The per-state summary: a plain CSV (no comment line: any reader reads it as it is) and its
+    sidecar summary.json (:func:`summary_about`)."""
     rows = summary_rows(ds)
-    with writing_table(path) as fh:
-        # comment lines stay free of the separator, so any CSV reader that skips '#' works
-        fh.write(f"# reference: {ds.attrs['reference_protocol']}\n".replace(",", ";"))
-        fh.write(
-            f"# threshold: {ds.attrs['threshold_method']} at level {ds.attrs['threshold_level']}; "
-            f"failed fits excluded: {ds.attrs['failed_test_fits']} test and "
-            f"{ds.attrs['failed_baseline_fits']} baseline\n"
-        )
-        if ds.attrs.get("notes", "none") != "none":
-            fh.write(f"# notes: {ds.attrs['notes']}\n".replace(",", ";"))
-        if ds.attrs.get("shared_passages_excluded", "none") != "none":
-            shared = ds.attrs["shared_passages_excluded"]
-            fh.write(
-                f"# left out of the ARIMA family (another vehicle on the bridge): {shared}\n".replace(
-                    ",", ";"
-                )
-            )
-        excluded = ds.attrs.get("excluded_records", [])
-        for text in json.loads(excluded) if isinstance(excluded, str) else excluded:
-            fh.write(f"# excluded record: {text}\n".replace(",", ";"))
-        for group in ("physics", "features", "observations", "detection"):
-            items = [
-                f"{k.removeprefix(group + '.')}={_text(v)}"
-                for k, v in ds.attrs.items()
-                if k.startswith(group + ".")
-            ]
-            if items:
-                fh.write(f"# {group}: " + "; ".join(items).replace(",", " ") + "\n")
-        fh.write(f"{SETTINGS_MARK}{dataset_settings(ds)}\n")  # its readers check it is the study's
-        fh.write(
-            f"# made by vbishm {ds.attrs.get('vbishm.version', '?')} "
-            f"(git {ds.attrs.get('vbishm.git_commit', '?')}); damaged_length_m is the girder length "
-            "that loses stiffness (whole elements)\n"
-        )
-        writer = csv.DictWriter(
-            fh, fieldnames=[*SUMMARY_COLUMNS, *zone_columns(ds), *weather_columns(ds), *traffic_columns(ds)]
-        )
+    with writing_table(path, summary_about(ds)) as fh:
+        writer = csv.DictWriter(fh, fieldnames=summary_columns(ds))
         writer.writeheader()
         for row in rows:
             writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
@@ -292,11 +355,11 @@ def read_summary(
     path: str | os.PathLike, sealed: bool = True, settings: str | None = None
 ) -> list[dict[str, str]]:
     """The rows of a summary CSV written by :func:`write_summary` (or by the monitoring), checked
-    against its digest line (``sealed``: a copy kept without its comments has none) and, with
+    against its sidecar's digest (``sealed``: a copy kept under docs/ has no sidecar) and, with
     ``settings``, that its detection was made with the settings of that digest (the study's)."""
     rows = read_table(path, sealed=sealed)
     if settings is not None:
-        found = table_settings(Path(path).read_text(encoding="utf-8"))
+        found = table_about(path).get(SETTINGS_KEY)
         if why := settings_mismatch(found, settings):
             raise CorruptFileError(path, why)
     return rows

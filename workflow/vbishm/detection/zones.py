@@ -328,7 +328,34 @@ def bootstrap(
             centres[d], amplitudes[d] = f.centres, f.amplitudes
     tail = 100 * (1 - confidence) / 2
     q = [tail, 100 - tail]
-    return np.nanpercentile(centres, q, axis=0).T, np.nanpercentile(amplitudes, q, axis=0).T
+    centre_iv = np.nanpercentile(centres, q, axis=0).T
+    amplitude_iv = np.nanpercentile(amplitudes, q, axis=0).T
+    return resolution_floor(p, fitted, centre_iv, amplitude_iv)
+
+
+def resolution_floor(
+    p: Problem, fitted: Fit, centre_iv: np.ndarray, amplitude_iv: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Intervals (zone, 2) no narrower than the fit can resolve: the centres lie on the
+    candidates' grid, so a true centre between two candidates is half a step from the one
+    fitted, and each centre's interval holds at least ``centre +- step / 2``; each amplitude's
+    holds the amplitudes refitted with that zone half a step either way (interpolated halfway to
+    the refit at the next candidate, the other zones kept). Where the bootstrap's noise draws
+    all return the same candidate (a large change), its percentile interval has no width at
+    all, which no grid of finite step can claim."""
+    centre_iv, amplitude_iv = centre_iv.copy(), amplitude_iv.copy()
+    step = float(np.min(np.diff(p.x))) if p.x.size > 1 else 0.0
+    for j, c in enumerate(fitted.centres):
+        centre_iv[j] = [min(centre_iv[j, 0], c - step / 2), max(centre_iv[j, 1], c + step / 2)]
+        a = fitted.amplitudes[j]
+        near = [a]
+        for shift in (-1, 1):
+            i = fitted.index[j] + shift
+            if 0 <= i < p.x.size:
+                chosen = [*fitted.index[:j], i, *fitted.index[j + 1 :]]
+                near.append((a + _solve(p, p.b, chosen)[0][1 + j]) / 2)
+        amplitude_iv[j] = [min(amplitude_iv[j, 0], *near), max(amplitude_iv[j, 1], *near)]
+    return centre_iv, amplitude_iv
 
 
 MODEL_FLOOR = 1e-4

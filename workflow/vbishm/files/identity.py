@@ -30,8 +30,8 @@ SETTINGS_GROUPS = ("physics", "features", "observations", "detection", "source",
 """The flattened attributes (``<group>.<key>``, or the group alone) that say what an aggregate
 was made from: the upstream settings of its cell and its detection settings."""
 
-SETTINGS_MARK = "# settings_sha256: "
-"""A summary table's comment line with the digest of the settings its detection file has."""
+SETTINGS_KEY = "settings_sha256"
+"""The key of a summary table's sidecar (summary.json) that holds its detection file's settings digest."""
 
 
 def identity_mismatch(path: str | os.PathLike, attrs: Mapping[str, Any]) -> str:
@@ -94,11 +94,3 @@ def settings_mismatch(found: str | None, expected: str) -> str:
         f"not this study's file: made with settings {found}, this study's are {expected} "
         "(another study's file, or one copied in from elsewhere)"
     )
-
-
-def table_settings(text: str) -> str | None:
-    """The settings digest a summary table's comment line gives (None: it has none)."""
-    for line in text.splitlines():
-        if line.startswith(SETTINGS_MARK):
-            return line.removeprefix(SETTINGS_MARK).strip()
-    return None

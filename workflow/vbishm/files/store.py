@@ -291,12 +291,8 @@ def read_all(*readers: Callable[[], Any]) -> list[Any]:
     return out
 
 
-TABLE_DIGEST = "# content_sha256: "
-"""The last line of every CSV table a job writes: the SHA-256 of every byte before it."""
-
-
 @contextmanager
-def writing_sealed(path: str | os.PathLike, mark: str = TABLE_DIGEST) -> Iterator[Any]:
+def writing_sealed(path: str | os.PathLike, mark: str) -> Iterator[Any]:
     """A text file at ``path``: written aside, sealed with a last line ``mark`` + the SHA-256 of
     every byte before it, then renamed in."""
     import hashlib
@@ -309,9 +305,60 @@ def writing_sealed(path: str | os.PathLike, mark: str = TABLE_DIGEST) -> Iterato
             fh.write(f"{mark}{digest}\n")
 
 
-def writing_table(path: str | os.PathLike):
-    """A text file for a CSV table at ``path``, sealed with its ``# content_sha256:`` line."""
-    return writing_sealed(path, TABLE_DIGEST)
+SIDECAR = ".json"
+"""A CSV table's sidecar, ``<name>.json`` beside it: what made the table (its provenance, the
+settings digest its readers check) and the SHA-256 of the table's bytes with the rest of the
+sidecar, so that the table itself is plain CSV that any reader reads as it is."""
+
+
+def sidecar_path(path: str | os.PathLike) -> Path:
+    """Where the sidecar of the table at ``path`` lies (``summary.csv`` -> ``summary.json``)."""
+    return Path(path).with_suffix(SIDECAR)
+
+
+def _table_digest(data: bytes, about: Mapping[str, Any]) -> str:
+    import hashlib
+
+    canonical = json.dumps(about, sort_keys=True, ensure_ascii=True).encode()
+    return hashlib.sha256(data + b"\0" + canonical).hexdigest()
+
+
+@contextmanager
+def writing_table(path: str | os.PathLike, about: Mapping[str, Any] | None = None) -> Iterator[Any]:
+    """A text file for a plain CSV table at ``path`` (no comment lines), and its sidecar
+    (:func:`sidecar_path`) with ``about`` and the digest of both, each written aside and renamed
+    in: the table first, so that a crash between the two leaves a table its sidecar refuses."""
+    about = dict(about or {})
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", newline="", encoding="utf-8") as fh:
+            yield fh
+        data = tmp.read_bytes()
+    record = {"table": Path(path).name, **about, "content_sha256": _table_digest(data, about)}
+    with atomic_path(sidecar_path(path)) as tmp:
+        tmp.write_text(json.dumps(record, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+
+
+def table_about(path: str | os.PathLike, data: bytes | None = None) -> dict[str, Any]:
+    """The sidecar of the table at ``path`` without its digest, checked against the table's bytes
+    (``data``, read here if not given): a :class:`CorruptFileError` of the table where the
+    sidecar is missing, unreadable, or its digest is not the table's and its own."""
+    side = sidecar_path(path)
+    data = Path(path).read_bytes() if data is None else data
+    try:
+        record = json.loads(side.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        why = f"its sidecar {side.name} is missing (written by an older vbishm?)"
+        raise CorruptFileError(path, why) from None
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise CorruptFileError(path, f"its sidecar {side.name} does not read as JSON ({exc})") from None
+    if not isinstance(record, dict) or record.get("table") != Path(path).name:
+        raise CorruptFileError(path, f"its sidecar {side.name} is not this table's")
+    digest = record.pop("content_sha256", None)
+    about = {k: v for k, v in record.items() if k != "table"}
+    if digest != _table_digest(data, about):
+        why = f"its content differs from its checksum in {side.name} (edited or damaged)"
+        raise CorruptFileError(path, why)
+    return about
 
 
 def _utf8(path: str | os.PathLike) -> str:
@@ -355,15 +402,18 @@ def check_rst(path: str | os.PathLike) -> None:
 def read_table(
     path: str | os.PathLike, columns: tuple[str, ...] = (), sealed: bool = True
 ) -> list[dict[str, str]]:
-    """The rows of a CSV table a job wrote (its '#' comment lines skipped), checked.
+    """The rows of a CSV table a job wrote, checked.
 
-    A table that is not text, fails its digest line (``sealed``; tables kept under ``docs/``
-    have none), has no header, lacks one of ``columns``, has no rows or ragged ones is a
+    A table that is not text, fails its sidecar's digest (``sealed``; tables kept under
+    ``docs/`` have none), has no header, lacks one of ``columns``, has no rows or ragged ones is a
     :class:`CorruptFileError`, so that the job reading it moves it aside to be made again.
     """
     import csv
 
-    lines = (_sealed_text(path, TABLE_DIGEST) if sealed else _utf8(path)).splitlines()
+    text = _utf8(path)
+    if sealed:
+        table_about(path, text.encode("utf-8"))
+    lines = text.splitlines()
     rows = list(csv.reader(line for line in lines if not line.startswith("#")))
 
     def bad(what: str) -> CorruptFileError:
