@@ -111,3 +111,73 @@ def test_the_tiny_studys_summary_reads_and_its_sidecar_says_what_made_it(two_stu
         read_summary(path)
     path.write_bytes(data)
     read_summary(path)
+
+
+MISSPELT = [
+    (("sensor",), "sensors"),
+    (("damage", "severity"), "severities"),
+    (("vehicle", "sped"), "speed"),
+    (("observations", "basline"), "baseline"),
+    (("features", "arima", "oder"), "order"),
+    (("simulation", "noise_ration"), "noise_ratio"),
+    (("detection", "existance_sensor"), "existence_sensor"),
+    (("roughness", "per_pasage"), "per_passage"),
+]
+
+
+def _misspell(cfg: dict, path: tuple[str, ...], right: str) -> dict:
+    import copy
+
+    cfg = copy.deepcopy(cfg)
+    node = cfg
+    for part in path[:-1]:
+        node = node.setdefault(part, {})
+    node[path[-1]] = node.pop(right, 1)
+    return cfg
+
+
+def _schema_message(cfg: dict) -> str:
+    from snakemake.utils import validate
+
+    from vbishm import guards
+
+    repo = Path(__file__).resolve().parents[1]
+    try:
+        validate(cfg, str(repo / "workflow/schemas/config.schema.yaml"), set_default=True)
+    except Exception as err:
+        return str(guards.schema_error(err))
+    raise AssertionError("the schema accepted it")
+
+
+@pytest.mark.parametrize(
+    ("path", "right"), MISSPELT, ids=lambda v: ".".join(v) if isinstance(v, tuple) else v
+)
+def test_a_misspelt_key_is_named_with_the_nearest_valid_one_in_ten_lines(path, right, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # the full message is kept under .snakemake/
+    text = _schema_message(_misspell(TINY, path, right))
+    assert len(text.splitlines()) <= 10, text
+    assert f"unknown key {path[-1]!r}" in text and f"did you mean {right!r}" in text, text
+    if len(path) > 1:
+        assert " in " + ".".join(path[:-1]) in text, text
+    assert (tmp_path / ".snakemake/vbishm/schema_error.txt").stat().st_size > len(text)
+
+
+@pytest.mark.parametrize("severity", [1.5, 0.95, 0.0, -0.2])
+def test_one_range_for_severity_in_the_schema_the_checks_and_the_readme(severity, tmp_path, monkeypatch):
+    from vbishm.physics_checks import MAX_SEVERITY
+
+    monkeypatch.chdir(tmp_path)
+    cfg = {**TINY, "damage": {**TINY["damage"], "severities": [severity]}}
+    text = _schema_message(cfg)
+    assert f"in (0, {MAX_SEVERITY:g}]" in text and "damage.severities[0]" in text, text
+    readme = (Path(__file__).resolve().parents[1] / "config/README.md").read_text()
+    assert f"each in (0, {MAX_SEVERITY:g}]" in readme
+
+
+def test_a_misspelt_key_stops_snakemake_in_ten_lines(tmp_path):
+    wd = make_workdir(tmp_path / "study", _misspell(TINY, ("sensor",), "sensors"))
+    out = snakemake(wd, "-n", check=False, timeout=120)
+    assert out.returncode != 0
+    lines = (out.stdout + out.stderr).strip().splitlines()
+    assert len(lines) <= 10, "\n".join(lines)
+    assert any("did you mean 'sensors'?" in line for line in lines), lines

@@ -235,7 +235,7 @@ properties:
         default: {D1: 25.0, D2: 12.5, D3: 37.5}
       severities:
         type: array
-        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+        items: {type: number, exclusiveMinimum: 0, maximum: 0.9}
         minItems: 1
         uniqueItems: true
         default: [0.2, 0.4, 0.6]
