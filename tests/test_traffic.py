@@ -287,7 +287,7 @@ def test_each_passage_of_a_fleet_draws_its_vehicle_from_the_seed_reproducibly(tm
         # YAML 1.1 reads 1.6e5 as text: the key and how to write it
         (
             lambda c: c["traffic"]["classes"]["two_axle"]["gross_weight"]["modes"][0].update(mean="1.6e5"),
-            r"traffic\.classes\.two_axle\.gross_weight\.modes\.0\.mean = '1\.6e5'.*1\.6e\+5",
+            r"traffic\.classes\.two_axle\.gross_weight\.modes\[0\]\.mean = '1\.6e5'.*1\.6e\+5",
         ),
         (lambda c: c.update(vehicle={"speed_variation": 0.1}), r"vehicle\.speed_variation"),
         (
