@@ -217,11 +217,22 @@ def first_screen(page, rows, width: int, height: int) -> None:
         assert b["y"] >= 0 and b["y"] + b["height"] <= height, f"{what} is off the first screen {size}: {b}"
         assert b["x"] >= 0 and b["x"] + b["width"] <= width, f"{what} is off the first screen {size}: {b}"
 
-    # Snakemake's report centres its landing page: a page taller than the frame loses its top
-    page_box = box(page.locator(".vb-front"))
-    assert page_box["height"] <= height, f"the page is {page_box['height']:.0f} px tall {size}"
-    on_screen(page.locator(".vb-front"), "the page")
+    # nothing wider than the viewport: no figure, legend or table cut at the right edge
+    wide = page.evaluate(
+        """() => [...document.querySelectorAll('*')].map(e => [e.tagName, e.getBoundingClientRect()])
+            .filter(([t, r]) => r.width > 0 && r.right > document.documentElement.clientWidth + 1)
+            .map(([t, r]) => `${t} ${Math.round(r.left)}-${Math.round(r.right)}`)"""
+    )
+    assert not wide, f"elements wider than the viewport {size}: {wide[:8]}"
+    # Snakemake's report centres its landing page: the answer must start at its top, and the
+    # graph of jobs come after it, not instead of it
+    front = box(page.locator(".vb-front"))
+    assert 0 <= front["y"] < 100, f"the page starts {front['y']:.0f} px down {size}"
     on_screen(page.get_by_text("Study tiny: the answer"), "the heading")
+    more = page.locator(".vb-more img")
+    for i in range(more.count()):
+        b = box(more.nth(i))
+        assert b["x"] + b["width"] <= width, f"figure {i} below the first runs off the page {size}"
     verdict = page.locator(".vb-verdict li")
     assert verdict.count() == len(rows), "one sentence per state"
     for i, r in enumerate(rows):
@@ -235,7 +246,7 @@ def first_screen(page, rows, width: int, height: int) -> None:
     on_screen(table, "the summary table")
     for heading in ("ARIMA", "centre (m)", "AUC"):
         assert table.get_by_text(heading).count() >= 1, f"the table's heading {heading!r}"
-    figures = page.locator(".vb-figures img")
+    figures = page.locator(".vb-row .vb-figures img")  # beside the table, on the first screen
     assert figures.count() >= 1
     # the method that works first, readable: at least 600 px wide and wholly on the first screen
     first = figures.nth(0)

@@ -5,6 +5,7 @@ set -euo pipefail
 for exe in chromium chromium-browser; do
     if command -v "$exe" >/dev/null; then command -v "$exe"; exit 0; fi
 done
+[ -z "${VBISHM_NO_SYSTEM_INSTALL:-}" ] || { echo "chromium is not installed and VBISHM_NO_SYSTEM_INSTALL is set" >&2; exit 3; }
 [ "$(id -u)" = 0 ] || { echo "chromium is not installed and this is not root" >&2; exit 3; }
 command -v apt-get >/dev/null || { echo "chromium is not installed and there is no apt-get" >&2; exit 3; }
 echo "installing chromium from Debian" >&2

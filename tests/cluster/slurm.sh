@@ -18,6 +18,7 @@ answers() { timeout 10 sinfo -h -o %t 2>/dev/null | grep -Eq '^(idle|mix|alloc)'
 
 install_packages() {
     command -v slurmctld >/dev/null && command -v munged >/dev/null && return
+    [ -z "${VBISHM_NO_SYSTEM_INSTALL:-}" ] || cannot "slurm-wlm and munge are not installed and VBISHM_NO_SYSTEM_INSTALL is set"
     [ "$(id -u)" = 0 ] || cannot "slurm-wlm and munge are not installed and this is not root"
     command -v apt-get >/dev/null || cannot "slurm-wlm and munge are not installed and there is no apt-get"
     echo "installing slurm-wlm and munge from Debian" >&2

@@ -71,11 +71,14 @@ def summary_cells(
     headings under them, and each state's cells (the state's name first)."""
     has_deflection = bool(rows) and "detection_rate_deflection" in rows[0]
     families = [("deflection", "deflection family")] if has_deflection else []
-    families.append(("ARIMA", "ARIMA (the paper's)"))
+    families.append(("ARIMA", "ARIMA (the paper's features)"))
     groups, head, body = [], [], []
     for family, title in families:
         with_extent = family == "deflection"
-        columns = ["detected", "AUC", "centre (m)"] + (["extent (m)"] if with_extent else [])
+        # the ARIMA family's place is the robust rule's, as in the verdict (the paper's rule, the
+        # largest summed D^2, is the figure "ARIMA: where?")
+        where = "centre (m)" if with_extent else "centre, robust rule (m)"
+        columns = ["detected", "AUC", where] + (["extent (m)"] if with_extent else [])
         groups.append((title, len(columns)))
         head += columns
     for r in rows:
@@ -106,12 +109,17 @@ def summary_table(rows: Sequence[Mapping[str, str]], passages: int, false_alarm:
         + "</tr>"
     )
     lines = "".join("<tr>" + "".join(f"<td>{_html_cell(c)}</td>" for c in cells) + "</tr>" for cells in body)
+    # what the intervals cannot see, as summary.csv says it beside them
+    left_out = next((r["intervals_leave_out"] for r in rows if r.get("intervals_leave_out")), "")
+    left_out = f", which leaves out {left_out}" if left_out else ""
     note = (
         f"detected: test passages above the threshold (healthy: false alarms, {false_alarm:.0%} nominal); "
-        f"AUC 0.5: chance; centre: estimated damage centre, m from the left support; extent: "
+        f"AUC 0.5: chance; centre: estimated damage centre, m from the left support (ARIMA's by the "
+        "robust rule: each sensor's median D² over its healthy median; the paper's rule, the largest "
+        "summed D², is the figure 'ARIMA: where?'); extent: "
         f"s/(1-s) L_d, m (one per zone found; in the verdict, each with its bootstrap interval at "
-        f"detection.zones.confidence, 0.95 by default). {NOT_A_LOCATION}: not a location (no damage "
-        "established at the study's level: for the deflection family, by the mean change of the "
+        f"detection.zones.confidence, 0.95 by default{left_out}). {NOT_A_LOCATION}: not a location "
+        "(no damage established at the study's level: for the deflection family, by the mean change of the "
         "state's passages; "
         f"or single passages scatter by more than {LOCATION_TOLERANCE_M:g} m)."
     )
@@ -135,7 +143,7 @@ def markdown_table(rows: Sequence[Mapping[str, str]], passages: int, false_alarm
     return "\n".join(lines)
 
 
-def _figures(figures: Mapping[str, bytes]) -> str:
+def _figures(figures: Mapping[str, bytes], kind: str = "vb-figures") -> str:
     items = []
     for name, png in figures.items():
         # docutils refuses lines over 10,000 characters; a data URL's whitespace is ignored
@@ -146,7 +154,7 @@ def _figures(figures: Mapping[str, bytes]) -> str:
             f'<a href="data:image/png;base64,{data}" target="_blank">'
             f'<img alt="{html.escape(name)}" src="data:image/png;base64,{data}"></a></figure>'
         )
-    return f'<div class="vb-figures">{"".join(items)}</div>'
+    return f'<div class="{kind}">{"".join(items)}</div>'
 
 
 def front_page(
@@ -158,11 +166,17 @@ def front_page(
 ) -> str:
     """The report's first screen, as a raw HTML block of reStructuredText."""
     lines = "".join(f"<li>{html.escape(s)}</li>" for s in verdict)
+    # the first figure beside the table on the first screen, the others in rows below it, all
+    # before Snakemake's graph of jobs
+    names = list(figures)
+    first, rest = {n: figures[n] for n in names[:1]}, {n: figures[n] for n in names[1:]}
     page = (
         f'<div class="vb-front"><h1>Study {html.escape(study)}: the answer</h1>'
         f'<ul class="vb-verdict">{lines}</ul>'
-        f'<div class="vb-row"><div class="vb-table">{table}</div>{_figures(figures)}</div>'
-        f'<p class="vb-what">{html.escape(what)} Figures with their captions: Results.</p></div>'
+        f'<div class="vb-row"><div class="vb-table">{table}</div>{_figures(first)}</div>'
+        f'<p class="vb-what">{html.escape(what)} Figures with their captions: Results.</p>'
+        + (_figures(rest, "vb-figures vb-more") if rest else "")
+        + "</div>"
     )
     return ".. raw:: html\n\n" + textwrap.indent(page.replace("><", ">\n<"), "   ") + "\n"
 

@@ -175,9 +175,7 @@ def describe_schema_error(cause) -> str:
         lines = []
         for name in sorted(set(value) - set(valid), key=str):
             near = difflib.get_close_matches(str(name), valid, n=1, cutoff=0.6)
-            lines.append(
-                f"unknown key {name!r}{where}" + (f": did you mean {near[0]!r}?" if near else "")
-            )
+            lines.append(f"unknown key {name!r}{where}" + (f": did you mean {near[0]!r}?" if near else ""))
         listing = ", ".join(valid)
         if len(listing) > 200:
             listing = listing[:197] + "..."

@@ -174,11 +174,13 @@ def deflection_change(ds, path: str | os.PathLike, style: Style = DEFAULT_STYLE)
     change = ds.deflection_change.values[k] * 1e3
     x, pos = ds.sensor_x.values, ds.position.values
     centres, extents = _fitted_zones(ds, k)
+    offsets = np.atleast_1d(ds.attrs["deflection.axle_offsets"]).astype(float)
+    loads = np.atleast_1d(ds.attrs["deflection.axle_loads"]).astype(float)
+    # on the deck: the records' positions are the front axle's; the change peaks where the
+    # axles' centre of load is over the zone (Maxwell-Betti), so the axis is that centre's place
+    on_deck = pos + float(offsets @ loads / loads.sum())
     if centres.size:
-        veh = Vehicle(
-            tuple(np.atleast_1d(ds.attrs["deflection.axle_offsets"])),
-            tuple(np.atleast_1d(ds.attrs["deflection.axle_loads"])),
-        )
+        veh = Vehicle(tuple(offsets), tuple(loads))
         g = templates(centres, x, pos, veh, float(ds.attrs["deflection.span"]))
         cutoff = float(ds.attrs.get("deflection.cutoff_per_m", 0.0))
         g = filtered(g, pos, cutoff) if cutoff > 0 else g
@@ -189,15 +191,19 @@ def deflection_change(ds, path: str | os.PathLike, style: Style = DEFAULT_STYLE)
         fitted = np.full_like(change, np.nan)
     for i in range(x.size):
         colour = PALETTE[i % len(PALETTE)]
-        axes[0, 0].plot(pos, change[i], color=colour, lw=1, label=f"{x[i]:g} m")
-        axes[0, 1].plot(pos, fitted[i], color=colour, lw=1)
+        axes[0, 0].plot(on_deck, change[i], color=colour, lw=1, label=f"{x[i]:g} m")
+        axes[0, 1].plot(on_deck, fitted[i], color=colour, lw=1)
+    true = [float(c) for c in str(ds.damage_centres.values[k]).split(",") if c]
+    for ax in axes[0]:
+        for c in true:
+            ax.axvline(c, color="0.4", lw=0.8, ls=":")
     state = f"{ds.case.values[k]} {float(ds.severity.values[k]):.0%}"
     axes[0, 0].set_title(f"{state}: mean of {ds.sizes['observation']} test passages", fontsize="small")
     where = ", ".join(f"{c:.1f}" for c in centres) or "none"
     what = "fitted zone" if centres.size < 2 else f"{centres.size} fitted zones"
     axes[0, 1].set_title(f"{what} at {where} m (true {ds.damage_centres.values[k]})", fontsize="small")
     for ax in axes[0]:
-        ax.set_xlabel("front axle position (m)")
+        ax.set_xlabel("axles' centre of load on the deck (m)")
     axes[0, 0].set_ylabel("deflection change from healthy mean (mm)")
     _finish(fig, axes, None, path, style, ds.attrs, legend_title="sensor")
 
