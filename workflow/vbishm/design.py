@@ -157,7 +157,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     obs = cfg["observations"]
     at = ", ".join(f"{x:g}" for x in cfg["sensors"])
-    print(f"sensors at {at} m; {obs['baseline']} baseline and {obs['test']} test passages")
+    length = float(cfg["damage"]["length"])
+    print(
+        f"Cramér-Rao bounds (the least standard deviation any unbiased estimate of these records can "
+        f"have) of zones {length:g} m long (damage.length); sensors at {at} m; {obs['baseline']} "
+        f"baseline and {obs['test']} test passages"
+    )
     sized = f"within {TOLERANCES_M[0]:g} m, extents within {100 * EXTENT_TOLERANCE:g} %"
     within = [f"all within {t:g} m" for t in TOLERANCES_M]
     print(" | ".join(["case", "severity", "centre sd (m)", "extent sd (% of extent)", *within, sized]))

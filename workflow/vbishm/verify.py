@@ -143,7 +143,7 @@ def scrub(results: str | Path) -> dict[str, str]:
 def main(argv: list[str] | None = None) -> int:
     import argparse
 
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m vbishm.verify", description=__doc__.splitlines()[0])
     parser.add_argument("results", help="a study's folder, results/<study>")
     parser.add_argument("--quarantine", action="store_true", help="move every bad file aside")
     args = parser.parse_args(argv)
