@@ -181,3 +181,36 @@ def test_a_misspelt_key_stops_snakemake_in_ten_lines(tmp_path):
     lines = (out.stdout + out.stderr).strip().splitlines()
     assert len(lines) <= 10, "\n".join(lines)
     assert any("did you mean 'sensors'?" in line for line in lines), lines
+
+
+def _edit(cfg: dict, path: tuple, value) -> dict:
+    import copy
+
+    cfg = copy.deepcopy(cfg)
+    node = cfg
+    for part in path[:-1]:
+        node = node.setdefault(part, {})
+    node[path[-1]] = value
+    return cfg
+
+
+NAN, INF = float("nan"), float("inf")
+PASS_THE_SCHEMA = [
+    (("roughness", "spatial_frequency"), [0.02, INF], "roughness.spatial_frequency[1]"),
+    (("roughness", "spatial_frequency"), [0.02, 1e5], "roughness.spatial_frequency"),
+    (("plots", "width"), NAN, "plots.width"),
+    (("plots", "height"), INF, "plots.height"),
+    (("damage", "cases"), {"D1\n": 25.0}, "damage.cases"),
+    (("study",), "tiny\n", "study"),
+]
+
+
+@pytest.mark.parametrize(("path", "value", "key"), PASS_THE_SCHEMA, ids=lambda v: repr(v)[:40])
+def test_configs_the_schema_lets_through_are_refused_before_any_job(path, value, key, tmp_path):
+    """Values the schema cannot see as bad (NaN and infinity compare false with its bounds, its
+    patterns' $ matches before a final newline), which used to fail inside the jobs."""
+    wd = make_workdir(tmp_path / "study", _edit(TINY, path, value))
+    out = snakemake(wd, "-j2", check=False, timeout=120)
+    text = out.stdout + out.stderr
+    assert out.returncode != 0 and f"Invalid config: {key}" in text, text[-2000:]
+    assert not (wd / "results").exists() or not any((wd / "results").rglob("*.nc")), "a job ran"

@@ -205,6 +205,41 @@ def _check_engine(spec: ArimaSpec) -> None:
             )
 
 
+def check_values(tree: Any, key: str = "") -> None:
+    """Every number of a config finite, and every name and text exactly what it looks like.
+
+    YAML reads ``.nan`` and ``.inf`` as numbers, which the schema's ranges let through (NaN
+    compares false with every bound), and a quoted ``"D1\\n"`` or a study name with a trailing
+    newline as a name, which the schema's patterns let through (``$`` matches before a final
+    newline): refused here, naming the key, before any job.
+    """
+    import math
+    import unicodedata
+
+    def shown(text: str) -> bool:
+        return text == text.strip() and not any(unicodedata.category(c) == "Cc" for c in text)
+
+    if isinstance(tree, bool):
+        return
+    if isinstance(tree, float) and not math.isfinite(tree):
+        raise ParameterError(key, tree, "a finite number")
+    if isinstance(tree, str) and not shown(tree):
+        raise ParameterError(key, tree, "text without control characters or surrounding spaces")
+    if isinstance(tree, Mapping):
+        for name, value in tree.items():
+            inner = f"{key}.{name}" if key else str(name)
+            if isinstance(name, str) and not shown(name):
+                raise ParameterError(
+                    key or "(a top-level key)",
+                    name,
+                    "a name without control characters or surrounding spaces",
+                )
+            check_values(value, inner)
+    elif isinstance(tree, list | tuple):
+        for i, value in enumerate(tree):
+            check_values(value, f"{key}[{i}]")
+
+
 def validate(cfg: Mapping[str, Any]) -> tuple[StudySize, list[str]]:
     """Build every object a study needs, so a bad config fails before any job runs.
 
@@ -222,6 +257,7 @@ def validate(cfg: Mapping[str, Any]) -> tuple[StudySize, list[str]]:
     """
     from .measured.study import is_measured
 
+    check_values(cfg)
     if is_measured(cfg):
         from .measured.study import validate as validate_measured
 

@@ -78,11 +78,12 @@ class Roughness:
         if self.iso_class is not None and self.iso_class not in ISO_CLASSES:
             raise ParameterError("roughness.iso_class", self.iso_class, "one of A..H")
         band = tuple(float(v) for v in self.spatial_frequency)
-        if len(band) != 2 or not 0 < band[0] < band[1]:
+        if len(band) != 2 or not 0 < band[0] < band[1] <= MAX_SPATIAL_FREQUENCY:
             raise ParameterError(
                 "roughness.spatial_frequency",
                 self.spatial_frequency,
-                "[low, high] with 0 < low < high",
+                f"[low, high] with 0 < low < high <= {MAX_SPATIAL_FREQUENCY:g} cycles/m (the profile's "
+                "grid of 0.05 m resolves no shorter wavelength)",
             )
         object.__setattr__(self, "spatial_frequency", band)
         require_nonnegative("roughness.approach_length", self.approach_length)
@@ -105,6 +106,13 @@ class Roughness:
         """Integral of Gd over the band, m^2: the expected mean square of a long profile."""
         lo, hi = self.spatial_frequency
         return self.reference_psd * REFERENCE_FREQUENCY**2 * (1 / lo - 1 / hi)
+
+
+MAX_SPATIAL_FREQUENCY = 10.0
+"""Highest spatial frequency a road's band may reach, cycles/m: the profile the wheels see is
+kept on a grid no coarser than 0.05 m (the contract's ``roughness(x_road)``), whose Nyquist
+frequency this is; a higher band would alias there, and its components (one per 1 / length
+cycles/m) grow with it without bound (1e5 cycles/m took 2.8 GB a passage)."""
 
 
 @dataclass(frozen=True, eq=False)
