@@ -28,7 +28,7 @@ onstart:
 
 
 onsuccess:
-    print(guards.headline(PLAN.results))
+    print(closing.headline(PLAN.results))
 
 
 wildcard_constraints:

@@ -24,6 +24,8 @@ Prints a table and writes benchmarks/results/latest.json. Sections:
 13. traffic  config/traffic.yaml end to end, conditioned and not: the deflection family under a fleet
 14. false_alarms  the ARIMA family's false-alarm rate on healthy passages against its stated level,
              by random splits of 1,500 simulated passages (benchmarks/false_alarms.py)
+15. coverage the zones' 95 % intervals end to end over simulated studies with drawn centres,
+             severities, speeds and roads (benchmarks/coverage.py)
 
 Timings are medians; the machine is shared, so read ratios measured in the same run.
 """
@@ -462,6 +464,13 @@ def bench_false_alarms() -> list[dict]:
     return false_alarms.run()
 
 
+def bench_coverage() -> list[dict]:
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    import coverage
+
+    return coverage.run()
+
+
 def bench_traffic() -> list[dict]:
     sys.path.insert(0, str(REPO / "benchmarks"))
     import traffic
@@ -509,7 +518,7 @@ def print_table(rows: list[dict]) -> None:
 
 SECTIONS = [
     "passage", "arima", "jobs", "study", "scaling", "location", "zones", "bundling", "cluster", "measured",
-    "startup", "seasons", "traffic", "false_alarms",
+    "startup", "seasons", "traffic", "false_alarms", "coverage",
 ]  # fmt: skip
 
 
@@ -542,6 +551,7 @@ def main() -> None:
             "seasons": bench_seasons,
             "traffic": bench_traffic,
             "false_alarms": bench_false_alarms,
+            "coverage": bench_coverage,
         }[name]()
         print_table(section)
         print(f"           ({name}: {time.perf_counter() - t:.0f} s)", flush=True)

@@ -6,9 +6,10 @@
 
 ``docs/summaries/<study>/`` holds the data rows of the study's ``summary.csv`` files (and a
 measured study's ``monitoring.csv``) as the shipped study wrote them, at the same paths under
-``results/<study>/``, without their sidecars (``summary.json``: the provenance). Each block of a page (:data:`PAGES`) between
-``<!-- findings:<name> ... -->`` and ``<!-- /findings:<name> -->`` is written here from them and
-from the study's config; the prose around a block carries no number of its own.
+``results/<study>/``, without their sidecars (``summary.json``: the provenance). Each block of
+a page (:data:`PAGES`) between ``<!-- findings:<name> ... -->`` and ``<!-- /findings:<name> -->``
+is written here from them and from the study's config; the prose around a block carries no
+number of its own.
 ``tests/test_readme.py`` reruns the rendering against README.md, and against a fresh run's files
 where they are present.
 """

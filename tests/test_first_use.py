@@ -50,7 +50,7 @@ def test_a_report_into_another_studys_folder_is_refused_naming_both(two_studies)
 
 
 def test_the_default_studys_hint_needs_no_configfile(tmp_path):
-    from vbishm.guards import report_command
+    from vbishm.closing import report_command
 
     assert report_command("results/default", ["-j2"]) == "snakemake --report results/default/report.html"
     assert report_command("results/x", ["-j2", "--configfile", "a b.yaml", "--config", "k=1", "-n"]) == (
@@ -139,13 +139,13 @@ def _misspell(cfg: dict, path: tuple[str, ...], right: str) -> dict:
 def _schema_message(cfg: dict) -> str:
     from snakemake.utils import validate
 
-    from vbishm import guards
+    from vbishm import config_errors
 
     repo = Path(__file__).resolve().parents[1]
     try:
         validate(cfg, str(repo / "workflow/schemas/config.schema.yaml"), set_default=True)
     except Exception as err:
-        return str(guards.schema_error(err))
+        return str(config_errors.schema_error(err))
     raise AssertionError("the schema accepted it")
 
 

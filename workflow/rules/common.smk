@@ -8,7 +8,7 @@ from snakemake.utils import validate
 # the jobs and this Snakefile use the library of this checkout (guards.use_library)
 LIBRARY = os.path.join(workflow.basedir, "workflow")
 sys.path.insert(0, LIBRARY)
-from vbishm import digests, guards
+from vbishm import closing, config_errors, digests, guards
 from vbishm.plan import NOMINAL, Plan, canonical
 from vbishm.plan_identity import detection_settings, expected_settings
 
@@ -19,7 +19,7 @@ guards.prepare_config(config)
 try:
     validate(config, "../schemas/config.schema.yaml", set_default=True)
 except Exception as err:
-    raise guards.schema_error(err) from None
+    raise config_errors.schema_error(err) from None
 # the study checked (every key, before any job) and its results folder guarded, then planned
 SIZE = guards.check_study(config, f"results/{config['study']}", workflow)
 PLAN = Plan.from_config(config)

@@ -340,6 +340,7 @@ properties:
           false_zone_rate: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5, default: 0.05}
           confidence: {type: number, exclusiveMinimum: 0.5, exclusiveMaximum: 1, default: 0.95}
           separation: {type: number, exclusiveMinimum: 0, default: 3.0}
+          model_error: {type: number, minimum: 0, maximum: 1, default: 0.015}
       compensation:
         type: object
         additionalProperties: false

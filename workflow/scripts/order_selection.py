@@ -9,7 +9,7 @@ with job_log(snakemake) as log:
 
     from vbishm.features.selection import order_table
     from vbishm.files.passage_file import read_acceleration
-    from vbishm.files.store import writing_table
+    from vbishm.files.text import writing_table
 
     sel = snakemake.params.selection
     records = []

@@ -4,7 +4,8 @@ from vbishm.jobs import job_log, regenerate_if_corrupt
 
 with job_log(snakemake) as log:
     from vbishm import plots, report
-    from vbishm.files.store import open_dataset, write_rst
+    from vbishm.files.store import open_dataset
+    from vbishm.files.text import write_rst
 
     with regenerate_if_corrupt(log):
         ds = open_dataset(snakemake.input[0], settings=snakemake.params.settings)

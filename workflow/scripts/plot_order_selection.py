@@ -4,7 +4,7 @@ from vbishm.jobs import job_log, regenerate_if_corrupt
 
 with job_log(snakemake) as log:
     from vbishm import plots
-    from vbishm.files.store import read_table
+    from vbishm.files.text import read_table
 
     with regenerate_if_corrupt(log):
         table = read_table(snakemake.input[0], ("p", "d", "q", "median_aic", "median_bic"))

@@ -7,7 +7,8 @@ with job_log(snakemake) as log:
 
     from vbishm import front, report
     from vbishm.detection.summary import read_summary
-    from vbishm.files.store import open_dataset, read_all, write_rst
+    from vbishm.files.store import open_dataset, read_all
+    from vbishm.files.text import write_rst
 
     settings = snakemake.params.settings  # what the study's detection files must say they are
     summary = snakemake.input.summary

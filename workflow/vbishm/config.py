@@ -18,7 +18,7 @@ from typing import Any
 from .bridge import Bridge, modal_analysis
 from .detection.deflection import zones_limit
 from .detection.mahalanobis import DetectionSettings
-from .detection.zones import ZoneSettings
+from .detection.zone_settings import ZoneSettings
 from .errors import ParameterError
 from .features.arima import ArimaSpec
 from .features.deflection import DeflectionSpec

@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 
+class StudyError(ValueError):
+    """A study that must not start; the message says why and what to do."""
+
+
 class ParameterError(ValueError):
     """A physical or study parameter is out of its allowed range.
 

@@ -15,7 +15,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from .errors import ParameterError
+from .errors import ParameterError, StudyError
 
 RECORD = "study.yaml"
 """``results/<study>/study.yaml``: the config files and config that made the folder."""
@@ -26,10 +26,6 @@ RUNS = Path(".snakemake") / "vbishm-runs"
 """One file per study, ``<study>.lock``, that a run holds locked (``flock``) while it lives: the
 kernel releases it when the process ends, however it ends, so a held lock is a live run."""
 _HELD: dict[str, int] = {}
-
-
-class StudyError(ValueError):
-    """A study that must not start; the message says why and what to do."""
 
 
 def use_library(path: str) -> None:
@@ -98,102 +94,12 @@ def check_schema(cfg: dict[str, Any], schema: str) -> None:
     """The JSON schema's check, its defaults filled in, its errors as :func:`schema_error` gives them."""
     from snakemake.utils import validate
 
+    from .config_errors import schema_error
+
     try:
         validate(cfg, schema, set_default=True)
     except Exception as err:
         raise schema_error(err) from None
-
-
-SCHEMA_LOG = Path(".snakemake") / "vbishm" / "schema_error.txt"
-"""Where a refused config's full schema message (the schema and the config dumped, about a
-thousand lines) is kept, so that the terminal shows the key, the nearest valid key and the range."""
-
-
-def schema_error(err: Exception) -> Exception:
-    """The schema's error in at most ten lines: the key, the value, what is allowed (the nearest
-    valid key for a misspelt one, the range for a number out of it), the full message kept in
-    :data:`SCHEMA_LOG`; for a number YAML 1.1 read as text (``1.6e5``, an exponent without its
-    sign), how to write it, where the schema's own message would only say that a string is not a
-    number."""
-    import re
-
-    # Snakemake's error keeps the schema's as the exception it was raised during
-    cause = err.__context__ if hasattr(err.__context__, "absolute_path") else None
-    if cause is None:
-        return err
-    text = getattr(cause, "instance", None)
-    if isinstance(text, str) and re.fullmatch(r"[-+]?(\d+\.?\d*|\.\d+)[eE]\d+", text.strip()):
-        mantissa, exponent = re.split("[eE]", text.strip())
-        return StudyError(
-            f"Invalid config: {dotted(cause.absolute_path)} = {text!r} is text to YAML 1.1, not a number: "
-            f"write {mantissa}e+{exponent} (an exponent with its sign) or {float(text):.1f}"
-        )
-    kept = ""
-    try:
-        SCHEMA_LOG.parent.mkdir(parents=True, exist_ok=True)
-        SCHEMA_LOG.write_text(str(err))
-        kept = f"\n  (the schema's full message: {SCHEMA_LOG})"
-    except OSError:
-        pass
-    return StudyError(f"Invalid config: {describe_schema_error(cause)}{kept}")
-
-
-def dotted(path) -> str:
-    """A config key's path as a user writes it: ``damage.severities[1]``."""
-    out = ""
-    for part in path:
-        out += f"[{part}]" if isinstance(part, int) else f"{'.' if out else ''}{part}"
-    return out or "(the config itself)"
-
-
-def allowed_range(schema: Mapping[str, Any]) -> str:
-    """A number's bounds in a schema as an interval: ``(0, 0.9]``, ``>= 1``."""
-    low = schema.get("exclusiveMinimum", schema.get("minimum"))
-    high = schema.get("exclusiveMaximum", schema.get("maximum"))
-    left = "(" if "exclusiveMinimum" in schema else "["
-    right = ")" if "exclusiveMaximum" in schema else "]"
-    if low is not None and high is not None:
-        return f"in {left}{low:g}, {high:g}{right}"
-    if low is not None:
-        return f"{'>' if left == '(' else '>='} {low:g}"
-    return f"{'<' if right == ')' else '<='} {high:g}"
-
-
-def _short(value: Any, width: int = 60) -> str:
-    text = repr(value)
-    return text if len(text) <= width else text[: width - 3] + "..."
-
-
-def describe_schema_error(cause) -> str:
-    """One schema error (``jsonschema.ValidationError``) in a few lines a person reads."""
-    import difflib
-
-    key, kind, schema, value = dotted(cause.absolute_path), cause.validator, cause.schema, cause.instance
-    if kind == "additionalProperties" and isinstance(value, Mapping):
-        valid = sorted(schema.get("properties", {}))
-        where = f" in {key}" if cause.absolute_path else ""
-        lines = []
-        for name in sorted(set(value) - set(valid), key=str):
-            near = difflib.get_close_matches(str(name), valid, n=1, cutoff=0.6)
-            lines.append(f"unknown key {name!r}{where}" + (f": did you mean {near[0]!r}?" if near else ""))
-        listing = ", ".join(valid)
-        if len(listing) > 200:
-            listing = listing[:197] + "..."
-        return "\n  ".join([*lines[:6], f"valid keys{where}: {listing}"])
-    if kind in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
-        return f"{key} = {_short(value)} is out of range: it must be {allowed_range(schema)}"
-    if kind == "enum":
-        options = [str(o) for o in cause.validator_value]
-        near = difflib.get_close_matches(str(value), options, n=1, cutoff=0.6)
-        hint = f"; did you mean {near[0]!r}?" if near else ""
-        return f"{key} = {_short(value)} is not one of {', '.join(options)}{hint}"
-    if kind == "type":
-        expected = cause.validator_value
-        expected = " or ".join(expected) if isinstance(expected, list) else expected
-        return f"{key} = {_short(value)} must be of type {expected}"
-    if kind == "required":
-        return f"{key}: {cause.message}"
-    return f"{key} = {_short(value)}: {_short(cause.message, 300)}"
 
 
 def check_study(cfg: Mapping[str, Any], results: str, workflow) -> Any:
@@ -393,36 +299,6 @@ def remove_stale_locks() -> None:
     _say("Note: removed the locks of an earlier run that ended without releasing them.")
 
 
-CONFIG_OPTIONS = ("--configfile", "--configfiles", "--config", "-C")
-"""Snakemake's options that choose the config: a report made without the run's own is another
-study's (the default config's, or the run's without its ``--config`` edits)."""
-
-
-def config_arguments(argv: list[str]) -> list[str]:
-    """The config options of Snakemake's command line ``argv`` with their values, as typed."""
-    out: list[str] = []
-    taking = False
-    for arg in argv:
-        if arg == "--":
-            break
-        if arg.split("=")[0] in CONFIG_OPTIONS:
-            out.append(arg)
-            taking = arg in CONFIG_OPTIONS  # "--config=k=v" carries its one value
-        elif arg.startswith("-"):
-            taking = False
-        elif taking:
-            out.append(arg)
-    return out
-
-
-def report_command(results: str, argv: list[str]) -> str:
-    """The command that writes the report of the study a run with command line ``argv`` made:
-    ``snakemake --report <results>/report.html`` with that run's config options."""
-    import shlex
-
-    return shlex.join(["snakemake", "--report", f"{results}/report.html", *config_arguments(argv)])
-
-
 def check_report_target(cfg: Mapping[str, Any], argv: list[str]) -> None:
     """Refuse ``--report`` into another study's results folder: the report is always the
     config's own study's, so a report path inside ``results/<other>/`` would put another study's
@@ -469,55 +345,3 @@ def _made_by(record: Path) -> list[str]:
     except (OSError, yaml.YAMLError, AttributeError):
         return []
     return [str(f) for f in files] if isinstance(files, list) else []
-
-
-def headline(results: str, argv: list[str] | None = None) -> str:
-    """What a finished run tells the user: where the results are, the command that writes this
-    study's report (with the run's own config options, ``argv`` its command line), and the
-    answer per state."""
-    summary = Path(results) / "summary.csv"
-    lines = [f"Results in {results}/: summary.csv, detection.nc, figures/*.png"]
-    lines.append(f"  report: {report_command(results, sys.argv[1:] if argv is None else argv)}")
-    if not summary.exists():
-        return "\n".join(lines)
-    rows = _checked_rows(summary, lines)
-    if rows is None:
-        return "\n".join(lines)
-    lines.append(
-        "  state        ARIMA rate/AUC   deflection rate/AUC   location (m): deflection / ARIMA robust"
-    )
-    try:
-        lines += [_headline_row(r) for r in rows]
-    except (KeyError, ValueError):  # a summary written by an older version
-        lines.append("  (summary.csv has no per-method columns: rerun the detection)")
-    monitoring = Path(results) / "monitoring.csv"
-    if monitoring.exists():  # a measured study's unknown records
-        lines.append("  monitoring (monitoring.csv, figures/monitoring.png):")
-        from .detection.monitoring import chart_name
-
-        for r in _checked_rows(monitoring, lines) or []:
-            lines.append(f"    {chart_name(r['family'], r['sensor_x']):<32} {r['verdict']}")
-    return "\n".join(lines)
-
-
-def _checked_rows(path: Path, lines: list[str]) -> list[dict[str, str]] | None:
-    """A table's rows for the headline; a table that fails its check is moved aside instead (a
-    plain rerun makes it again) and the headline says so."""
-    from .detection.summary import read_summary
-    from .files.store import CorruptFileError, quarantine
-
-    try:
-        return read_summary(path)
-    except CorruptFileError as exc:
-        moved = quarantine(path)
-        lines.append(f"  {path.name} is corrupt ({exc.reason}): moved to {moved.name}; run again to make it")
-        return None
-
-
-def _headline_row(r: Mapping[str, str]) -> str:
-    state = f"{r['case']} {float(r['severity']):.0%}"
-    return (
-        f"  {state:<12} {float(r['detection_rate']):4.2f} / {float(r['auc']):4.2f}      "
-        f"{float(r['detection_rate_deflection']):4.2f} / {float(r['auc_deflection']):4.2f}           "
-        f"{float(r['location_deflection_m']):6.2f} / {float(r['location_arima_robust_m']):6.2f}"
-    )

@@ -28,7 +28,8 @@ from .files.deflection_file import read_deflection
 from .files.feature_file import read_features
 from .files.passage_file import read_passage
 from .files.state_store import read_store
-from .files.store import CorruptFileError, check_rst, checked, open_dataset, quarantine, read_table
+from .files.store import CorruptFileError, checked, open_dataset, quarantine
+from .files.text import check_rst, read_table
 
 SKIPPED = ("logs", "benchmarks")
 """Folders of a study that hold no results (a job's log and its timing)."""

@@ -18,7 +18,7 @@ from .evidence import LOCATION_TOLERANCE_M
 from .inputs import DeflectionMatrices
 from .location import nearest_error
 from .variables import ZONE_VARIABLES, as_variables, severity_trend
-from .zones import ZoneSettings
+from .zone_settings import ZoneSettings
 
 
 def _within(err: np.ndarray, radius: float = 2.5) -> np.ndarray:

@@ -275,7 +275,7 @@ def write_summary(rows: Sequence[dict[str, Any]], level: float, rule: AlarmRule,
     """monitoring.csv: one row per family and sensor; its sidecar (monitoring.json) says what is noise."""
     import csv
 
-    from ..files.store import writing_table
+    from ..files.text import writing_table
 
     p = 1 - level
     about = {

@@ -30,7 +30,7 @@ from .location import (
 )
 from .mahalanobis import DetectionResult, DetectionSettings, detect
 from .variables import as_variables, severity_trend
-from .zones import ZoneSettings
+from .zone_settings import ZoneSettings
 
 IN_SAMPLE_NOTE = (
     "IN-SAMPLE reference (the seed paper's apparent protocol): the reference distribution "

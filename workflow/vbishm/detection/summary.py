@@ -10,7 +10,8 @@ from typing import Any
 import numpy as np
 
 from ..files.identity import SETTINGS_KEY, dataset_settings, settings_mismatch
-from ..files.store import CorruptFileError, read_table, table_about, writing_table
+from ..files.store import CorruptFileError
+from ..files.text import read_table, table_about, writing_table
 from ..states import existence_sensor, healthy_row
 
 STATE_COLUMNS = ("case", "severity", "damaged_length_m", "true_extent_m", "zones_true")
@@ -219,18 +220,23 @@ def not_located(ds, k: int) -> str:
 
 ONE_ROAD_LEFT_OUT = "the study's one road and the model's error (the interval resamples passages)"
 OTHER_LEFT_OUT = "the model's error and what every passage shares (the interval resamples passages)"
+MODEL_TERM = (
+    "; its extent holds detection.zones.model_error = {u:g} of itself for them, calibrated on the "
+    "default study's physics (config/README.md)"
+)
 
 
 def intervals_leave_out(ds) -> str:
     """What the zones' 95 % intervals cannot see, said beside each of them: they resample the
-    state's passages, so what every passage shares is not in them; a simulated study with one road
-    (``roughness.per_passage: false``) shares its road, whose effect on the damaged deck's dynamics
-    is the same in every passage, and every study the model's own error (docs/findings.md
-    measures how often the intervals cover the truth end to end)."""
+    state's passages, so what every passage shares is not in their scatter; a simulated study
+    with one road (``roughness.per_passage: false``) shares its road, whose effect on the damaged
+    deck's dynamics is the same in every passage, and every study the model's own error. The
+    extents' intervals hold ``detection.zones.model_error`` for them, a term calibrated by
+    simulation (docs/findings.md measures how often the intervals cover the truth end to end)."""
     one_road = ds.attrs.get("physics.roughness.per_passage")
-    if one_road is not None and not int(one_road):
-        return ONE_ROAD_LEFT_OUT
-    return OTHER_LEFT_OUT
+    said = ONE_ROAD_LEFT_OUT if one_road is not None and not int(one_road) else OTHER_LEFT_OUT
+    u = float(ds.attrs.get("detection.zones.model_error", 0.0))
+    return said + (MODEL_TERM.format(u=u) if u > 0 else "")
 
 
 def summary_rows(ds) -> list[dict[str, Any]]:
