@@ -26,6 +26,8 @@ Prints a table and writes benchmarks/results/latest.json. Sections:
              by random splits of 1,500 simulated passages (benchmarks/false_alarms.py)
 15. coverage the zones' 95 % intervals end to end over simulated studies with drawn centres,
              severities, speeds and roads (benchmarks/coverage.py)
+16. digest   the value digest's cost: a passage file written and read, and the default study's scrub,
+             beside the digest of before (benchmarks/digest.py)
 
 Timings are medians; the machine is shared, so read ratios measured in the same run.
 """
@@ -464,6 +466,13 @@ def bench_false_alarms() -> list[dict]:
     return false_alarms.run()
 
 
+def bench_digest() -> list[dict]:
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    import digest
+
+    return digest.run()
+
+
 def bench_coverage() -> list[dict]:
     sys.path.insert(0, str(REPO / "benchmarks"))
     import coverage
@@ -518,7 +527,7 @@ def print_table(rows: list[dict]) -> None:
 
 SECTIONS = [
     "passage", "arima", "jobs", "study", "scaling", "location", "zones", "bundling", "cluster", "measured",
-    "startup", "seasons", "traffic", "false_alarms", "coverage",
+    "startup", "seasons", "traffic", "false_alarms", "coverage", "digest",
 ]  # fmt: skip
 
 
@@ -552,6 +561,7 @@ def main() -> None:
             "traffic": bench_traffic,
             "false_alarms": bench_false_alarms,
             "coverage": bench_coverage,
+            "digest": bench_digest,
         }[name]()
         print_table(section)
         print(f"           ({name}: {time.perf_counter() - t:.0f} s)", flush=True)

@@ -812,8 +812,39 @@ def false_alarms_block(study: Study) -> str:
     return "\n".join([para(text), "", *lines])
 
 
+def coverage_block(study: Study) -> str:
+    """The zones' intervals end to end, from ``benchmarks/run.py --only coverage``."""
+    rows = {r["case"]: r for r in benchmark_rows("coverage")}
+    sets = [c.split(": 95 %")[0] for c in rows if c.endswith("centre intervals holding the truth")]
+    sets = [c for c in sets if not c.endswith("%")]
+    lines = [
+        "| studies | centres held | extents held | extents at 20 / 40 / 60 % | target 0.90-0.98 |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for name in sets:
+        centre = rows[f"{name}: 95 % centre intervals holding the truth"]
+        extent = rows[f"{name}: 95 % extent intervals holding the truth"]
+        by = [rows.get(f"{name}, {s}: 95 % extent intervals holding the truth") for s in ("20%", "40%", "60%")]
+        severities = " / ".join(f"{r['coverage']:.2f}" for r in by) if all(by) else "-"
+        lines.append(
+            f"| {name} ({centre['studies']} studies) | {centre['coverage']:.2f} | {extent['coverage']:.2f} | "
+            f"{severities} | {centre['status']} / {extent['status']} |"
+        )
+    own = rows["the template's own error, noise-free passages (RMS of the extent)"]
+    cost = rows["one simulated study, 30 passages and its fit"]
+    text = (
+        "Each study: the default physics with one 1 m zone, its centre (4-46 m), severity and speed "
+        "(7.5-15 m/s) drawn, on a road of its own, 20 baseline and 10 test passages, fitted as the "
+        "workflow does (`vbishm.coverage`; coverage among the studies that report the one zone). "
+        f"Noise-free passages under the calibration draws put the template's own error at "
+        f"{own['relative']:.3f} RMS of the extent ({own['draws']} draws; its centre "
+        f"{own['centre_rms_m']:.2f} m RMS, within the grid's floor). A study costs {cost['s']:.1f} s."
+    )
+    return "\n".join([*lines, "", para(text)])
+
+
 def zones_rate() -> float:
-    from vbishm.detection.zones import FALSE_ZONE_RATE
+    from vbishm.detection.zone_settings import FALSE_ZONE_RATE
 
     return FALSE_ZONE_RATE
 
@@ -830,6 +861,7 @@ BLOCKS: dict[str, tuple[str, Callable[[Study], str]]] = {
     "seasons": ("seasons", seasons_block),
     "traffic": ("traffic", traffic_block),
     "false_alarms": ("default", false_alarms_block),
+    "coverage": ("default", coverage_block),
 }
 """Each generated block of the README: the study it reads, and what writes it."""
 
@@ -839,7 +871,7 @@ def block(name: str) -> str:
     return write(STUDIES[study])
 
 
-BENCHMARK_BLOCKS = ("location", "zones", "false_alarms")
+BENCHMARK_BLOCKS = ("location", "zones", "false_alarms", "coverage")
 """The blocks written from a benchmark's kept rows rather than a study's summaries."""
 
 

@@ -7,8 +7,9 @@ Nothing lost, nothing silently wrong:
   a file that looks complete; a temporary file that a killed job left behind is
   swept when its output is written again;
 - every variable carries HDF5's Fletcher-32 checksum, and the attributes, the
-  dimensions and the string variables a SHA-256 (``content_sha256``), so a
-  flipped byte in data or metadata is detected when the file is read;
+  dimensions, the string variables and every variable's decoded values a SHA-256
+  (``content_sha256``), so a flipped byte in data, metadata or the chunk index that
+  locates the data is detected when the file is read;
 - each file says what it is (case, severity, role, passage index), which is
   compared with the path it sits at.
 
@@ -138,8 +139,22 @@ def _canonical(value: Any) -> Any:
     return np.atleast_1d(np.asarray(value)).tolist()
 
 
+def _values_digest(var) -> str:
+    """SHA-256 of a variable's values as a reader gets them (decoded, unmasked), with its shape."""
+    import hashlib
+
+    values = np.ascontiguousarray(np.asarray(var[:]))
+    h = hashlib.sha256(str(values.shape).encode())
+    h.update(values.tobytes())
+    return h.hexdigest()
+
+
 def content_digest(ds) -> str:
-    """SHA-256 of what Fletcher-32 does not cover: attributes, dimensions, string variables."""
+    """SHA-256 of the file as a reader gets it: attributes, dimensions, string variables, and
+    every numeric variable's decoded values, scalars included. Fletcher-32 covers a chunk's
+    bytes but neither the chunk index that says where a chunk is (one flipped bit there reads
+    a variable as fill values, with no error) nor a scalar (stored without a chunk); the values'
+    digest covers both."""
     import hashlib
 
     parts: dict[str, Any] = {
@@ -154,6 +169,8 @@ def content_digest(ds) -> str:
         }
         if var.dtype is str:
             entry["data"] = [str(v) for v in np.atleast_1d(var[:])]
+        else:
+            entry["values_sha256"] = _values_digest(var)
         parts[name] = entry
     return hashlib.sha256(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()
 
@@ -163,6 +180,7 @@ def seal(path: Path) -> None:
     import netCDF4
 
     with netCDF4.Dataset(path, "a") as ds:
+        ds.set_auto_mask(False)  # the values as checked() reads them
         ds.setncattr(CHECKSUM_ATTR, content_digest(ds))
 
 

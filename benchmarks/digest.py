@@ -1,0 +1,129 @@
+"""What verifying every stored number costs: the value digest on writing a file and in the scrub.
+
+Side by side in one process: a default passage file written (and its digest read back) with the
+content digest over every variable's decoded values, and with the digest of before (attributes,
+dimensions and strings only, the values left to Fletcher-32); and the scrub of the default
+study (``results/default``, when it is there) both ways.
+"""
+
+from __future__ import annotations
+
+import statistics
+import tempfile
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@contextmanager
+def _without_values():
+    """The content digest of before: no values digest (for the comparison only)."""
+    from vbishm.files import store
+
+    kept = store._values_digest
+    store._values_digest = lambda var: ""
+    try:
+        yield
+    finally:
+        store._values_digest = kept
+
+
+def _passage():
+    from vbishm import physics
+    from vbishm.passage import simulate
+    from vbishm.plan import Plan
+    from vbishm.states import HEALTHY_STATE
+
+    cfg = Plan.from_file(REPO / "config/config.yaml").config
+    setup = physics.passage_setup(cfg)
+    return simulate(setup, physics.zones(HEALTHY_STATE), study_seed=1, role="baseline", index=0), cfg
+
+
+def _median(fn, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return statistics.median(times)
+
+
+def run(repeat: int = 15) -> list[dict]:
+    from vbishm.files.passage_file import read_passage, write_passage
+    from vbishm.verify import scrub
+
+    passage, cfg = _passage()
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "000.nc"
+        attrs = {"case": "healthy", "severity": 0.0, "role": "baseline", "seed": 0}
+
+        def write():
+            write_passage(path, passage, attrs)
+
+        def read():
+            read_passage(path, ("acceleration", "displacement"))
+
+        timing = {}
+        for label in ("values", "before"):
+            for _ in range(2):  # alternate, so that the machine's drift falls on both alike
+                if label == "before":
+                    with _without_values():
+                        timing.setdefault(label, []).append((_median(write, repeat), _median(read, repeat)))
+                else:
+                    timing.setdefault(label, []).append((_median(write, repeat), _median(read, repeat)))
+        w_new = min(t[0] for t in timing["values"])
+        w_old = min(t[0] for t in timing["before"])
+        r_new = min(t[1] for t in timing["values"])
+        r_old = min(t[1] for t in timing["before"])
+    rows.append(
+        {
+            "section": "digest",
+            "case": "a default passage file written with its value digest, against the digest of before",
+            "ms": 1e3 * w_new,
+            "before_ms": 1e3 * w_old,
+            "ratio": w_new / w_old,
+            "target": "<= 1.10x",
+            "status": "met" if w_new <= 1.10 * w_old else "missed",
+        }
+    )
+    rows.append(
+        {
+            "section": "digest",
+            "case": "the same file read and checked, against the digest of before",
+            "ms": 1e3 * r_new,
+            "before_ms": 1e3 * r_old,
+            "ratio": r_new / r_old,
+        }
+    )
+    results = REPO / "results" / "default"
+    if results.is_dir():
+        t = time.perf_counter()
+        bad = scrub(results)
+        s_new = time.perf_counter() - t
+        with _without_values():
+            t = time.perf_counter()
+            scrub(results)
+            s_old = time.perf_counter() - t
+        rows.append(
+            {
+                "section": "digest",
+                "case": "the scrub of the default study (python -m vbishm.verify results/default)",
+                "s": s_new,
+                "before_s": s_old,
+                "bad": len(bad),
+                "target": "< 10 s",
+                "status": "met" if s_new < 10 else "missed",
+            }
+        )
+    return rows
+
+
+if __name__ == "__main__":
+    import sys
+
+    sys.path.insert(0, str(REPO / "workflow"))
+    for row in run():
+        print(row)
