@@ -2,6 +2,7 @@
 
 import csv
 import hashlib
+import json
 import re
 import shutil
 from pathlib import Path
@@ -165,6 +166,9 @@ def break_campaign(folder: Path, case: str) -> tuple[int, str]:
     elif case == "NaN":
         values[1, 17] = np.nan
         write_csv(target, values)
+    elif case == "overflow":  # a logger's overflow: finite, and beyond what a passage file may hold
+        values[0, 17] = 1e300
+        write_csv(target, values)
     elif case == "gap":
         time = np.arange(values.shape[1]) / RATE
         time[100:] += 0.5
@@ -186,6 +190,7 @@ CASES = {
     "unequal sampling rates": "unequal sampling rates",
     "too short": "too short",
     "NaN": "NaN",
+    "overflow": "1e+300 m s-2 at sample 17",
     "gap": "gap",
     "sensor count": "not declared",
     "duplicate row": "duplicate row",
@@ -351,8 +356,8 @@ def test_a_measured_study_runs_features_detection_and_monitoring(field):
         assert list(ds.state_label.values) == ["healthy/0", "D1/0.3"]
         assert ds.sizes["observation"] == 4  # the healthy test set; D1 has 3, padded
         assert list(ds.n_valid.values[:, 1]) == [4, 3]
-    summary = (res / "summary.csv").read_text()
-    assert f"# excluded record: row {FAST + 2} (records/{FAST:03d}.csv): speed 40 m/s outside" in summary
+    excluded = json.loads((res / "summary.json").read_text())["excluded_records"]
+    assert any(f"row {FAST + 2} (records/{FAST:03d}.csv): speed 40 m/s outside" in e for e in excluded)
     chart = list(csv.DictReader(line for line in open(res / "monitoring.csv") if not line.startswith("#")))
     assert [r["family"] for r in chart] == ["arima"] * 3
     for r in chart:
@@ -361,6 +366,32 @@ def test_a_measured_study_runs_features_detection_and_monitoring(field):
     assert (res / "figures/monitoring.png").stat().st_size > 5000
     assert "ALARM" in (res / "report.rst").read_text()
     assert "monitoring" in printed and "ALARM" in printed
+
+
+@workflow
+def test_the_scrub_calls_no_valid_measured_file_bad_and_names_a_source_edited_in_place(field, tmp_path):
+    import os
+    import shutil
+    import subprocess
+    import sys
+
+    wd = tmp_path / "field"
+    shutil.copytree(field[0], wd, symlinks=True)
+
+    def scrub() -> str:
+        cmd = [sys.executable, "-m", "vbishm.verify", "results/field"]
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=wd).stdout
+
+    # acceleration-only records store NaN displacement, as documented: not damage
+    assert "0 bad" in scrub() and "all good" in scrub()
+    source = wd / "data/records/000.csv"
+    stat = source.stat()
+    text = source.read_text()
+    digit = next(i for i in range(len(text) - 1, 0, -1) if text[i] in "123456789")
+    source.write_text(text[:digit] + ("2" if text[digit] != "2" else "3") + text[digit + 1 :])
+    os.utime(source, ns=(stat.st_atime_ns, stat.st_mtime_ns))  # size and mtime kept
+    said = scrub()
+    assert "1 bad" in said and "has changed since it was ingested" in said and "000.csv" in said, said
 
 
 def append_record(wd: Path, state: str, order: str, at: int | None = None) -> None:

@@ -10,7 +10,8 @@ with job_log(snakemake) as log:
     spec = declaration.spec({**snakemake.params.measured, "manifest": ""})
     record = snakemake.params.record
     state = State.from_dict(snakemake.params.state)
-    passage, provenance = ingest.passage(snakemake.input[0], spec, record, snakemake.params.min_samples)
+    span = float(snakemake.params.physics.get("bridge.span", float("inf")))
+    passage, provenance = ingest.passage(snakemake.input[0], spec, record, snakemake.params.min_samples, span)
     meta = job_metadata(snakemake)
     attrs = {
         "case": state.case,

@@ -43,8 +43,39 @@ def _every_variable(path: Path) -> None:
 
 
 def _passage(path: Path) -> None:
-    read_passage(path, ("acceleration", "displacement"))  # ranges and identity; the rest below
+    import numpy as np
+
+    from .files.store import checked
+
+    # ranges and identity, as the stages read it; an acceleration-only record stores its
+    # displacement as NaN throughout (config/README.md), which is what it is, not damage
+    with checked(path) as ds:
+        recorded = "displacement" in ds.variables and bool(np.isfinite(ds["displacement"][:]).any())
+    read_passage(path, ("acceleration", "displacement") if recorded else ("acceleration",))
     _every_variable(path)
+    _source_unchanged(path)
+
+
+def _source_unchanged(path: Path) -> None:
+    """A measured passage's source record is the one it was ingested from: its SHA-256 is the
+    one the passage stored (an edit that keeps the file's size and modification time is
+    invisible to Snakemake). A source no longer there is not checked (it may have been
+    archived)."""
+    from .files.store import checked
+    from .measured.checks import file_sha256
+
+    with checked(path) as ds:
+        names = ds.ncattrs()
+        source = str(ds.getncattr("source_file")) if "source_file" in names else ""
+        stored = str(ds.getncattr("source_sha256")) if "source_sha256" in names else ""
+    if not (source and stored and Path(source).is_file()):
+        return
+    if file_sha256(source) != stored:
+        raise CorruptFileError(
+            path,
+            f"its source {source} has changed since it was ingested (sha256 {stored[:12]}...); "
+            "--quarantine moves the passage aside and a plain run ingests the record again",
+        )
 
 
 def check_png(path: Path) -> None:

@@ -115,8 +115,11 @@ def sampling(raw: Raw, s: MeasuredSpec, n: int) -> float:
     return values[0]
 
 
-def check_record(raw: Raw, s: MeasuredSpec, need: int) -> tuple[dict[Channel, np.ndarray], Checked]:
-    """Check a record as read: channels, units, lengths, finite values and sampling.
+def check_record(
+    raw: Raw, s: MeasuredSpec, need: int, span: float = float("inf")
+) -> tuple[dict[Channel, np.ndarray], Checked]:
+    """Check a record as read: channels, units, lengths, finite values in the range the passage
+    file's readers accept (``span``, m: the bridge's, which bounds a displacement), and sampling.
 
     Returns each declared channel's values (:func:`columns`) and what was found.
 
@@ -144,17 +147,44 @@ def check_record(raw: Raw, s: MeasuredSpec, need: int) -> tuple[dict[Channel, np
                 f"channel {c.column}: {bad.size} NaN or missing value(s), the first at sample {bad[0]}; "
                 "fill or split the record before ingest"
             )
+    _check_ranges(values, span)
     if n < need:
         raise ValueError(f"too short: {n} samples, where the ARIMA order needs at least {need}")
     return values, Checked(n, sampling(raw, s, n))
 
 
+def _check_ranges(values: dict[Channel, np.ndarray], span: float) -> None:
+    """Refuse a value the passage file's readers would refuse as corruption once ingested (a
+    logger's overflow, a unit that is not the column's): refused here, where it can be named
+    by its column and sample, instead of failing every later run with a passage that ingest
+    makes again the same."""
+    from ..files.passage_file import MAX_ACCELERATION
+
+    limits = {"acceleration": (MAX_ACCELERATION, "m s-2"), "displacement": (span, "m (the span)")}
+    for c, v in values.items():
+        if c.quantity not in limits:
+            continue
+        limit, unit = limits[c.quantity]
+        si = np.abs(v) * abs(c.factor)
+        over = np.flatnonzero(si >= limit)
+        if over.size:
+            raise ValueError(
+                f"channel {c.column}: {float(v[over[0]]):.6g} {c.units} at sample {over[0]} (data row "
+                f"{over[0] + 1}) is {float(si[over[0]]):.3g} {unit.split()[0]}, at or beyond the {limit:g} "
+                f"{unit} a stored passage may hold; {over.size} such value(s): fix or drop the record"
+            )
+
+
+CHECKS_VERSION = 2
+"""Raised when the checks grow stricter (2: the values' ranges), so that cached passes expire."""
 CACHE = Path(".snakemake") / "vbishm-measured-checks.json"
 """Checks of records already read, by file identity (size, mtime) and declaration: a run's
 planning reads only new or changed records."""
 
 
-def check_all(plan: Plan, s: MeasuredSpec, need: int, cache: Path | None = CACHE) -> dict[str, Checked]:
+def check_all(
+    plan: Plan, s: MeasuredSpec, need: int, cache: Path | None = CACHE, span: float = float("inf")
+) -> dict[str, Checked]:
     """Read and check every record; every record's rate must be the study's (the first's).
 
     Returns record path -> :class:`Checked`.
@@ -164,8 +194,11 @@ def check_all(plan: Plan, s: MeasuredSpec, need: int, cache: Path | None = CACHE
     ManifestError
         Naming the row and file.
     """
+    # the checks' own version too: a record passed by an earlier, laxer check is read again
     declared = hashlib.sha256(
-        json.dumps([s.channels, s.time_column, s.sampling_rate, need], default=str).encode()
+        json.dumps(
+            [s.channels, s.time_column, s.sampling_rate, need, span, CHECKS_VERSION], default=str
+        ).encode()
     )
     tag = declared.hexdigest()[:16]
     stored = _load(cache)
@@ -178,7 +211,7 @@ def check_all(plan: Plan, s: MeasuredSpec, need: int, cache: Path | None = CACHE
             checked = Checked(*stored[ident])
         else:
             try:
-                _, checked = check_record(read(r.path, s.time_column), s, need)
+                _, checked = check_record(read(r.path, s.time_column), s, need, span)
             except (FormatError, ValueError) as exc:
                 raise ManifestError(_where(plan, r), str(exc)) from None
         fresh[ident] = [checked.samples, checked.sampling_rate]

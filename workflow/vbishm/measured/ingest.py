@@ -25,7 +25,7 @@ from .readers import read
 
 
 def passage(
-    path: str, s: MeasuredSpec, record: Mapping[str, Any], need: int
+    path: str, s: MeasuredSpec, record: Mapping[str, Any], need: int, span: float = math.inf
 ) -> tuple[Passage, dict[str, Any]]:
     """Read, check and convert one record.
 
@@ -38,6 +38,8 @@ def passage(
         :meth:`Record.as_dict` of the manifest row.
     need : int
         Samples the ARIMA order needs.
+    span : float
+        The bridge's span, m: no displacement may reach it.
 
     Returns
     -------
@@ -47,7 +49,7 @@ def passage(
         ``source_format`` and the manifest's ``order``, ``speed`` and ``weight``.
     """
     raw = read(path, s.time_column)
-    values, checked = check_record(raw, s, need)
+    values, checked = check_record(raw, s, need, span)
     x = np.array(s.sensor_x)
     time = raw.time if raw.time is not None else np.arange(checked.samples) / checked.sampling_rate
     speed = record.get("speed")

@@ -102,7 +102,7 @@ def validate(cfg: Mapping[str, Any]):
     spec = ArimaSpec.from_config(cfg["features"]["arima"])
     s = declaration.spec(cfg["measured"])
     p = plan(cfg)
-    found = checks.check_all(p, s, minimum_samples(spec.order))
+    found = checks.check_all(p, s, minimum_samples(spec.order), span=passage_setup(cfg).bridge.span)
     states = manifest.states(p, state_of(cfg))
     _check_counts(cfg, p, len(spec.terms), DetectionSettings.from_config(cfg["detection"]).reference)
     compensation = Compensation.from_config(cfg["detection"]["compensation"])
