@@ -68,6 +68,7 @@ rule all:
         PLAN.cell_outputs,
         rules.detection.input,
         PLAN.figures,
+        PLAN.captions,
         PLAN.in_sample_outputs,
         results("report.rst"),
         PLAN.monitoring,

@@ -824,7 +824,9 @@ def coverage_block(study: Study) -> str:
     for name in sets:
         centre = rows[f"{name}: 95 % centre intervals holding the truth"]
         extent = rows[f"{name}: 95 % extent intervals holding the truth"]
-        by = [rows.get(f"{name}, {s}: 95 % extent intervals holding the truth") for s in ("20%", "40%", "60%")]
+        by = [
+            rows.get(f"{name}, {s}: 95 % extent intervals holding the truth") for s in ("20%", "40%", "60%")
+        ]
         severities = " / ".join(f"{r['coverage']:.2f}" for r in by) if all(by) else "-"
         lines.append(
             f"| {name} ({centre['studies']} studies) | {centre['coverage']:.2f} | {extent['coverage']:.2f} | "

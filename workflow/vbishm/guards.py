@@ -122,6 +122,10 @@ def check_study(cfg: Mapping[str, Any], results: str, workflow) -> Any:
             hold_study(cfg["study"])
             remove_stale_locks()
         check_results_owner(cfg, Path(results), _config_files(workflow))
+        if runs_jobs(sys.argv[1:]) and not _record_reads(Path(results) / RECORD):
+            # a damaged run record is written again now, not at onstart: a run with nothing
+            # else to do never starts (and the scrub's identity checks read it)
+            record_run(cfg, results, workflow)
         _say(size.describe(cfg["study"], _cores(workflow)))
         for text in warnings:
             _say(f"Warning: {text}")
@@ -185,12 +189,9 @@ def check_results_owner(cfg: Mapping[str, Any], results: Path, config_files: lis
     import yaml
 
     record = results / RECORD
-    if not record.exists():
-        return
-    try:
-        old = yaml.safe_load(record.read_text()) or {}
-    except (OSError, yaml.YAMLError):
-        return
+    if not record.exists() or not _record_reads(record):
+        return  # a damaged record says nothing of the folder's owner: the run writes it again
+    old = yaml.safe_load(record.read_text())
     changed = differing_keys(old.get("config", {}), dict(cfg))
     if old.get("config_files") != config_files:
         raise StudyError(
@@ -204,6 +205,18 @@ def check_results_owner(cfg: Mapping[str, Any], results: Path, config_files: lis
             f"Note: results/{cfg['study']}/ was made with a config that differs in: "
             + "; ".join(changed[:20])
         )
+
+
+def _record_reads(record: Path) -> bool:
+    """Whether a results folder's run record is absent (nothing to heal) or reads as one."""
+    import yaml
+
+    if not record.exists():
+        return True
+    try:
+        return isinstance((yaml.safe_load(record.read_text()) or {}).get("config"), dict)
+    except (OSError, UnicodeDecodeError, yaml.YAMLError, AttributeError):
+        return False
 
 
 def record_run(cfg: Mapping[str, Any], results: str, workflow) -> None:

@@ -36,6 +36,13 @@ class PlanOutputs:
         return [self.path(f"figures/{name}.png") for name in names]
 
     @property
+    def captions(self) -> list[str]:
+        """Every detection figure's caption (``figures/<name>.rst``, written with the figure):
+        targets of the default run, so that one moved aside (by the scrub) is made again."""
+        folders = ["figures", *(["figures/in_sample"] if self.in_sample_outputs else [])]
+        return [self.path(f"{folder}/{name}.rst") for folder in folders for name in self.detection_figures]
+
+    @property
     def front_figures(self) -> list[str]:
         """The figures on the report's first screen, the deflection family's first."""
         return [f for f in FRONT_FIGURES["grid" if self.grid else "plain"] if f in self.detection_figures]

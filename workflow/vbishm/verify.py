@@ -116,8 +116,16 @@ AGGREGATES = ("detection.nc", "summary.csv", "detectability.nc")
 
 def expected_settings(results: Path) -> Callable[[str], str] | None:
     """The settings digest of each aggregate (by its path under ``results``), from the study's
-    plan as its run record gives it; None where there is no record, or it no longer plans
-    (a measured study's manifest moved away)."""
+    plan as its run record gives it; None where it no longer plans (a measured study's manifest
+    moved away).
+
+    Raises
+    ------
+    CorruptFileError
+        Naming the run record where it is missing or does not parse: the aggregates' identity
+        cannot be checked then, which the scrub says rather than skipping it silently (a plain
+        run writes the record again).
+    """
     import yaml
 
     from .errors import ParameterError
@@ -125,9 +133,18 @@ def expected_settings(results: Path) -> Callable[[str], str] | None:
     from .plan import Plan
     from .plan_identity import expected_settings as of
 
+    record = results / RECORD
     try:
-        plan = Plan.from_config(yaml.safe_load((results / RECORD).read_text())["config"])
-    except (OSError, KeyError, TypeError, ValueError, ParameterError, yaml.YAMLError):
+        config = yaml.safe_load(record.read_text())["config"]
+    except (OSError, KeyError, TypeError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise CorruptFileError(
+            record,
+            f"the run record does not read ({type(exc).__name__}), so the aggregates' settings are not "
+            "checked; a plain run writes it again",
+        ) from None
+    try:
+        plan = Plan.from_config(config)
+    except (KeyError, TypeError, ValueError, ParameterError):
         return None
     return lambda relative: of(plan, relative)
 
@@ -153,7 +170,11 @@ def scrub(results: str | Path) -> dict[str, str]:
     """Every bad file of a study (path -> why): corrupt, not the file its path names, or moved
     aside by an earlier check (``.corrupt``) and not made again yet."""
     bad, results = {}, Path(results)
-    settings = expected_settings(results)
+    try:
+        settings = expected_settings(results)
+    except CorruptFileError as exc:
+        bad.update(exc.found)
+        settings = None
     for path in study_files(results):
         if path.suffix == ".corrupt":  # moved aside earlier: bad until a run makes the file again
             if not path.with_suffix("").exists():
