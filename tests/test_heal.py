@@ -51,3 +51,37 @@ def test_a_damaged_run_record_is_named_and_written_again(study, tmp_path, damage
     snakemake(wd, "-j2")
     assert record.read_text() == clean
     assert "all good" in scrub(wd)
+
+
+def folder_digest(folder) -> dict[str, str]:
+    import hashlib
+
+    return {
+        str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file()
+    }
+
+
+def test_another_studys_store_inside_a_study_touches_nothing_outside_it(study, tmp_path):
+    """A store of study "other" (same checkout, another seed) copied over one of this study's:
+    its entries name other's feature files. The run that meets it names it and moves it aside in
+    this study's folder, and leaves every file of the other study's folder as it was."""
+    import yaml
+
+    wd = tmp_path / "study"
+    shutil.copytree(study, wd, symlinks=True)
+    other = {**TINY, "study": "other", "observations": {**TINY["observations"], "seed": 99}}
+    (wd / "config/other.yaml").write_text(yaml.safe_dump(other, sort_keys=False))
+    snakemake(wd, "-j2", "--configfile", "config/other.yaml")
+    store = "features/nominal/D1/0.4/test.nc"
+    shutil.copy(wd / "results/other" / store, wd / "results/tiny" / store)
+    before = folder_digest(wd / "results/other")
+    out = snakemake(wd, "-j2", check=False)
+    said = out.stdout + out.stderr
+    assert out.returncode != 0 and "results/tiny/" + store in said, said[-3000:]
+    assert folder_digest(wd / "results/other") == before, "the other study's folder changed"
+    assert (wd / "results/tiny" / (store + ".corrupt")).exists()
+    snakemake(wd, "-j2")
+    assert "all good" in scrub(wd)
+    assert folder_digest(wd / "results/other") == before

@@ -9,6 +9,10 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
+STUDY_FOLDER: list[Any] = []
+"""The running job's study folder (``results/<study>``, resolved), set by :func:`job_log`: a
+job moves aside only files inside it."""
+
 
 @contextmanager
 def job_log(smk: Any) -> Iterator[logging.Logger]:
@@ -17,6 +21,10 @@ def job_log(smk: Any) -> Iterator[logging.Logger]:
     On an exception the traceback is logged before it propagates, so the job's
     log says why it failed.
     """
+    from pathlib import Path
+
+    study = (getattr(smk, "config", None) or {}).get("study")
+    STUDY_FOLDER[:] = [Path("results", str(study)).resolve()] if study else []
     logger = logging.getLogger("vbishm")
     # the log file only: Snakemake shows it when a job fails (show-failed-logs)
     handlers: list[logging.Handler] = []
@@ -46,6 +54,14 @@ def job_log(smk: Any) -> Iterator[logging.Logger]:
 
 BUNDLE_MARK = "__"
 """A bundled rule is named ``<stage rule>__<first>_<last>``; files record the stage rule."""
+
+
+def _inside_study(path: Any) -> bool:
+    from pathlib import Path
+
+    if not STUDY_FOLDER:
+        return True
+    return Path(path).resolve().is_relative_to(STUDY_FOLDER[0])
 
 
 def job_metadata(smk: Any, passage: str | None = None) -> dict[str, Any]:
@@ -97,9 +113,15 @@ def regenerate_if_corrupt(log: logging.Logger) -> Iterator[None]:
     try:
         yield
     except CorruptFileError as exc:
-        # every bad input found is moved aside at once, so that one rerun heals them all
+        # every bad input found is moved aside at once, so that one rerun heals them all; a file
+        # outside the running study's folder (another study's, which a foreign file copied in
+        # names) is named and left alone: a study touches only its own folder
         moved = {}
         for path, reason in exc.found.items():
+            if not _inside_study(path):
+                log.error("input %s (%s) is outside this study's folder: left where it is", path, reason)
+                moved[path] = f"{reason}; outside this study's folder, left where it is"
+                continue
             target = quarantine(path)
             log.error(
                 "input %s is corrupt (%s); moved to %s. Run the study again to regenerate it.",
