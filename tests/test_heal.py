@@ -6,7 +6,7 @@ import subprocess
 import sys
 
 import pytest
-from helpers.workflow import TINY, make_workdir, snakemake
+from helpers.workflow import TINY, assert_same_arrays, make_workdir, netcdf_arrays, snakemake
 
 pytestmark = pytest.mark.workflow
 
@@ -85,3 +85,55 @@ def test_another_studys_store_inside_a_study_touches_nothing_outside_it(study, t
     snakemake(wd, "-j2")
     assert "all good" in scrub(wd)
     assert folder_digest(wd / "results/other") == before
+
+
+@pytest.fixture(scope="module")
+def two(tmp_path_factory):
+    """The tiny study and another of another seed ("other"), side by side in one checkout."""
+    import yaml
+
+    wd = make_workdir(tmp_path_factory.mktemp("two"), TINY)
+    other = {**TINY, "study": "other", "observations": {**TINY["observations"], "seed": 99}}
+    (wd / "config/other.yaml").write_text(yaml.safe_dump(other, sort_keys=False))
+    snakemake(wd, "-j2")
+    snakemake(wd, "-j2", "--configfile", "config/other.yaml")
+    return wd
+
+
+A, B = "nominal/healthy/0/test/000.nc", "nominal/D1/0.4/test/000.nc"
+SWAPS = {
+    "features across states": ("swap", f"features/{A}", f"features/{B}"),
+    "deflection within a state": (
+        "swap",
+        "deflection/nominal/D1/0.4/test/000.nc",
+        "deflection/nominal/D1/0.4/test/001.nc",
+    ),
+    "a store of another study": ("foreign", "features/nominal/D1/0.4/test.nc", None),
+    "a deflection store of another study": ("foreign", "deflection/nominal/healthy/0/baseline.nc", None),
+    "a passage of another study": ("foreign", f"passages/{B}", None),
+    "a feature file of another study": ("foreign", f"features/{A}", None),
+}
+
+
+@pytest.mark.parametrize("case", SWAPS)
+def test_a_valid_file_that_is_not_the_one_its_path_names_is_named_by_the_scrub_and_healed(
+    two, tmp_path, case
+):
+    how, a, b = SWAPS[case]
+    wd = tmp_path / "study"
+    shutil.copytree(two, wd, symlinks=True)
+    tiny = wd / "results/tiny"
+    clean = netcdf_arrays(tiny)
+    if how == "swap":
+        (tiny / a).rename(tiny / "x.tmp")
+        (tiny / b).rename(tiny / a)
+        (tiny / "x.tmp").rename(tiny / b)
+    else:
+        shutil.copy(wd / "results/other" / a, tiny / a)
+    said = scrub(wd, "--quarantine")
+    for name in filter(None, (a, b)):
+        assert f"results/tiny/{name}:" in said, said
+    assert "not" in said and ("its path" in said or "study seed" in said), said
+    snakemake(wd, "-j2")
+    assert "all good" in scrub(wd)
+    assert_same_arrays(netcdf_arrays(tiny), clean)  # the numbers (attributes name the copy's folder)

@@ -20,9 +20,11 @@ from helpers.workflow import (  # noqa: F401 (the names other tests used to impo
     SNAKEMAKE,
     SNAKEMAKE_TIMEOUT,
     TINY,
+    assert_same_arrays,
     changed,
     flip_used_bytes,
     make_workdir,
+    netcdf_arrays,
     planned_jobs,
     planned_jobs_of,
     run_bounded,
@@ -53,26 +55,6 @@ def test_a_run_that_hangs_fails_within_its_timeout_with_a_message(tmp_path):
         time.sleep(0.1)
     else:
         raise AssertionError(f"the hanging job's child {pid} is still running")
-
-
-def netcdf_arrays(root: Path) -> dict[str, dict[str, np.ndarray]]:
-    import netCDF4
-
-    out = {}
-    for f in sorted(root.rglob("*.nc")):
-        with netCDF4.Dataset(f) as ds:
-            ds.set_auto_mask(False)
-            out[str(f.relative_to(root))] = {k: np.asarray(v[:]) for k, v in ds.variables.items()}
-    return out
-
-
-def assert_same_arrays(a: dict, b: dict) -> None:
-    """Every variable of every file bit-identical (NaN where NaN)."""
-    assert a.keys() == b.keys()
-    for name in a:
-        assert a[name].keys() == b[name].keys(), name
-        for var, x in a[name].items():
-            assert np.array_equal(x, b[name][var], equal_nan=x.dtype.kind == "f"), (name, var)
 
 
 IMPORT_LOG = str(REPO / "tests/import_log")

@@ -110,3 +110,23 @@ def changed(cfg_change, base: dict = TINY):
     cfg = yaml.safe_load(yaml.safe_dump(base))
     cfg_change(cfg)
     return cfg
+
+
+def netcdf_arrays(root: Path) -> dict[str, dict[str, np.ndarray]]:
+    import netCDF4
+
+    out = {}
+    for f in sorted(root.rglob("*.nc")):
+        with netCDF4.Dataset(f) as ds:
+            ds.set_auto_mask(False)
+            out[str(f.relative_to(root))] = {k: np.asarray(v[:]) for k, v in ds.variables.items()}
+    return out
+
+
+def assert_same_arrays(a: dict, b: dict) -> None:
+    """Every variable of every file bit-identical (NaN where NaN)."""
+    assert a.keys() == b.keys()
+    for name in a:
+        assert a[name].keys() == b[name].keys(), name
+        for var, x in a[name].items():
+            assert np.array_equal(x, b[name][var], equal_nan=x.dtype.kind == "f"), (name, var)

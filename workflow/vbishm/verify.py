@@ -158,6 +158,51 @@ def _check_settings(path: Path, relative: str, settings: Callable[[str], str]) -
         read_summary(path, settings=settings(relative))
 
 
+def study_seed(results: Path) -> int | None:
+    """The study seed its run record gives (None where it does not read)."""
+    import yaml
+
+    from .guards import RECORD
+
+    try:
+        return int(yaml.safe_load((results / RECORD).read_text())["config"]["observations"]["seed"])
+    except (OSError, KeyError, TypeError, ValueError, yaml.YAMLError):
+        return None
+
+
+def per_passage_identity(path: Path, seed: int | None) -> None:
+    """A per-passage file (passage, features, deflection) or a state's store is the one its path
+    names and of this study: every passage's case, severity, role and index against its path
+    (a store's entries against the store's state), and its study seed against the run record's
+    (another study's file at the same path passes every checksum). Raises
+    :class:`CorruptFileError` naming the file."""
+    from .files.identity import identity_mismatch
+    from .files.state_store import read_store
+
+    kind = next((p for p in path.parts if p in ("passages", "features", "deflection")), None)
+    if kind is None:
+        return
+    if kind != "passages" and not path.stem.isdigit():
+        entries = [e["attrs"] for e in read_store(path)]  # its state checked by the store's reader
+    else:
+        from .files.store import checked
+
+        with checked(path) as ds:
+            entries = [{k: ds.getncattr(k) for k in ds.ncattrs()}]
+        if why := identity_mismatch(path, entries[0]):
+            raise CorruptFileError(path, why)
+    if seed is None:
+        return
+    for attrs in entries:
+        own = attrs.get("observations.seed")
+        if own is not None and int(own) != seed:
+            raise CorruptFileError(
+                path,
+                f"not this study's file: made with study seed {int(own)}, this study's is {seed} "
+                "(another study's file, or one copied in from elsewhere)",
+            )
+
+
 def study_files(results: Path) -> Iterator[Path]:
     """Every stored result of a study, in path order."""
     for path in sorted(results.rglob("*")):
@@ -175,6 +220,7 @@ def scrub(results: str | Path) -> dict[str, str]:
     except CorruptFileError as exc:
         bad.update(exc.found)
         settings = None
+    seed = study_seed(results)
     for path in study_files(results):
         if path.suffix == ".corrupt":  # moved aside earlier: bad until a run makes the file again
             if not path.with_suffix("").exists():
@@ -188,6 +234,8 @@ def scrub(results: str | Path) -> dict[str, str]:
             check = partial(_check_settings, relative=path.relative_to(results).as_posix(), settings=settings)
         try:
             check(path)
+            if path.suffix == ".nc":
+                per_passage_identity(path, seed)
         except CorruptFileError as exc:
             bad.update(exc.found)
     return bad

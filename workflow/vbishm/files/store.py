@@ -202,7 +202,7 @@ def checked(path: str | os.PathLike):
         if stored is None:
             raise CorruptFileError(path, f"no {CHECKSUM_ATTR} attribute (not written by this vbishm)")
         if stored != content_digest(ds):
-            raise CorruptFileError(path, "attributes or metadata differ from their checksum")
+            raise CorruptFileError(path, "values, attributes or metadata differ from their checksum")
         yield ds
     except CorruptFileError:
         raise
