@@ -334,6 +334,10 @@ def test_atomic_write_sweeps_what_a_killed_job_left(tmp_path):
         (["--report=results/default/report.html"], False),
         (["-j2", "--", "-n"], True),
         (["--configfile", "config/nano.yaml", "-j2"], True),
+        (["-nj2"], False),
+        (["-pnj2"], False),
+        (["-j2n"], True),  # --jobs 2n, which Snakemake refuses: not a dry run
+        (["-c2"], True),
     ],
 )
 def test_a_dry_run_or_a_report_is_told_from_a_run_by_its_command_line(argv, runs):

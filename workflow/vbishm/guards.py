@@ -244,14 +244,30 @@ executor runs it (``workflow.dryrun`` is False then), so the command line says."
 def runs_jobs(argv: list[str]) -> bool:
     """Whether Snakemake's command line ``argv`` runs jobs: not a dry run (``-n``, also among
     other one-letter flags as in ``-np``), a lint, a report or a listing."""
-    import re
-
     for arg in argv:
         if arg == "--":
             break
-        if arg.split("=")[0] in INSPECTING or re.fullmatch(r"-[npqrFkTl]*n[npqrFkTl]*", arg):
+        if arg.split("=")[0] in INSPECTING or _short_flags_say_dry(arg):
             return False
     return True
+
+
+TAKES_VALUE = frozenset("jcsdRUCTPDS")
+"""Snakemake's short options that take a value (``-j2``, ``-c 2``, ``-s FILE``, ...): in a
+cluster of short flags, what follows one of them is its value, not more flags."""
+
+
+def _short_flags_say_dry(arg: str) -> bool:
+    """Whether a cluster of short flags (``-n``, ``-np``, ``-nj2``) holds ``-n`` before any
+    option whose value the rest is (``-j2n`` is ``--jobs 2n``)."""
+    if not arg.startswith("-") or arg.startswith("--") or len(arg) < 2:
+        return False
+    for letter in arg[1:]:
+        if letter == "n":
+            return True
+        if letter in TAKES_VALUE or not letter.isalpha():
+            return False
+    return False
 
 
 def hold_study(study: str) -> None:
