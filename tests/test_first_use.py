@@ -214,3 +214,26 @@ def test_configs_the_schema_lets_through_are_refused_before_any_job(path, value,
     text = out.stdout + out.stderr
     assert out.returncode != 0 and f"Invalid config: {key}" in text, text[-2000:]
     assert not (wd / "results").exists() or not any((wd / "results").rglob("*.nc")), "a job ran"
+
+
+def _bomb(levels: int = 9) -> str:
+    lines = ["a0: &a0 [x, x, x, x, x, x, x, x, x]"]
+    lines += [f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]" for i in range(1, levels)]
+    return "laughs:\n" + "\n".join("  " + line for line in lines) + "\n"
+
+
+@pytest.mark.parametrize("how", ["alias bomb", "a huge sensor list"])
+def test_a_config_file_that_would_hang_the_checks_is_refused_at_once(how, tmp_path):
+    cfg = {k: v for k, v in TINY.items() if how == "alias bomb" or k != "sensors"}
+    wd = make_workdir(tmp_path / "study", cfg)
+    text = (wd / "config/config.yaml").read_text()
+    if how == "alias bomb":
+        text += _bomb()
+    else:
+        text += "sensors: [" + ", ".join(["1.0"] * 400_000) + "]\n"
+    (wd / "config/config.yaml").write_text(text)
+    out = snakemake(wd, "-n", check=False, timeout=120)  # it used to run for over 120 s
+    said = out.stdout + out.stderr
+    assert out.returncode != 0 and "config.yaml" in said, said[-2000:]
+    assert ("aliases" in said) if how == "alias bomb" else ("bytes" in said), said[-2000:]
+    assert len(said.strip().splitlines()) <= 10, said

@@ -285,6 +285,49 @@ def validate(cfg: Mapping[str, Any]) -> tuple[StudySize, list[str]]:
     return study_size(cfg, len(cells), checked, setup), warnings
 
 
+MAX_CONFIG_BYTES = 1 << 20
+"""A config file's largest size, bytes: the shipped ones are 1-8 kB; a 36 MB sensor list took
+Snakemake's schema check minutes (its uniqueness test is quadratic)."""
+MAX_CONFIG_NODES = 100_000
+"""The most YAML nodes a config may hold once its aliases are expanded: nine nested lists of
+nine aliases each (a "billion laughs") are 387 million, and the schema's message alone would
+print them for hours."""
+
+
+def check_config_bounds(path: str) -> None:
+    """Refuse a config file too large, or whose aliases expand it beyond reason, before anything
+    reads it further (the schema, Snakemake's messages): its size, then its node tree composed
+    once (aliases shared, so in linear time) and counted as expanded."""
+    import os
+
+    import yaml
+
+    size = os.path.getsize(path)
+    if size > MAX_CONFIG_BYTES:
+        raise ParameterError(path, f"{size:,} bytes", f"a config file of at most {MAX_CONFIG_BYTES:,} bytes")
+    with open(path, "rb") as fh:
+        root = yaml.compose(fh, Loader=yaml.SafeLoader)
+    counted: dict[int, int] = {}
+
+    def nodes(node) -> int:
+        if id(node) in counted:
+            return counted[id(node)]
+        counted[id(node)] = 1  # a node that contains itself counts once
+        if isinstance(node, yaml.SequenceNode):
+            n = 1 + sum(nodes(v) for v in node.value)
+        elif isinstance(node, yaml.MappingNode):
+            n = 1 + sum(nodes(k) + nodes(v) for k, v in node.value)
+        else:
+            n = 1
+        counted[id(node)] = n
+        return n
+
+    if root is not None and (n := nodes(root)) > MAX_CONFIG_NODES:
+        raise ParameterError(
+            path, f"{n:,} YAML nodes once its aliases (*name) are expanded", f"at most {MAX_CONFIG_NODES:,}"
+        )
+
+
 def check_duplicate_keys(path: str) -> None:
     """Refuse a YAML file that repeats a key (e.g. two damage cases of one name).
 

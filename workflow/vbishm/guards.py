@@ -57,9 +57,10 @@ def _say(text: str) -> None:
 
 def check_config_file(path: str) -> None:
     """Duplicate keys and Python tags in a config file, before Snakemake reads it further."""
-    from .config import check_duplicate_keys
+    from .config import check_config_bounds, check_duplicate_keys
 
     try:
+        check_config_bounds(path)
         check_duplicate_keys(path)
     except ParameterError as exc:
         raise StudyError(f"Invalid config: {exc}") from None
