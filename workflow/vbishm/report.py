@@ -133,8 +133,9 @@ def deflection_change(ds) -> str:
     return (
         "**The deflection family.** Mean change of the quasi-static deflection from the healthy "
         "baseline per sensor (left) against where the axles' centre of load is on the deck (the "
-        "records' own axis is the front axle's position; the change peaks with the centre of load "
-        "over the zone, the dotted line the true centre), and the model fitted to it "
+        "records' own axis is the front axle's position); the dotted line is the true centre, near "
+        "which the change peaks, a metre or two off it with the axles' spacing and the low-pass; "
+        "and the model fitted to it "
         "(right): each zone found, its template scaled by its extent, for the state with the most "
         "zones found. Damage is established where the state's mean change exceeds its own "
         "threshold (the study's level of 2,000 synthetic null draws for a mean of that many "

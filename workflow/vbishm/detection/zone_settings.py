@@ -23,12 +23,11 @@ MODEL_ERROR = 0.015
 """Default standard uncertainty of an extent that no resampling of passages sees, as a fraction
 of the extent (``detection.zones.model_error``): the template's own error and the study's one
 road, whose effect on the damaged deck's dynamics is alike in every passage. Calibrated by
-simulation [1]_ on the default study's physics (``benchmarks/coverage.py``; 342 simulated
-studies in five sets, centres drawn in 4-46 m, severities 20-60 %, speeds 7.5-15 m/s, a road
-each): the bootstrap's extent intervals alone held the truth in 0.83 of one set's studies, and
-with this term in 0.94 of all five (0.91-1.00 set by set); noise-free passages put the
-template's error at 0.019 RMS of the extent 8-42 m from the supports (growing with speed) and
-0.078 nearer them."""
+simulation [1]_ on the default study's physics (``benchmarks/coverage.py``, docs/findings.md:
+simulated studies with drawn centres 4-46 m, severities 20-60 %, speeds 7.5-15 m/s and a road
+each): the bootstrap's extent intervals alone held the truth in 0.83 of 117 studies, with this
+term in 0.95 of them and in 0.96 of 113 studies of other draws; noise-free passages put the
+template's own error at 0.029 RMS of the extent."""
 
 BOOTSTRAP_DRAWS = 200
 """Refits for the intervals: the 2.5 and 97.5 % points of 200 draws are each within about

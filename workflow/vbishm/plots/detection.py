@@ -176,8 +176,9 @@ def deflection_change(ds, path: str | os.PathLike, style: Style = DEFAULT_STYLE)
     centres, extents = _fitted_zones(ds, k)
     offsets = np.atleast_1d(ds.attrs["deflection.axle_offsets"]).astype(float)
     loads = np.atleast_1d(ds.attrs["deflection.axle_loads"]).astype(float)
-    # on the deck: the records' positions are the front axle's; the change peaks where the
-    # axles' centre of load is over the zone (Maxwell-Betti), so the axis is that centre's place
+    # on the deck: the records' positions are the front axle's, which runs ahead of the load by
+    # the axles' spacing; the axis is where the axles' centre of load is (the change peaks near
+    # the zone, off it by the spacing's asymmetry and the low-pass)
     on_deck = pos + float(offsets @ loads / loads.sum())
     if centres.size:
         veh = Vehicle(tuple(offsets), tuple(loads))
