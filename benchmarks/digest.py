@@ -19,15 +19,22 @@ REPO = Path(__file__).resolve().parents[1]
 
 @contextmanager
 def _without_values():
-    """The content digest of before: no values digest (for the comparison only)."""
+    """As before the values digest: none written, none checked (for the comparison only)."""
     from vbishm.files import store
 
-    kept = store._values_digest
-    store._values_digest = lambda var: ""
+    stamp, read = store._stamp, store.CheckedVariable._read
+
+    def plain(self):
+        if self._values is None:
+            self._values = self._var[...]
+        return self._values
+
+    store._stamp = lambda var, data=None: None
+    store.CheckedVariable._read = plain
     try:
         yield
     finally:
-        store._values_digest = kept
+        store._stamp, store.CheckedVariable._read = stamp, read
 
 
 def _passage():
@@ -110,9 +117,10 @@ def run(repeat: int = 15) -> list[dict]:
         rows.append(
             {
                 "section": "digest",
-                "case": "the scrub of the default study (python -m vbishm.verify results/default)",
+                "case": "the scrub of the default study (python -m vbishm.verify results/default), "
+                "its values checked or not",
                 "s": s_new,
-                "before_s": s_old,
+                "unchecked_s": s_old,
                 "bad": len(bad),
                 "target": "< 10 s",
                 "status": "met" if s_new < 10 else "missed",

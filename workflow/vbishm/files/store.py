@@ -6,10 +6,10 @@ Nothing lost, nothing silently wrong:
   to disk (``fsync``) and renamed into place, so an interrupted job never leaves
   a file that looks complete; a temporary file that a killed job left behind is
   swept when its output is written again;
-- every variable carries HDF5's Fletcher-32 checksum, and the attributes, the
-  dimensions, the string variables and every variable's decoded values a SHA-256
-  (``content_sha256``), so a flipped byte in data, metadata or the chunk index that
-  locates the data is detected when the file is read;
+- every variable carries HDF5's Fletcher-32 checksum and a SHA-256 of its decoded values
+  (``values_sha256``), and the attributes, the dimensions and the string variables a SHA-256
+  (``content_sha256``), so a flipped byte in data, metadata or the chunk index that locates
+  the data is detected when the file is read;
 - each file says what it is (case, severity, role, passage index), which is
   compared with the path it sits at.
 
@@ -139,22 +139,41 @@ def _canonical(value: Any) -> Any:
     return np.atleast_1d(np.asarray(value)).tolist()
 
 
-def _values_digest(var) -> str:
-    """SHA-256 of a variable's values as a reader gets them (decoded, unmasked), with its shape."""
+VALUES_ATTR = "values_sha256"
+"""Each numeric variable's attribute: the SHA-256 of its values as a reader gets them (decoded,
+unmasked) with their shape. Fletcher-32 covers a chunk's bytes but neither the chunk index that
+says where a chunk is (one flipped bit there reads a variable as fill values, with no error
+from HDF5) nor a scalar (stored without a chunk); this digest covers both, and the content
+digest covers it."""
+
+
+def values_sha256(values: np.ndarray) -> str:
+    """The digest :data:`VALUES_ATTR` holds for a variable whose values are ``values``."""
     import hashlib
 
-    values = np.ascontiguousarray(np.asarray(var[:]))
-    h = hashlib.sha256(str(values.shape).encode())
-    h.update(values.tobytes())
+    values = np.ascontiguousarray(values)
+    h = hashlib.sha256(f"{values.dtype.str}{values.shape}".encode())
+    h.update(values.reshape(-1).view(np.uint8) if values.size else b"")  # no copy of the bytes
     return h.hexdigest()
 
 
+def _stamp(var, data: Any = None) -> None:
+    """Give a numeric variable its values digest: from ``data`` as the variable holds it (its
+    dtype, its shape), or read back where ``data`` cannot say (none given, or masked, which
+    netCDF stores as fill values)."""
+    if var.dtype is str:
+        return
+    if data is None or isinstance(data, np.ma.MaskedArray):
+        var.set_auto_mask(False)
+        values = np.asarray(var[...])
+    else:
+        values = np.broadcast_to(np.asarray(data, dtype=var.dtype), var.shape)
+    var.setncattr(VALUES_ATTR, values_sha256(values))
+
+
 def content_digest(ds) -> str:
-    """SHA-256 of the file as a reader gets it: attributes, dimensions, string variables, and
-    every numeric variable's decoded values, scalars included. Fletcher-32 covers a chunk's
-    bytes but neither the chunk index that says where a chunk is (one flipped bit there reads
-    a variable as fill values, with no error) nor a scalar (stored without a chunk); the values'
-    digest covers both."""
+    """SHA-256 of what Fletcher-32 does not cover: attributes (each numeric variable's values
+    digest among them), dimensions and string variables."""
     import hashlib
 
     parts: dict[str, Any] = {
@@ -169,25 +188,82 @@ def content_digest(ds) -> str:
         }
         if var.dtype is str:
             entry["data"] = [str(v) for v in np.atleast_1d(var[:])]
-        else:
-            entry["values_sha256"] = _values_digest(var)
         parts[name] = entry
     return hashlib.sha256(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()
 
 
 def seal(path: Path) -> None:
-    """Store the content digest, computed from the file as written (read back)."""
+    """Store the content digest, computed from the file as written (read back), after giving
+    every numeric variable that has none its values digest (an xarray-written file's)."""
     import netCDF4
 
     with netCDF4.Dataset(path, "a") as ds:
-        ds.set_auto_mask(False)  # the values as checked() reads them
+        for var in ds.variables.values():
+            if VALUES_ATTR not in var.ncattrs():
+                _stamp(var)
         ds.setncattr(CHECKSUM_ATTR, content_digest(ds))
+
+
+class CheckedVariable:
+    """A variable of a file open through :func:`checked`: its values, read whole on first use,
+    are compared with their digest (:data:`VALUES_ATTR`) before any of them is returned; every
+    other attribute is the netCDF variable's."""
+
+    def __init__(self, var, path: str | os.PathLike):
+        self._var, self._path, self._values = var, path, None
+
+    def _read(self) -> np.ndarray:
+        if self._values is None:
+            values = self._var[...]
+            if self._var.dtype is not str:
+                stored = self._var.getncattr(VALUES_ATTR) if VALUES_ATTR in self._var.ncattrs() else None
+                name = self._var.name
+                if stored is None:
+                    raise CorruptFileError(
+                        self._path, f"{name} has no {VALUES_ATTR} (written by an older vbishm)"
+                    )
+                if values_sha256(np.asarray(values)) != stored:
+                    raise CorruptFileError(
+                        self._path,
+                        f"{name}'s values differ from their checksum (a damaged value or chunk index)",
+                    )
+            self._values = values
+        return self._values
+
+    def __getitem__(self, key):
+        values = self._read()
+        return values[()] if np.ndim(values) == 0 else values[key]
+
+    def __len__(self) -> int:
+        return len(self._var)
+
+    def __getattr__(self, name: str):
+        return getattr(self._var, name)
+
+
+class CheckedDataset:
+    """A netCDF dataset open through :func:`checked`: its variables are
+    :class:`CheckedVariable`; everything else is the dataset's."""
+
+    def __init__(self, ds, path: str | os.PathLike):
+        self._ds = ds
+        self.variables = {name: CheckedVariable(v, path) for name, v in ds.variables.items()}
+
+    def __getitem__(self, name: str) -> CheckedVariable:
+        return self.variables[name]
+
+    def __contains__(self, name: str) -> bool:
+        return name in self.variables
+
+    def __getattr__(self, name: str):
+        return getattr(self._ds, name)
 
 
 @contextmanager
 def checked(path: str | os.PathLike):
     """Open a vbishm netCDF file for reading; any failure to read it, or a bad digest, is a
-    :class:`CorruptFileError` naming the file. Fletcher-32 is verified as data are read."""
+    :class:`CorruptFileError` naming the file. Fletcher-32 is verified as data are read, and
+    each variable's values against their digest (:class:`CheckedDataset`)."""
     import netCDF4
 
     if not Path(path).exists():
@@ -202,8 +278,8 @@ def checked(path: str | os.PathLike):
         if stored is None:
             raise CorruptFileError(path, f"no {CHECKSUM_ATTR} attribute (not written by this vbishm)")
         if stored != content_digest(ds):
-            raise CorruptFileError(path, "values, attributes or metadata differ from their checksum")
-        yield ds
+            raise CorruptFileError(path, "attributes or metadata differ from their checksum")
+        yield CheckedDataset(ds, path)
     except CorruptFileError:
         raise
     except Exception as exc:  # a damaged chunk, attribute or variable, however HDF5 reports it
@@ -262,6 +338,7 @@ def variable(ds, name, dtype, dims, data, units=None, long_name=None, **extra):
         var.long_name = long_name
     set_attrs(var, extra)
     var[...] = data
+    _stamp(var, data)
     return var
 
 
