@@ -55,8 +55,8 @@ def test_dataset_and_summary_from_feature_files(tmp_path):
     assert float(out.detection_rate[1, 1]) == 1.0
     assert float(out.estimated_location[1]) in (12.5, 25.0)
     assert list(out.state_label.values) == ["healthy/0", "D1/0.4"]
-    text = (tmp_path / "summary.csv").read_text()
-    assert "failed fits excluded: 2 test" in text
+    about = summary.table_about(tmp_path / "summary.csv")  # the sidecar, checked against the table
+    assert about["failed_fits_excluded"] == {"test": 2, "baseline": 0}
 
 
 def test_states_travel_by_name_not_by_order(tmp_path):

@@ -151,23 +151,16 @@ def simulate_study(
 ) -> SimulatedStudy:
     """The passages of one study under ``draw``, as the deflection stage leaves them."""
     from . import physics
-    from .bridge import DamageZone, damaged_length
     from .detection import deflection as dfl
     from .detection.inputs import DeflectionMatrices
-    from .features.deflection import DeflectionSpec, position_grid, quasi_static
+    from .features.deflection import quasi_static
     from .passage import simulate
     from .states import HEALTHY_STATE, State
 
     n_baseline = int(n_baseline or cfg["observations"]["baseline"])
     n_test = int(n_test or cfg["observations"]["test"])
-    setup = physics.passage_setup(cfg)
-    setup = replace(setup, operation=replace(setup.operation, speed=draw.speed_m_s))
-    spec = DeflectionSpec.from_config(cfg["features"]["deflection"])
+    setup, spec, grid, zone, damaged = _drawn(cfg, draw)
     vs = setup.vehicle.system()
-    grid = position_grid(setup.bridge.span, vs.length, spec.position_step)
-    length = float(cfg["damage"]["length"])
-    zone = DamageZone(draw.centre_m, length, draw.severity)
-    damaged = State("drawn", draw.severity, (draw.centre_m,), length, damaged_length(setup.bridge, [zone]))
     states = (HEALTHY_STATE, damaged)
 
     def feature(state: State, role: str, i: int) -> np.ndarray:
@@ -216,24 +209,17 @@ def noise_free_error(cfg: Mapping[str, Any], draw: Draw) -> tuple[float, float]:
     import copy
 
     from . import physics
-    from .bridge import DamageZone, damaged_length
     from .detection import deflection as dfl
     from .detection import zones as zn
-    from .features.deflection import DeflectionSpec, position_grid, quasi_static
+    from .features.deflection import quasi_static
     from .passage import simulate
     from .states import HEALTHY_STATE, State
 
     quiet = copy.deepcopy(dict(cfg))
     quiet["simulation"] = {**quiet["simulation"], "noise_ratio": 0.0, "displacement_noise_ratio": 0.0}
     quiet["vehicle"] = {**quiet["vehicle"], "speed_variation": 0.0, "mass_variation": 0.0}
-    setup = physics.passage_setup(quiet)
-    setup = replace(setup, operation=replace(setup.operation, speed=draw.speed_m_s))
-    spec = DeflectionSpec.from_config(cfg["features"]["deflection"])
+    setup, spec, grid, zone, damaged = _drawn(quiet, draw)
     vs = setup.vehicle.system()
-    grid = position_grid(setup.bridge.span, vs.length, spec.position_step)
-    length = float(cfg["damage"]["length"])
-    zone = DamageZone(draw.centre_m, length, draw.severity)
-    damaged = State("drawn", draw.severity, (draw.centre_m,), length, damaged_length(setup.bridge, [zone]))
 
     def feature(state: State, role: str) -> np.ndarray:
         p = simulate(setup, physics.zones(state), study_seed=draw.seed, role=role, index=0)
@@ -255,6 +241,24 @@ def noise_free_error(cfg: Mapping[str, Any], draw: Draw) -> tuple[float, float]:
         return float("nan"), float("nan")
     extent = float(found.amplitudes[0]) * setup.bridge.flexural_rigidity
     return float(found.centres[0]) - _true_centre(setup.bridge, zone), extent / truth - 1
+
+
+def _drawn(cfg: Mapping[str, Any], draw: Draw) -> tuple:
+    """A study of ``cfg``'s physics under ``draw``: (passage setup at the draw's speed, the
+    deflection feature's spec, its position grid, the damaged zone, the damaged state)."""
+    from . import physics
+    from .bridge import DamageZone, damaged_length
+    from .features.deflection import DeflectionSpec, position_grid
+    from .states import State
+
+    setup = physics.passage_setup(cfg)
+    setup = replace(setup, operation=replace(setup.operation, speed=draw.speed_m_s))
+    spec = DeflectionSpec.from_config(cfg["features"]["deflection"])
+    grid = position_grid(setup.bridge.span, setup.vehicle.system().length, spec.position_step)
+    length = float(cfg["damage"]["length"])
+    zone = DamageZone(draw.centre_m, length, draw.severity)
+    damaged = State("drawn", draw.severity, (draw.centre_m,), length, damaged_length(setup.bridge, [zone]))
+    return setup, spec, grid, zone, damaged
 
 
 def _true_centre(bridge, zone) -> float:

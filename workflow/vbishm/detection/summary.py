@@ -83,30 +83,14 @@ ZONE_COLUMNS = (
     "error",
 )
 """Each zone's columns in summary.csv, ``zone<k>_<name>_m`` for k = 1 .. detection.zones.max."""
-PER_STATE = (
-    "location_deflection_m",
-    "location_error_deflection_m",
-    "extent_deflection_m",
-    "zones_deflection",
-    "true_extent_m",
-    "zones_true",
-    "detection_rate_deflection",
-    "auc_deflection",
-    "established_deflection",
-    "location_spread_deflection_m",
-    "within_2_5m_deflection",
-    "severity_spearman_deflection",
-    "locatable_deflection",
-    "zones_missed_deflection",
-    "zones_false_deflection",
-    "zones_right_deflection",
-    "location_arima_robust_m",
-    "location_error_arima_robust_m",
-    "location_spread_arima_robust_m",
-    "location_arima_sum_m",
-    "location_error_arima_sum_m",
-    "arima_outlier_passages",
-)
+COMPUTED = (
+    "case", "severity", "damaged_length_m", "reference", "sensor_x", "n_valid", "threshold",
+    "detection_rate", "false_alarm_rate", "auc", "damage_index", "location_arima_ratio_m",
+    "location_error_arima_ratio_m", "severity_spearman_rho", "best_auc", "best_auc_sensor_x",
+    "false_alarm_rate_deflection", "not_located_deflection", "intervals_leave_out",
+)  # fmt: skip
+"""The columns :func:`summary_rows` computes from detection.nc (its existence sensor, its rows)."""
+PER_STATE = tuple(c for c in SUMMARY_COLUMNS if c not in COMPUTED)
 """The columns read as they are from detection.nc's variables of the same name (NaN for a family
 the study did not run)."""
 
