@@ -91,9 +91,14 @@ ACCEPTED_BEFORE = {
 
 
 def test_the_severity_bound_is_inclusive_and_says_why():
+    from vbishm.config_errors import schema_error
+
     config.validate(study(lambda c: c["damage"].update(severities=[0.9])))
-    with pytest.raises(ParameterError, match="hinge"):
-        config.validate(study(lambda c: c["damage"].update(severities=[0.9000001])))
+    with pytest.raises(Exception) as err:  # the schema's range, the checks' own: (0, 0.9]
+        study(lambda c: c["damage"].update(severities=[0.9000001]))
+    assert "in (0, 0.9]" in str(schema_error(err.value)) and "hinge" in str(schema_error(err.value))
+    with pytest.raises(ParameterError, match="hinge"):  # the library's check, for a config built by hand
+        config.validate({**study(), "damage": {**study()["damage"], "severities": [0.9000001]}})
 
 
 def test_sensors_one_element_apart_are_accepted():

@@ -282,9 +282,8 @@ def test_excluding_shared_passages_from_arima_is_the_study_without_them(tmp_path
     # not failures, and said where a reader looks
     assert excluded.attrs["failed_test_fits"] == 0 and excluded.attrs["failed_baseline_fits"] == 0
     summary.write_summary(excluded, tmp_path / "summary.csv")
-    header = (tmp_path / "summary.csv").read_text().splitlines()
-    said = "2 baseline; test healthy/0 2; D1/0.4 2"
-    assert f"# left out of the ARIMA family (another vehicle on the bridge): {said}" in header
+    about = summary.table_about(tmp_path / "summary.csv")  # its sidecar, summary.json
+    assert about["shared_passages_excluded"] == "2 baseline; test healthy/0 2, D1/0.4 2"
     # kept, the far-off shared passages move the threshold: the option changes something
     kept_all = study.build_dataset(mats, DetectionSettings(), 25.0)
     assert not np.allclose(kept_all.threshold.values, excluded.threshold.values)

@@ -235,7 +235,11 @@ properties:
         default: {D1: 25.0, D2: 12.5, D3: 37.5}
       severities:
         type: array
-        items: {type: number, exclusiveMinimum: 0, maximum: 0.9}
+        items:
+          type: number
+          exclusiveMinimum: 0
+          maximum: 0.9
+          description: beyond 0.9 a zone is a hinge, not a stiffness loss (config/README.md)
         minItems: 1
         uniqueItems: true
         default: [0.2, 0.4, 0.6]

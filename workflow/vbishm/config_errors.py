@@ -90,7 +90,8 @@ def describe_schema_error(cause) -> str:
             listing = listing[:197] + "..."
         return "\n  ".join([*lines[:6], f"valid keys{where}: {listing}"])
     if kind in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
-        return f"{key} = {_short(value)} is out of range: it must be {allowed_range(schema)}"
+        why = f" ({schema['description']})" if schema.get("description") else ""
+        return f"{key} = {_short(value)} is out of range: it must be {allowed_range(schema)}{why}"
     if kind == "enum":
         options = [str(o) for o in cause.validator_value]
         near = difflib.get_close_matches(str(value), options, n=1, cutoff=0.6)

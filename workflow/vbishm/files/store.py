@@ -350,6 +350,11 @@ def write_dataset(ds, path: str | os.PathLike) -> None:
         if ds[name].dtype.kind in "fiub" and ds[name].ndim
     }
     attrs = {k: (json.dumps(v) if isinstance(v, list | tuple | dict) else v) for k, v in ds.attrs.items()}
+    # a variable carried over from a file read with xarray keeps that file's values digest as an
+    # attribute: dropped, so that seal() gives every variable the digest of its values here
+    ds = ds.copy()
+    for name in [*ds.data_vars, *ds.coords]:
+        ds[name].attrs.pop(VALUES_ATTR, None)
     with atomic_path(path) as tmp:
         ds.assign_attrs(attrs).to_netcdf(tmp, engine="netcdf4", encoding=encoding)
         seal(tmp)
