@@ -349,3 +349,24 @@ def test_a_dry_run_or_a_report_is_told_from_a_run_by_its_command_line(argv, runs
     from vbishm.guards import runs_jobs
 
     assert runs_jobs(argv) is runs
+
+
+def test_the_memory_estimate_grows_with_the_road_band():
+    """What grows with roughness.spatial_frequency is in the memory the size line predicts (a band
+    to 1e5 cycles/m took 2.8 GB a passage where 85 MB was predicted); the band's bound keeps it
+    small, so the estimate is checked on the road's own term."""
+    from types import SimpleNamespace
+
+    from vbishm.size import road_memory_mb
+
+    def setup(high):
+        vehicle = SimpleNamespace(system=lambda: SimpleNamespace(offsets=(0.0, -4.0)))
+        return SimpleNamespace(
+            roughness=SimpleNamespace(spatial_frequency=(0.02, high)),
+            road_length=lambda: 150.0,
+            vehicle=vehicle,
+        )
+
+    steps = 10_000
+    small, wide = road_memory_mb(setup(4.0), steps), road_memory_mb(setup(1e5), steps)
+    assert small < 10 and wide > 2_800, (small, wide)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from .layout import ALIGNED
@@ -69,7 +70,19 @@ def simulation_memory_mb(setup: PassageSetup) -> float:
     n = setup.bridge.n_modes + setup.vehicle_dofs * (1 + setup.lanes_with_flow)
     steps = _record_seconds(setup, slowest=True) / setup.simulation.time_step
     dofs = 2 * setup.bridge.n_elements + 2
-    return 1.25 * (60.0 + 8e-6 * (20 * n * n * steps + 3.5 * dofs * dofs))
+    return 1.25 * (60.0 + 8e-6 * (20 * n * n * steps + 3.5 * dofs * dofs)) + road_memory_mb(setup, steps)
+
+
+def road_memory_mb(setup: PassageSetup, steps: float) -> float:
+    """The road profile's share of a simulation job's memory, MB: one component per 1 / length
+    cycles/m of the band, summed at every step by a chirp transform of the next power of two
+    above components + steps, complex, for each wheel's elevation and slope, with its
+    temporaries (about four arrays): what grows with ``roughness.spatial_frequency``."""
+    low, high = setup.roughness.spatial_frequency
+    components = (high - low) * setup.road_length()
+    rows = 2 * max(len(setup.vehicle.system().offsets), 1)
+    size = 2.0 ** math.ceil(math.log2(components + steps + 1))
+    return 4 * 16 * rows * size / 1e6
 
 
 def _record_seconds(setup: PassageSetup, slowest: bool) -> float:
