@@ -4,11 +4,13 @@ Fletcher-32 covers a chunk's bytes, not the chunk index that says where a chunk 
 flipped in a chunk's key reads a variable as fill values, with no error from HDF5. A scalar
 variable has no chunk and so no Fletcher-32. The content digest covers every variable's decoded
 values, so each is named by the scrub and by the next reader (h5py, installed for the tests,
-finds the index entries in the file; vbishm itself reads through netCDF4).
+finds the index entries in the file, in a process of its own; vbishm itself reads through
+netCDF4).
 """
 
+import importlib.util
+import json
 import shutil
-import struct
 import subprocess
 import sys
 from pathlib import Path
@@ -19,7 +21,8 @@ from helpers.workflow import TINY, make_workdir, snakemake
 
 pytestmark = pytest.mark.workflow
 
-h5py = pytest.importorskip("h5py", reason="pip install -e '.[test]'")
+if importlib.util.find_spec("h5py") is None:  # found, not imported: it runs in a process of its own
+    pytest.skip("pip install -e '.[test]' (h5py)", allow_module_level=True)
 
 
 @pytest.fixture(scope="module")
@@ -38,32 +41,55 @@ KINDS = {
 }
 
 
+CHUNK_KEYS = r"""
+import json, struct, sys
+import h5py
+
+path = sys.argv[1]
+data = open(path, "rb").read()
+out = {}
+with h5py.File(path, "r") as f:
+    names = []
+    f.visititems(lambda name, obj: names.append(name) if isinstance(obj, h5py.Dataset) else None)
+    for name in names:
+        dset = f[name]
+        if dset.chunks is None or dset.id.get_num_chunks() == 0:
+            continue
+        info = dset.id.get_chunk_info(0)
+        rank = len(dset.shape)
+        address = struct.pack("<Q", info.byte_offset)
+        at = data.find(address)
+        while at >= 0:
+            key = at - 8 * (rank + 1) - 8  # size (4), filter mask (4), rank + 1 offsets (8 each)
+            if key >= 0:
+                size, mask = struct.unpack("<II", data[key : key + 8])
+                offsets = struct.unpack(f"<{rank + 1}Q", data[key + 8 : at])
+                if size == info.size and offsets[:rank] == tuple(info.chunk_offset):
+                    out[name] = key + 8
+                    break
+            at = data.find(address, at + 1)
+print(json.dumps(out))
+"""
+
+
 def chunk_keys(path: Path) -> dict[str, int]:
     """Each chunked variable's first chunk: the byte in the file where its B-tree key's first
-    offset lies (the chunk's place along the variable's first dimension)."""
-    data = path.read_bytes()
-    out = {}
-    with h5py.File(path, "r") as f:
-        names = []
-        f.visititems(lambda name, obj: names.append(name) if isinstance(obj, h5py.Dataset) else None)
-        for name in names:
-            dset = f[name]
-            if dset.chunks is None or dset.id.get_num_chunks() == 0:
-                continue
-            info = dset.id.get_chunk_info(0)
-            rank = len(dset.shape)
-            address = struct.pack("<Q", info.byte_offset)
-            at = data.find(address)
-            while at >= 0:
-                key = at - 8 * (rank + 1) - 8  # size (4), filter mask (4), rank + 1 offsets (8 each)
-                if key >= 0:
-                    size, mask = struct.unpack("<II", data[key : key + 8])
-                    offsets = struct.unpack(f"<{rank + 1}Q", data[key + 8 : at])
-                    if size == info.size and offsets[:rank] == tuple(info.chunk_offset):
-                        out[name] = key + 8
-                        break
-                at = data.find(address, at + 1)
-    return out
+    offset lies (the chunk's place along the variable's first dimension). h5py runs in a
+    process of its own: its HDF5 library beside netCDF4's in one process can crash either."""
+    out = subprocess.run(
+        [sys.executable, "-c", CHUNK_KEYS, str(path)], capture_output=True, text=True, timeout=120
+    )
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)
+
+
+def reads(path: Path, name: str) -> np.ndarray:
+    """What netCDF4 itself gives for a variable, unchecked."""
+    import netCDF4
+
+    with netCDF4.Dataset(path) as ds:
+        ds.set_auto_mask(False)
+        return np.asarray(ds[name][...])
 
 
 def flipped(source: Path, target: Path, byte: int, bit: int = 4) -> None:
@@ -74,10 +100,11 @@ def flipped(source: Path, target: Path, byte: int, bit: int = 4) -> None:
 
 
 def values(path: Path) -> dict[str, np.ndarray]:
-    with h5py.File(path, "r") as f:
-        out = {}
-        f.visititems(lambda n, o: out.update({n: o[()]}) if isinstance(o, h5py.Dataset) else None)
-    return out
+    import netCDF4
+
+    with netCDF4.Dataset(path) as ds:
+        ds.set_auto_mask(False)
+        return {name: np.asarray(var[...]) for name, var in ds.variables.items()}
 
 
 def scrub_says(results: Path, *args: str) -> str:
@@ -95,15 +122,13 @@ def test_a_bit_in_any_variables_chunk_key_is_named_by_the_reader(study, kind, tm
     keys = chunk_keys(source)
     assert len(keys) >= 3, f"{kind}: chunk keys found for {sorted(keys)} only"
     silent, changed = [], 0
-    with h5py.File(source, "r") as f:
-        clean = {name: f[name][()] for name in keys}
+    clean = {name: reads(source, name) for name in keys}
     for name, byte in keys.items():
         target = tmp_path / name.replace("/", "_") / relative
         flipped(source, target, byte)
-        try:
-            with h5py.File(target, "r") as f:  # HDF5 itself reads it without an error, mostly
-                same = np.array_equal(f[name][()], clean[name], equal_nan=True)
-        except OSError:
+        try:  # netCDF4 itself reads it without an error, mostly
+            same = np.array_equal(reads(target, name), clean[name], equal_nan=True)
+        except (OSError, RuntimeError):
             same = False
         if same:  # an all-fill variable (NaN throughout) reads the same either way: no number changed
             continue
