@@ -76,27 +76,31 @@ def test_a_store_gives_back_each_passage_files_contents(tmp_path):
 
 def test_every_flipped_byte_of_a_store_is_detected_or_harmless(tmp_path):
     """Across single-byte flips, a store's read raises CorruptFileError or gives back exactly
-    the original passages: a damaged entry is never read as another value."""
+    the original passages: a damaged entry is never read as another value, nor does it crash the
+    reader. Each flip is read in a process of its own (forked), as a job reads its inputs: HDF5,
+    having read over a hundred damaged files in one process, crashed on one that read alone is
+    named (a scrub of a study with that many damaged files could meet it too)."""
+    import json
+    import subprocess
+    import sys
+
     store, _ = store_of(tmp_path)
-    original = read_store(store)
-    data = store.read_bytes()
-    used = np.flatnonzero(np.frombuffer(data, dtype=np.uint8))
-    outcomes = {"detected": 0, "harmless": 0}
-    bad = tmp_path / "features/nominal/D1/0.4/flipped/test.nc"
-    bad.parent.mkdir(parents=True)
-    for pos in np.random.default_rng(5).choice(used, size=150, replace=False):
-        flipped = bytearray(data)
-        flipped[pos] ^= 0xFF
-        bad.write_bytes(bytes(flipped))
-        try:
-            got = read_store(bad)
-        except io.CorruptFileError:
-            outcomes["detected"] += 1
-            continue
-        for a, b in zip(got, original, strict=True):
-            assert np.array_equal(a["coefficient"], b["coefficient"]), f"byte {pos}"
-            assert repr(a["attrs"]) == repr(b["attrs"]) and a["source"] == b["source"], f"byte {pos}"
-        outcomes["harmless"] += 1
+    here = Path(__file__).parent
+    out = subprocess.run(
+        [
+            sys.executable,
+            str(here / "helpers/store_flips.py"),
+            str(store),
+            "150",
+            str(here.parent / "workflow"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert out.returncode == 0, out.stderr[-3000:]
+    outcomes = json.loads(out.stdout.strip().splitlines()[-1])
+    assert not outcomes["misread"], f"flipped bytes read as other values: {outcomes['misread']}"
     assert outcomes["detected"] > 20, outcomes
 
 
