@@ -731,3 +731,33 @@ def test_the_export_refuses_a_study_that_drops_its_records(tmp_path):
 
     with pytest.raises(SystemExit, match=r"keep_records: false.*keep_records: true"):
         export(tmp_path / "results/tiny", tmp_path / "out", {"keep_records": False})
+
+
+@pytest.mark.parametrize("records", [2, 5])
+def test_a_chart_of_fewer_records_than_its_rule_needs_says_it_cannot_alarm(records, tmp_path):
+    """Two unknown records under "3 of the last 5" cannot raise an alarm whatever they show: the
+    summary row (monitoring.csv's verdict, which the headline and the report print) and the
+    figure's caption say so, instead of "no alarm"; five records are charted as usual."""
+    from vbishm.plots.monitoring import caption, control_chart
+    from vbishm.plots.style import Style
+
+    rule = monitoring.AlarmRule(window=5, exceedances=3)
+    statistic = np.array([[5.0], [0.1], [0.2], [4.0], [0.3]])[:records]
+    chart = monitoring.Chart(statistic, np.array([1.0]), 0.99, rule)
+    rows = monitoring.summary_rows({"arima": (chart, [25.0])}, [f"t{i}" for i in range(records)])
+    manifest = [{"order": f"t{i}", "path": f"r{i}.csv"} for i in range(records)]
+    ds = monitoring.dataset({"arima": (chart, [25.0])}, manifest)
+    text = caption(ds)
+    if records < rule.exceedances:
+        assert rows[0]["verdict"].startswith("cannot alarm: 2 record(s) charted, the rule needs at least 3")
+        assert "cannot alarm" in text, text
+    else:
+        assert (
+            rows[0]["verdict"] == "no alarm: exceedances as many as noise gives"
+            or "alarm" in rows[0]["verdict"]
+        )
+        assert "cannot alarm" not in text and "cannot alarm" not in rows[0]["verdict"]
+    monitoring.write_summary(rows, 0.99, rule, tmp_path / "monitoring.csv")
+    assert ("cannot alarm" in (tmp_path / "monitoring.csv").read_text()) == (records < rule.exceedances)
+    control_chart(ds, tmp_path / "chart.png", Style(dpi=40))
+    assert (tmp_path / "chart.png").stat().st_size > 1000

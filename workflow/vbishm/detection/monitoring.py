@@ -178,8 +178,17 @@ SURPRISE = 1e-3
 noise, alarm rule met or not (too few records may not fill a window)."""
 
 
-def verdict(row: dict[str, Any]) -> str:
-    """An alarm, exceedances beyond what noise gives, exceedances as noise gives, or none."""
+def verdict(row: dict[str, Any], rule: AlarmRule | None = None) -> str:
+    """An alarm, exceedances beyond what noise gives, exceedances as noise gives, or none; and,
+    where fewer records were charted than the ``rule`` needs to raise an alarm at all, that it
+    could not have (a chart of 2 records under "3 of 5" says "no alarm" of nothing)."""
+    cannot = rule is not None and row["records"] < rule.exceedances
+    if cannot:
+        return (
+            f"cannot alarm: {row['records']} record(s) charted, the rule needs at least "
+            f"{rule.exceedances} (of the last {rule.window})"
+            + (f"; {row['exceedances']} exceed the threshold" if row["exceedances"] else "")
+        )
     if row["first_alarm"] >= 0:
         return f"ALARM from order {row['first_alarm_order']} (unknown record {row['first_alarm']})"
     if row["exceedances"] and row["noise_p_value"] < SURPRISE:
@@ -206,7 +215,7 @@ def summary_rows(
             row = {"family": family, "sensor_x": float(x), **row}
             for key in ("first_exceedance", "first_alarm"):
                 row[f"{key}_order"] = orders[row[key]] if row[key] >= 0 else ""
-            row["verdict"] = verdict(row)
+            row["verdict"] = verdict(row, chart.rule)
             if onset is not None:
                 after = np.flatnonzero(alarm[onset:, s])
                 row |= {

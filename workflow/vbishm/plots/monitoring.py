@@ -71,7 +71,8 @@ def control_chart(ds, path: str | os.PathLike, style: Style) -> None:
     axes[0, 0].set_title(
         f"{n} unknown records against the healthy baseline\nalarm (red band): "
         f"{ds.attrs['monitoring.exceedances']} of the last {ds.attrs['monitoring.window']} above; "
-        f"noise: P = {ds.attrs['alarm_probability_per_window']:.2g} per window",
+        f"noise: P = {ds.attrs['alarm_probability_per_window']:.2g} per window"
+        + ("; too few records to alarm" if n < int(ds.attrs["monitoring.exceedances"]) else ""),
         fontsize="x-small",
     )
     _save(fig, path, style, ds.attrs)
@@ -86,8 +87,11 @@ def caption(ds) -> str:
         exceeds = ds[f"exceeds_{family}"].values[:, s].astype(bool)
         alarm = ds[f"alarm_{family}"].values[:, s].astype(bool)
         where = chart_name(family, ds[f"sensor_{family}"].values[s])
+        needed = int(ds.attrs["monitoring.exceedances"])
         first = (
-            f"first alarm at order {ds.order.values[int(np.argmax(alarm))]}" if alarm.any() else "no alarm"
+            f"first alarm at order {ds.order.values[int(np.argmax(alarm))]}"
+            if alarm.any()
+            else (f"cannot alarm: the rule needs at least {needed} records" if n < needed else "no alarm")
         )
         parts.append(
             f"{where}: {int(exceeds.sum())} of {n} records exceed ({n * p:.1f} expected from noise); {first}"
