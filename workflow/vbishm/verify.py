@@ -42,32 +42,29 @@ def _every_variable(path: Path) -> None:
             var[:]  # reading verifies every chunk's Fletcher-32
 
 
-def _passage(path: Path) -> None:
+def _passage(path: Path) -> dict:
+    """A passage file read as the stages read it (ranges and identity), every variable checked,
+    and a measured passage's source unchanged since its ingest."""
     import numpy as np
 
-    from .files.store import checked
-
-    # ranges and identity, as the stages read it; an acceleration-only record stores its
-    # displacement as NaN throughout (config/README.md), which is what it is, not damage
+    # an acceleration-only record stores its displacement as NaN throughout (config/README.md),
+    # which is what it is, not damage
     with checked(path) as ds:
         recorded = "displacement" in ds.variables and bool(np.isfinite(ds["displacement"][:]).any())
-    read_passage(path, ("acceleration", "displacement") if recorded else ("acceleration",))
+    out = read_passage(path, ("acceleration", "displacement") if recorded else ("acceleration",))
     _every_variable(path)
-    _source_unchanged(path)
+    _source_unchanged(path, out["attrs"])
+    return out
 
 
-def _source_unchanged(path: Path) -> None:
+def _source_unchanged(path: Path, attrs: dict) -> None:
     """A measured passage's source record is the one it was ingested from: its SHA-256 is the
-    one the passage stored (an edit that keeps the file's size and modification time is
-    invisible to Snakemake). A source no longer there is not checked (it may have been
+    one the passage stored (``attrs``; an edit that keeps the file's size and modification time
+    is invisible to Snakemake). A source no longer there is not checked (it may have been
     archived)."""
-    from .files.store import checked
     from .measured.checks import file_sha256
 
-    with checked(path) as ds:
-        names = ds.ncattrs()
-        source = str(ds.getncattr("source_file")) if "source_file" in names else ""
-        stored = str(ds.getncattr("source_sha256")) if "source_sha256" in names else ""
+    source, stored = str(attrs.get("source_file", "")), str(attrs.get("source_sha256", ""))
     if not (source and stored and Path(source).is_file()):
         return
     if file_sha256(source) != stored:
@@ -96,8 +93,9 @@ def check_png(path: Path) -> None:
     raise CorruptFileError(path, "PNG cut short (no IEND chunk)")
 
 
-def checker(path: Path) -> Callable[[Path], object] | None:
-    """How a file of a study is checked, from where it lies and what it is (None: not a result)."""
+def checker(path: Path, seed: int | None = None) -> Callable[[Path], object] | None:
+    """How a file of a study is checked, from where it lies and what it is (None: not a result);
+    a per-passage file or store also for its identity and, with ``seed``, its study seed."""
     parts = path.parts
     if path.suffix == ".nc":
         kinds = {"passages": _passage, "features": read_features, "deflection": read_deflection}
@@ -106,18 +104,39 @@ def checker(path: Path) -> Callable[[Path], object] | None:
             return _every_variable
         if per_passage is not _passage and not path.stem.isdigit():
             per_passage = read_store  # a state's store, beside its per-passage files' folder
-        return lambda p: (per_passage(p), _every_variable(p))
+        # a passage file's reader and a store's check their files' identity against the path
+        own = per_passage in (_passage, read_store)
+        return lambda p: (_identity(p, per_passage(p), seed, path_checked=own), _every_variable(p))
     return {".csv": read_table, ".rst": check_rst, ".png": check_png}.get(path.suffix)
+
+
+def _identity(path: Path, read: dict | list[dict], seed: int | None, path_checked: bool) -> None:
+    """A per-passage file or a state's store is the one its path names and of this study, from
+    what its reader gave (``read``: one passage, or a store's entries): a passage's case,
+    severity, role and index against its path (unless its reader did: ``path_checked``), and
+    every passage's study seed against the run record's (another study's file at the same path
+    passes every checksum). Raises :class:`CorruptFileError` naming the file."""
+    from .files.identity import identity_mismatch
+
+    entries = [e["attrs"] for e in read] if isinstance(read, list) else [read["attrs"]]
+    if not path_checked and (why := identity_mismatch(path, entries[0])):
+        raise CorruptFileError(path, why)
+    for attrs in entries if seed is not None else []:
+        own = attrs.get("observations.seed")
+        if own is not None and int(own) != seed:
+            raise CorruptFileError(
+                path,
+                f"not this study's file: made with study seed {int(own)}, this study's is {seed} "
+                "(another study's file, or one copied in from elsewhere)",
+            )
 
 
 AGGREGATES = ("detection.nc", "summary.csv", "detectability.nc")
 """The files whose settings must be the study's (a cell's, the in-sample pair, the map)."""
 
 
-def expected_settings(results: Path) -> Callable[[str], str] | None:
-    """The settings digest of each aggregate (by its path under ``results``), from the study's
-    plan as its run record gives it; None where it no longer plans (a measured study's manifest
-    moved away).
+def run_record(results: Path) -> dict:
+    """The config the study's run record (``study.yaml``) gives.
 
     Raises
     ------
@@ -128,20 +147,27 @@ def expected_settings(results: Path) -> Callable[[str], str] | None:
     """
     import yaml
 
-    from .errors import ParameterError
     from .guards import RECORD
-    from .plan import Plan
-    from .plan_identity import expected_settings as of
 
     record = results / RECORD
     try:
-        config = yaml.safe_load(record.read_text())["config"]
+        return yaml.safe_load(record.read_text())["config"]
     except (OSError, KeyError, TypeError, UnicodeDecodeError, yaml.YAMLError) as exc:
         raise CorruptFileError(
             record,
             f"the run record does not read ({type(exc).__name__}), so the aggregates' settings are not "
             "checked; a plain run writes it again",
         ) from None
+
+
+def expected_settings(config: dict) -> Callable[[str], str] | None:
+    """The settings digest of each aggregate (by its path under the study's folder), from the
+    study's plan as its run record's ``config`` gives it; None where it no longer plans (a
+    measured study's manifest moved away)."""
+    from .errors import ParameterError
+    from .plan import Plan
+    from .plan_identity import expected_settings as of
+
     try:
         plan = Plan.from_config(config)
     except (KeyError, TypeError, ValueError, ParameterError):
@@ -158,51 +184,6 @@ def _check_settings(path: Path, relative: str, settings: Callable[[str], str]) -
         read_summary(path, settings=settings(relative))
 
 
-def study_seed(results: Path) -> int | None:
-    """The study seed its run record gives (None where it does not read)."""
-    import yaml
-
-    from .guards import RECORD
-
-    try:
-        return int(yaml.safe_load((results / RECORD).read_text())["config"]["observations"]["seed"])
-    except (OSError, KeyError, TypeError, ValueError, yaml.YAMLError):
-        return None
-
-
-def per_passage_identity(path: Path, seed: int | None) -> None:
-    """A per-passage file (passage, features, deflection) or a state's store is the one its path
-    names and of this study: every passage's case, severity, role and index against its path
-    (a store's entries against the store's state), and its study seed against the run record's
-    (another study's file at the same path passes every checksum). Raises
-    :class:`CorruptFileError` naming the file."""
-    from .files.identity import identity_mismatch
-    from .files.state_store import read_store
-
-    kind = next((p for p in path.parts if p in ("passages", "features", "deflection")), None)
-    if kind is None:
-        return
-    if kind != "passages" and not path.stem.isdigit():
-        entries = [e["attrs"] for e in read_store(path)]  # its state checked by the store's reader
-    else:
-        from .files.store import checked
-
-        with checked(path) as ds:
-            entries = [{k: ds.getncattr(k) for k in ds.ncattrs()}]
-        if why := identity_mismatch(path, entries[0]):
-            raise CorruptFileError(path, why)
-    if seed is None:
-        return
-    for attrs in entries:
-        own = attrs.get("observations.seed")
-        if own is not None and int(own) != seed:
-            raise CorruptFileError(
-                path,
-                f"not this study's file: made with study seed {int(own)}, this study's is {seed} "
-                "(another study's file, or one copied in from elsewhere)",
-            )
-
-
 def study_files(results: Path) -> Iterator[Path]:
     """Every stored result of a study, in path order."""
     for path in sorted(results.rglob("*")):
@@ -216,17 +197,21 @@ def scrub(results: str | Path) -> dict[str, str]:
     aside by an earlier check (``.corrupt``) and not made again yet."""
     bad, results = {}, Path(results)
     try:
-        settings = expected_settings(results)
+        config = run_record(results)
     except CorruptFileError as exc:
         bad.update(exc.found)
-        settings = None
-    seed = study_seed(results)
+        config = None
+    settings = expected_settings(config) if config is not None else None
+    try:
+        seed = int(config["observations"]["seed"]) if config is not None else None
+    except (KeyError, TypeError, ValueError):
+        seed = None
     for path in study_files(results):
         if path.suffix == ".corrupt":  # moved aside earlier: bad until a run makes the file again
             if not path.with_suffix("").exists():
                 bad[str(path.with_suffix(""))] = f"missing: moved aside to {path.name}; a run makes it again"
             continue
-        check = checker(path)
+        check = checker(path, seed)
         if check is None:
             continue
         if settings is not None and path.name in AGGREGATES:
@@ -234,8 +219,6 @@ def scrub(results: str | Path) -> dict[str, str]:
             check = partial(_check_settings, relative=path.relative_to(results).as_posix(), settings=settings)
         try:
             check(path)
-            if path.suffix == ".nc":
-                per_passage_identity(path, seed)
         except CorruptFileError as exc:
             bad.update(exc.found)
     return bad
