@@ -11,7 +11,7 @@ import numpy as np
 
 from ..files.identity import SETTINGS_KEY, dataset_settings, settings_mismatch
 from ..files.store import CorruptFileError
-from ..files.text import read_table, table_about, writing_table
+from ..files.text import read_table_and_about, table_about, writing_table
 from ..states import existence_sensor, healthy_row
 
 STATE_COLUMNS = ("case", "severity", "damaged_length_m", "true_extent_m", "zones_true")
@@ -347,9 +347,9 @@ def read_summary(
     """The rows of a summary CSV written by :func:`write_summary` (or by the monitoring), checked
     against its sidecar's digest (``sealed``: a copy kept under docs/ has no sidecar) and, with
     ``settings``, that its detection was made with the settings of that digest (the study's)."""
-    rows = read_table(path, sealed=sealed)
+    rows, about = read_table_and_about(path, sealed=sealed)
     if settings is not None:
-        found = table_about(path).get(SETTINGS_KEY)
+        found = (about if sealed else table_about(path)).get(SETTINGS_KEY)
         if why := settings_mismatch(found, settings):
             raise CorruptFileError(path, why)
     return rows

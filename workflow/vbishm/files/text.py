@@ -136,11 +136,18 @@ def read_table(
     ``docs/`` have none), has no header, lacks one of ``columns``, has no rows or ragged ones is a
     :class:`CorruptFileError`, so that the job reading it moves it aside to be made again.
     """
+    return read_table_and_about(path, columns, sealed)[0]
+
+
+def read_table_and_about(
+    path: str | os.PathLike, columns: tuple[str, ...] = (), sealed: bool = True
+) -> tuple[list[dict[str, str]], dict[str, Any]]:
+    """:func:`read_table`'s rows and the sidecar they were checked against (:func:`table_about`;
+    ``{}`` for a table read unsealed), the table and the sidecar each read once."""
     import csv
 
     text = _utf8(path)
-    if sealed:
-        table_about(path, text.encode("utf-8"))
+    about = table_about(path, text.encode("utf-8")) if sealed else {}
     lines = text.splitlines()
     rows = list(csv.reader(line for line in lines if not line.startswith("#")))
 
@@ -156,4 +163,4 @@ def read_table(
         raise bad(f"rows {ragged[:5]} do not have the header's {len(header)} fields")
     if not body:
         raise bad("a header and no rows")
-    return [dict(zip(header, r, strict=True)) for r in body]
+    return [dict(zip(header, r, strict=True)) for r in body], about
