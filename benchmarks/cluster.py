@@ -88,8 +88,8 @@ def compute_floor_s(cfg: dict, sample: int = 6) -> float:
 
     from vbishm.features import arima, stationarity
     from vbishm.features.deflection import DeflectionSpec, position_grid, quasi_static
-    from vbishm.passage import simulate
-    from vbishm.physics import passage_setup
+    from vbishm.simulation.from_config import passage_setup
+    from vbishm.simulation.passage import simulate
 
     setup = passage_setup(cfg)
     spec = arima.ArimaSpec.from_config(cfg["features"]["arima"])
@@ -147,7 +147,7 @@ def bench_bundling() -> list[dict]:
 def tiny_at_scale(baseline: int = 1000, test: int = 4500) -> list[dict]:
     """10,000 passages of the tiny physics (2 states) from empty, -j2, in the default layout,
     against their compute floor measured the same way as the default study's."""
-    from vbishm.plan import Plan
+    from vbishm.study.plan import Plan
 
     cfg = study("tests/data/tiny.yaml")
     cfg["observations"] = {**cfg["observations"], "baseline": baseline, "test": test}

@@ -2,7 +2,7 @@
 
 Each study is the default study's physics with one 1 m zone whose centre (4-46 m), severity
 (20 / 40 / 60 %) and nominal speed (7.5-15 m/s) are drawn, on a road of its own, 20 baseline and
-10 test passages simulated and fitted as the workflow does (``vbishm.coverage``). Rows:
+10 test passages simulated and fitted as the workflow does (``vbishm.detection.deflection.coverage``). Rows:
 
 - the calibration set (the draws ``detection.zones.model_error`` was set on) with and without
   that term, per severity: what the bootstrap over passages alone covers, and what the term adds;
@@ -30,7 +30,7 @@ def _config(per_passage: bool = False) -> dict:
     import copy
     from pathlib import Path
 
-    from vbishm.plan import Plan
+    from vbishm.study.plan import Plan
 
     cfg = copy.deepcopy(Plan.from_file(Path(__file__).resolve().parents[1] / "config/config.yaml").config)
     cfg["roughness"]["per_passage"] = per_passage
@@ -38,7 +38,7 @@ def _config(per_passage: bool = False) -> dict:
 
 
 def _rows(label: str, outcomes, per_severity: bool = False) -> list[dict]:
-    from vbishm.coverage import coverage
+    from vbishm.detection.deflection.coverage import coverage
 
     rows = []
     groups = [("", outcomes)]
@@ -65,8 +65,14 @@ def _rows(label: str, outcomes, per_severity: bool = False) -> list[dict]:
 def run(
     calibration: int = CALIBRATION, validation: int = VALIDATION, noise_free: int = NOISE_FREE
 ) -> list[dict]:
-    from vbishm.coverage import COVERAGE_SEED, draws, noise_free_error, outcome, simulate_study
-    from vbishm.detection.zone_settings import ZoneSettings
+    from vbishm.detection.deflection.coverage import (
+        COVERAGE_SEED,
+        draws,
+        noise_free_error,
+        outcome,
+        simulate_study,
+    )
+    from vbishm.detection.deflection.zone_settings import ZoneSettings
 
     cfg = _config()
     level = float(cfg["detection"]["threshold"]["level"])

@@ -39,14 +39,14 @@ def _without_values():
 
 
 def _passage():
-    from vbishm import physics
-    from vbishm.passage import simulate
-    from vbishm.plan import Plan
+    from vbishm.simulation import from_config
+    from vbishm.simulation.passage import simulate
     from vbishm.states import HEALTHY_STATE
+    from vbishm.study.plan import Plan
 
     cfg = Plan.from_file(REPO / "config/config.yaml").config
-    setup = physics.passage_setup(cfg)
-    return simulate(setup, physics.zones(HEALTHY_STATE), study_seed=1, role="baseline", index=0), cfg
+    setup = from_config.passage_setup(cfg)
+    return simulate(setup, from_config.zones(HEALTHY_STATE), study_seed=1, role="baseline", index=0), cfg
 
 
 def _median(fn, repeat: int) -> float:
@@ -55,7 +55,7 @@ def _median(fn, repeat: int) -> float:
 
 def run(repeat: int = 15) -> list[dict]:
     from vbishm.files.passage_file import read_passage, write_passage
-    from vbishm.verify import scrub
+    from vbishm.pipeline.scrub import scrub
 
     passage, cfg = _passage()
     rows = []

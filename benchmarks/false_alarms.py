@@ -31,11 +31,11 @@ NOMINAL_FACTOR = 1.5
 def coefficients(cfg: dict, passages: int) -> np.ndarray:
     """ARIMA coefficients (passage, term) of ``passages`` healthy baseline passages of ``cfg``, at
     its existence sensor."""
-    from vbishm import physics
     from vbishm.features import arima
-    from vbishm.passage import simulate
+    from vbishm.simulation import from_config
+    from vbishm.simulation.passage import simulate
 
-    setup = physics.passage_setup(cfg)
+    setup = from_config.passage_setup(cfg)
     spec = arima.ArimaSpec.from_config(cfg["features"]["arima"])
     sensor = list(cfg["sensors"]).index(cfg["detection"]["existence_sensor"])
     seed = cfg["observations"]["seed"]
@@ -55,7 +55,7 @@ def split_rates(
     (``latent``: with ``detection.compensation.method: latent``, its other keys at their defaults),
     and whether Mardia's skewness test (:mod:`vbishm.detection.normality`) rejected the split's
     reference."""
-    from vbishm.detection.compensation import Compensation, distances
+    from vbishm.detection.arima.compensation import Compensation, distances
     from vbishm.detection.mahalanobis import DetectionSettings, detect
     from vbishm.detection.normality import NON_NORMAL, reference_normality
 
@@ -88,7 +88,7 @@ def run(passages: int = 1500, splits: int = 200) -> list[dict]:
 
     from scipy import stats
 
-    from vbishm.plan import Plan
+    from vbishm.study.plan import Plan
 
     repo = Path(__file__).resolve().parents[1]
     cfg = Plan.from_file(repo / "config/config.yaml").config

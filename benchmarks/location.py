@@ -2,7 +2,7 @@
 
 Simulates the default study's passages in-process (20 baseline, 10 test per state), for the
 shipped cases at 40 % and 20 % and for positions and lengths that are not shipped, and fits the
-template as the workflow does (``vbishm.detection.deflection_variables``). Also with the
+template as the workflow does (``vbishm.detection.deflection.variables``). Also with the
 accelerometers' 5 % noise on the displacement sensors, and with double-integrated
 accelerations as the source. Prints one row per state with the target beside it.
 """
@@ -39,15 +39,15 @@ ACCELERATION_NOISE = {
 
 
 def _study(variant: str):
-    from vbishm import physics
     from vbishm.features.deflection import DeflectionSpec, position_grid
+    from vbishm.simulation import from_config
 
     cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
     if variant == "5 % displacement noise":
         cfg["simulation"]["displacement_noise_ratio"] = 0.05
     if variant in ACCELERATION_NOISE:
         cfg["simulation"]["noise_ratio"] = ACCELERATION_NOISE[variant]
-    setup = physics.passage_setup(cfg)
+    setup = from_config.passage_setup(cfg)
     spec = DeflectionSpec(
         source="acceleration" if variant.startswith("double-integrated") else "displacement"
     )
@@ -56,12 +56,12 @@ def _study(variant: str):
 
 
 def run(n_baseline: int = 20, n_test: int = 10) -> list[dict]:
-    from vbishm.bridge import DamageZone, damaged_length
-    from vbishm.detection import deflection as dfl
-    from vbishm.detection.deflection_variables import deflection_variables
+    from vbishm.detection.deflection import fit as dfl
+    from vbishm.detection.deflection.variables import deflection_variables
     from vbishm.detection.inputs import DeflectionMatrices
     from vbishm.features.deflection import quasi_static
-    from vbishm.passage import simulate
+    from vbishm.simulation.bridge import DamageZone, damaged_length
+    from vbishm.simulation.passage import simulate
     from vbishm.states import HEALTHY_STATE, State
 
     rows = []

@@ -25,7 +25,7 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "benchmarks"))
 from cluster import run, workdir  # noqa: E402
-from run import median_time  # noqa: E402
+from timing import benchmark_tables, judged, median_time  # noqa: E402
 
 N_SENSOR, N_SAMPLE, RATE = 10, 1000, 100.0
 SENSORS = [5.0 + 4.0 * i for i in range(N_SENSOR)]
@@ -89,11 +89,10 @@ def fresh(tmp: str, name: str, cfg: dict) -> Path:
 
 
 def bench_ingest(repeat: int = 15) -> list[dict]:
-    from run import judged
 
-    from vbishm import io
+    from vbishm.files import io
     from vbishm.measured import declaration, ingest
-    from vbishm.passage import Passage
+    from vbishm.simulation.passage import Passage
 
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -127,20 +126,19 @@ def bench_ingest(repeat: int = 15) -> list[dict]:
 
 def fixed_costs() -> list[dict]:
     """Ingest and simulate jobs, and the fits after each: job wall minus in-process compute."""
-    from run import benchmark_tables, judged
 
-    from vbishm import config as vcfg
-    from vbishm import io
     from vbishm.features import arima, stationarity
+    from vbishm.files import io
     from vbishm.measured import declaration, ingest
-    from vbishm.passage import simulate
+    from vbishm.simulation.passage import simulate
+    from vbishm.study.checks import cross_keys
 
     rows, walls = [], {}
     with tempfile.TemporaryDirectory() as tmp:
         sim = fresh(tmp, "sim", {**TINY, "observations": {"baseline": 8, "test": 2, "seed": 7}})
         run(sim, "-j1")
         walls["simulated"] = benchmark_tables(sim / "results")
-        setup = vcfg.passage_setup(TINY)
+        setup = cross_keys.passage_setup(TINY)
         simulate(setup)
         compute = {"simulate": median_time(lambda: simulate(setup, study_seed=7), 5)}
         meas = fresh(tmp, "meas", measured_config("data/manifest.csv"))
@@ -185,7 +183,6 @@ def dry_run(wd: Path, repeat: int = 3) -> tuple[float, int]:
 def planning(sizes: tuple[int, int] = (250, 1000)) -> list[dict]:
     """Dry runs of measured and simulated studies of two sizes: the cost per planned job is the
     slope between them (Snakemake's start, several seconds here, is the same for both)."""
-    from run import judged
 
     rows, slopes = [], {}
     with tempfile.TemporaryDirectory() as tmp:

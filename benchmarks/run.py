@@ -51,34 +51,13 @@ OUT = REPO / "benchmarks" / "results"
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
-
-def judged(row: dict, target: str, ok: bool) -> dict:
-    """``row`` with its target beside it and whether this run met it."""
-    return {**row, "target": target, "status": "met" if ok else "missed"}
-
-
-def median_time(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
-
-
-def fresh_process(code: str, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
+from timing import benchmark_tables, fresh_process, judged, median_time  # noqa: E402
 
 
 def bench_passage(repeat: int) -> list[dict]:
-    from vbishm.bridge import Bridge
-    from vbishm.passage import PassageSetup, simulate
-    from vbishm.trucks import ArticulatedTruck, RigidTruck
+    from vbishm.simulation.bridge import Bridge
+    from vbishm.simulation.passage import PassageSetup, simulate
+    from vbishm.simulation.trucks import ArticulatedTruck, RigidTruck
 
     cases = {
         "default (half car, 50 el., 2 modes)": PassageSetup(),
@@ -111,7 +90,7 @@ def bench_passage(repeat: int) -> list[dict]:
             "vs_half_car": ratio,
         }
         rows.append(judged(row, "<= 2x the half car", ratio <= 2.0) if "five" in name else row)
-    code = "from vbishm.passage import PassageSetup, simulate; simulate(PassageSetup())"
+    code = "from vbishm.simulation.passage import PassageSetup, simulate; simulate(PassageSetup())"
     empty = fresh_process("pass", max(3, repeat // 2))
     fresh = fresh_process(code, max(3, repeat // 2))
     rows.append(
@@ -129,8 +108,8 @@ def arima_records() -> list:
     import numpy as np
     from statsmodels.tsa.arima_process import arma_generate_sample
 
-    from vbishm.passage import Operation, PassageSetup, Simulation, simulate
-    from vbishm.roughness import Roughness
+    from vbishm.simulation.passage import Operation, PassageSetup, Simulation, simulate
+    from vbishm.simulation.roughness import Roughness
 
     setup = PassageSetup(
         roughness=Roughness(per_passage=False),
@@ -224,24 +203,13 @@ def study_dir(tmp: Path, cfg: dict) -> Path:
 
 def bench_scrub(results: Path, repeat: int = 3) -> dict:
     """The scrub of a whole study (python -m vbishm.verify): every file, every variable."""
-    from vbishm import verify
+    from vbishm.pipeline import scrub
 
-    files = sum(1 for _ in verify.study_files(results))
-    bad = verify.scrub(results)
-    t = median_time(lambda: verify.scrub(results), repeat)
+    files = sum(1 for _ in scrub.study_files(results))
+    bad = scrub.scrub(results)
+    t = median_time(lambda: scrub.scrub(results), repeat)
     row = {"section": "study", "case": f"scrub of the default study ({files} files, {len(bad)} bad)", "s": t}
     return judged(row, "< 10 s", t < 10 and not bad)
-
-
-def benchmark_tables(results: Path) -> dict[str, list[float]]:
-    """Rule -> job wall times (s) from Snakemake's benchmark files."""
-    out: dict[str, list[float]] = {}
-    for f in results.rglob("benchmarks/**/*.tsv"):
-        rel = f.relative_to(next(results.glob("*/benchmarks")))
-        rule = rel.parts[0].split(".")[0]
-        wall = float(f.read_text().splitlines()[1].split("\t")[0])
-        out.setdefault(rule, []).append(wall)
-    return out
 
 
 def bench_jobs(repeat: int) -> list[dict]:
@@ -249,10 +217,10 @@ def bench_jobs(repeat: int) -> list[dict]:
     import numpy as np
     import yaml
 
-    from vbishm import config as vcfg
-    from vbishm import io
     from vbishm.features import arima, stationarity
-    from vbishm.passage import simulate
+    from vbishm.files import io
+    from vbishm.simulation.passage import simulate
+    from vbishm.study.checks import cross_keys
 
     tiny = yaml.safe_load((REPO / "tests/data/tiny.yaml").read_text())
     tiny["observations"]["baseline"] = 8
@@ -261,7 +229,7 @@ def bench_jobs(repeat: int) -> list[dict]:
         snakemake(wd, "-j", "1")
         walls = benchmark_tables(wd / "results")
         passage_file = next((wd / "results").rglob("passages/**/baseline/000.nc"))
-        setup = vcfg.passage_setup(tiny)
+        setup = cross_keys.passage_setup(tiny)
         simulate(setup)
         t_sim = median_time(lambda: simulate(setup, study_seed=tiny["observations"]["seed"]), repeat)
         sx, acc, _ = io.read_acceleration(passage_file)
@@ -394,7 +362,7 @@ def bench_scaling() -> list[dict]:
     tiny = yaml.safe_load((REPO / "tests/data/tiny.yaml").read_text())
     # (config, name, baseline, test passages per state, passages_per_job, target s): 1k, 5k and
     # 20k default passages (10 states), and the tiny physics (2 states) at 10,000: the issue's
-    # "under 30 s", in the default layout (bundles of 50, aligned to the hundreds: vbishm.layout)
+    # "under 30 s", in the default layout (bundles of 50, aligned to the hundreds: vbishm.study.layout)
     # and beside it in bundles of 51, a size that names every passage file in a rule of its own
     sizes = [(default, "default", 20, test, "auto", 60 if test > 1000 else None) for test in (100, 500, 2000)]
     sizes += [(tiny, "tiny", 1000, 4500, "auto", 30), (tiny, "tiny", 1000, 4500, 51, None)]

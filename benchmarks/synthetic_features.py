@@ -8,9 +8,12 @@ from pathlib import Path
 
 import numpy as np
 
-from vbishm import io
-from vbishm.detection import DetectionSettings, inputs, study, summary
+from vbishm.detection import inputs
+from vbishm.detection.dataset import summary
+from vbishm.detection.dataset.build import build_dataset
+from vbishm.detection.mahalanobis import DetectionSettings
 from vbishm.features.arima import ArimaFit, ArimaSpec
+from vbishm.files import io
 from vbishm.states import HEALTHY_STATE, State, severity_label
 
 SENSORS = np.arange(5.0, 50.0, 5.0)
@@ -96,7 +99,7 @@ def detect(root: Path, n_files: int, stores: bool = False) -> None:
         base, files = file_lists(root, n_files)
         test = [f for state_files in files for f in state_files]
     mats = inputs.load_matrices(base, test, STATES)
-    ds = study.build_dataset(mats, DetectionSettings(), 25.0)
+    ds = build_dataset(mats, DetectionSettings(), 25.0)
     io.write_dataset(ds, root / "detection.nc")
     summary.write_summary(ds, root / "summary.csv")
 

@@ -3,7 +3,7 @@
 Simulates the default study's passages in-process (20 baseline and 10 test passages per state,
 2 % displacement noise) for ``seeds`` study seeds, with two-zone, one-zone and healthy states
 that no shipped study contains, and runs the deflection family as the workflow does
-(``vbishm.detection.deflection_variables``). Prints one row per target with met or missed.
+(``vbishm.detection.deflection.variables``). Prints one row per target with met or missed.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ TRUE_EXTENT_M = SEVERITY / (1 - SEVERITY) * LENGTH
 
 
 def _states(setup):
-    from vbishm.bridge import DamageZone, damaged_length
+    from vbishm.simulation.bridge import DamageZone, damaged_length
     from vbishm.states import HEALTHY_STATE, State
 
     states = [HEALTHY_STATE]
@@ -50,12 +50,12 @@ def one_seed(
     sys.path.insert(0, str(Path(__file__).parent))
     from location import _study
 
-    from vbishm import physics
-    from vbishm.detection import deflection as dfl
-    from vbishm.detection.deflection_variables import deflection_variables
+    from vbishm.detection.deflection import fit as dfl
+    from vbishm.detection.deflection.variables import deflection_variables
     from vbishm.detection.inputs import DeflectionMatrices
     from vbishm.features.deflection import quasi_static
-    from vbishm.passage import simulate
+    from vbishm.simulation import from_config
+    from vbishm.simulation.passage import simulate
 
     setup, spec, grid = _study("default study")
     if add_sensors:
@@ -66,7 +66,7 @@ def one_seed(
         states = [states[0], *(st for st in states[1:] if st.case in keep)]
 
     def feature(st, role, i):
-        p = simulate(setup, physics.zones(st), study_seed=seed, role=role, index=i)
+        p = simulate(setup, from_config.zones(st), study_seed=seed, role=role, index=i)
         return quasi_static(getattr(p, spec.source), p.time, p.speed, grid, spec)
 
     base = np.array([feature(states[0], "baseline", i) for i in range(n_baseline)])
@@ -83,23 +83,23 @@ def one_seed(
 
 def bounds(n_baseline: int = 20, n_test: int = 10, add_sensors=()) -> dict:
     """Each damaged state's Cramér-Rao bound of its zones' centres and extents
-    (``vbishm.detection.bound.ZoneBound``), with the default study's sensors (and ``add_sensors``) and
-    noise on the mean of ``n_test`` passages less the mean of ``n_baseline`` (``vbishm.design``,
-    as ``python -m vbishm.design`` prints it)."""
+    (``vbishm.detection.deflection.bound.ZoneBound``), with the default study's sensors
+    (and ``add_sensors``) and noise on the mean of ``n_test`` passages less the mean of
+    ``n_baseline`` (``vbishm.study.design``, as ``python -m vbishm.design`` prints it)."""
     import sys
     from pathlib import Path
 
     sys.path.insert(0, str(Path(__file__).parent))
     from location import REPO
 
-    from vbishm import physics
-    from vbishm.design import case_bounds, what_if
-    from vbishm.plan import Plan
+    from vbishm.simulation import from_config
+    from vbishm.study.design import case_bounds, what_if
+    from vbishm.study.plan import Plan
 
     cfg = Plan.from_file(REPO / "config/config.yaml").config
     cfg = what_if(cfg, add_sensors, (n_baseline, n_test))
     cfg["damage"] = {**cfg["damage"], "length": LENGTH}
-    states = _states(physics.passage_setup(cfg))[1:]
+    states = _states(from_config.passage_setup(cfg))[1:]
     found = case_bounds(cfg, [st.centres for st in states], [SEVERITY])
     return {st.case: b.zones for st, b in zip(states, found, strict=True)}
 
@@ -136,7 +136,7 @@ def state_rows(results: list, seeds: int, label: str = "", bound: dict | None = 
     standard deviations of its centres and extents and the chance that Gaussian errors of that
     covariance meet the row's target (every centre within 1.5 m; two zones' extents within 25 %
     too): for errors that are Gaussian and unbiased, the most any method can get."""
-    from vbishm.design import EXTENT_TOLERANCE
+    from vbishm.study.design import EXTENT_TOLERANCE
 
     states = results[0][0]["states"]
     rows = []
@@ -224,12 +224,12 @@ def noise_free_rows(speeds: tuple[float, ...] = (10.0, QUASI_STATIC_SPEED)) -> l
     import yaml
     from location import REPO
 
-    from vbishm import physics
-    from vbishm.bridge import DamageZone
-    from vbishm.detection import deflection as dfl
-    from vbishm.detection import zones as zn
+    from vbishm.detection.deflection import fit as dfl
+    from vbishm.detection.deflection import zones as zn
     from vbishm.features.deflection import DeflectionSpec, position_grid, quasi_static
-    from vbishm.passage import simulate
+    from vbishm.simulation import from_config
+    from vbishm.simulation.bridge import DamageZone
+    from vbishm.simulation.passage import simulate
 
     cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
     cfg["simulation"].update(noise_ratio=0.0, displacement_noise_ratio=0.0)
@@ -239,7 +239,7 @@ def noise_free_rows(speeds: tuple[float, ...] = (10.0, QUASI_STATIC_SPEED)) -> l
     rows = []
     for speed in speeds:
         cfg["vehicle"]["speed"] = speed
-        setup = physics.passage_setup(cfg)
+        setup = from_config.passage_setup(cfg)
         spec = DeflectionSpec(cutoff=cfg["features"]["deflection"]["cutoff"] * speed / default_speed)
         vehicle = setup.vehicle.system()
         grid = position_grid(setup.bridge.span, vehicle.length, spec.position_step)

@@ -6,7 +6,7 @@ fleet study's own files, outside the workflow: at one sensor, each passage's sta
 coefficients are regressed over the baseline on [1, class dummies, measured gross weight,
 measured speed] (any subset), and every test passage is measured by its prediction error, the
 Hotelling distance and F limit of the weather's ``regression`` compensation
-(:mod:`vbishm.detection.compensation`). The weight and speed are what the weigh-in-motion
+(:mod:`vbishm.detection.arima.compensation`). The weight and speed are what the weigh-in-motion
 measured (the deflection files' ``measured_axle_loads`` and ``measured_speed``), the class
 what its axle count gave.
 
@@ -64,7 +64,7 @@ def design(rows: list[dict], columns: tuple[str, ...], classes: list[str]) -> np
 
 
 def main() -> None:
-    from vbishm.detection.compensation import prediction_limit, prediction_sq
+    from vbishm.detection.arima.compensation import prediction_limit, prediction_sq
     from vbishm.detection.mahalanobis import roc_auc
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])

@@ -31,11 +31,11 @@ PAGES = (README, *(REPO / "docs" / page for page in ("findings.md", "measured.md
 SHIPPED = REPO / "docs" / "summaries"
 sys.path.insert(0, str(REPO / "workflow"))
 
-from vbishm import front, verdict  # noqa: E402
-from vbishm.config import case_geometry, grid_cells  # noqa: E402
-from vbishm.detection.summary import read_summary  # noqa: E402
-from vbishm.physics import passage_setup  # noqa: E402
+from vbishm.detection.dataset.summary import read_summary  # noqa: E402
+from vbishm.outputs import front, verdict  # noqa: E402
+from vbishm.simulation.from_config import passage_setup  # noqa: E402
 from vbishm.states import HEALTHY  # noqa: E402
+from vbishm.study.checks.cross_keys import case_geometry, grid_cells  # noqa: E402
 
 Rows = list[dict[str, str]]
 
@@ -837,7 +837,8 @@ def coverage_block(study: Study) -> str:
     text = (
         "Each study: the default physics with one 1 m zone, its centre (4-46 m), severity and speed "
         "(7.5-15 m/s) drawn, on a road of its own, 20 baseline and 10 test passages, fitted as the "
-        "workflow does (`vbishm.coverage`; coverage among the studies that report the one zone). "
+        "workflow does (`vbishm.detection.deflection.coverage`; coverage among the studies that "
+        "report the one zone). "
         f"Noise-free passages under the calibration draws put the template's own error at "
         f"{own['relative']:.3f} RMS of the extent ({own['draws']} draws; its centre "
         f"{own['centre_rms_m']:.2f} m RMS, within the grid's floor). A study costs {cost['s']:.1f} s."
@@ -846,7 +847,7 @@ def coverage_block(study: Study) -> str:
 
 
 def zones_rate() -> float:
-    from vbishm.detection.zone_settings import FALSE_ZONE_RATE
+    from vbishm.detection.deflection.zone_settings import FALSE_ZONE_RATE
 
     return FALSE_ZONE_RATE
 

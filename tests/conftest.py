@@ -1,10 +1,12 @@
 import json
 import math
 import os
+import shutil
 import sys
 from pathlib import Path
 
 import pytest
+from helpers.workflow import PER_PASSAGE, REPO, make_workdir, snakemake
 
 # one BLAS thread per test process: results must not depend on thread count
 for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
@@ -22,6 +24,36 @@ def cluster_env(tmp_path_factory) -> dict[str, str]:
         return plugin.install(tmp_path_factory.getbasetemp() / "slurm-plugin")
     except RuntimeError as exc:
         pytest.fail(f"the SLURM executor plugin could not be installed for the cluster tests: {exc}")
+
+
+# -- the tiny study, run once per test process, and a fresh copy of it per test -----------------
+IMPORT_LOG = str(REPO / "tests/import_log")
+
+
+IMPORT_LOG = str(REPO / "tests/import_log")
+
+
+@pytest.fixture(scope="session")
+def studies(tmp_path_factory):
+    """The tiny study run twice from empty results/, with -j1 and with -j2."""
+    runs = {}
+    for jobs in ("1", "2"):
+        wd = make_workdir(tmp_path_factory.mktemp(f"j{jobs}"), PER_PASSAGE)
+        # the -j1 run's jobs say which library modules they imported (tests/import_log)
+        env = {**os.environ, "VBISHM_IMPORT_LOG": str(wd / "imports.jsonl"), "PYTHONPATH": IMPORT_LOG}
+        snakemake(wd, "-j", jobs, env=env if jobs == "1" else None)
+        runs[jobs] = wd
+    return runs
+
+
+@pytest.fixture
+def copy_of(studies, tmp_path):
+    def copy():
+        wd = tmp_path / "study"
+        shutil.copytree(studies["2"], wd, symlinks=True)
+        return wd
+
+    return copy
 
 
 # -- the order test files are handed to the workers in ------------------------------------------

@@ -1,4 +1,4 @@
-"""The Cramér-Rao bound of zones' centres and extents (vbishm.detection.bound) against Monte Carlo.
+"""The Cramér-Rao bound of zones' centres and extents (vbishm.detection.deflection.bound) against Monte Carlo.
 
 The bound's algebra (the template's derivative in the centre, the amplitudes and the nuisance
 estimated alongside, the sensors' weights, the low-pass band) is checked against the scatter of
@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers.physics import EI, SPAN, static_deflection  # the closed-form healthy deflection
 from scipy.optimize import least_squares
-from test_zones import EI, SPAN, static_deflection  # the closed-form healthy deflection
 
-from vbishm.detection.bound import within_probability, zone_bound
-from vbishm.detection.deflection import Vehicle, templates
+from vbishm.detection.deflection.bound import within_probability, zone_bound
+from vbishm.detection.deflection.fit import templates
+from vbishm.detection.vehicle import Vehicle
 
 SENSORS = np.array([10.0, 25.0, 40.0])
 POSITIONS = np.arange(0.0, 54.0, 0.1)

@@ -5,7 +5,8 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from vbishm.bridge import (
+from vbishm.errors import ParameterError
+from vbishm.simulation.bridge import (
     Bridge,
     DamageZone,
     _free_dofs,
@@ -14,7 +15,6 @@ from vbishm.bridge import (
     modal_analysis,
     static_deflection,
 )
-from vbishm.errors import ParameterError
 
 TEESTA = Bridge(n_modes=3)
 

@@ -1,14 +1,14 @@
 """The zones' 95 % intervals hold the truth at their rate end to end: simulated studies with
 drawn centres, severities, speeds and roads, none a shipped study's, fitted as the workflow does
-(vbishm.coverage). The draws here are independent of those ``detection.zones.model_error`` was
-calibrated on (benchmarks/coverage.py runs both sets and more studies)."""
+(vbishm.detection.deflection.coverage). The draws here are independent of those
+``detection.zones.model_error`` was calibrated on (benchmarks/coverage.py runs both sets and more studies)."""
 
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from vbishm.coverage import COVERAGE_SEED, Draw, coverage, draws, outcome, simulate_study
+from vbishm.detection.deflection.coverage import COVERAGE_SEED, Draw, coverage, draws, outcome, simulate_study
 
 STUDIES = 72
 """Studies in the Monte Carlo (about 2 s each); the benchmark runs 120 of each set."""
@@ -30,7 +30,7 @@ def consistent_with(hits: int, n: int, low: float, high: float) -> bool:
 def studies():
     from helpers.workflow import REPO
 
-    from vbishm.plan import Plan
+    from vbishm.study.plan import Plan
 
     cfg = Plan.from_file(REPO / "config/config.yaml").config
     return cfg, [simulate_study(cfg, d) for d in draws(STUDIES, COVERAGE_SEED + 7)]
@@ -46,7 +46,7 @@ def test_the_draws_are_the_seed_sequences_and_none_a_shipped_study():
 
 
 def test_95_percent_intervals_hold_the_truth_in_90_to_98_percent_of_studies(studies):
-    from vbishm.detection.zone_settings import ZoneSettings
+    from vbishm.detection.deflection.zone_settings import ZoneSettings
 
     cfg, sims = studies
     level = float(cfg["detection"]["threshold"]["level"])
@@ -70,8 +70,8 @@ def test_the_binomial_check_can_fail():
 
 
 def test_an_interval_is_never_narrower_than_the_fits_grid(studies):
-    from vbishm.detection.deflection import candidates
-    from vbishm.detection.zone_settings import ZoneSettings
+    from vbishm.detection.deflection.fit import candidates
+    from vbishm.detection.deflection.zone_settings import ZoneSettings
 
     cfg, sims = studies
     step = float(np.diff(candidates(float(cfg["bridge"]["span"])))[0])

@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vbishm.design import case_bounds, what_if
 from vbishm.errors import ParameterError
-from vbishm.plan import Plan
+from vbishm.study.design import case_bounds, what_if
+from vbishm.study.plan import Plan
 
 REPO = Path(__file__).resolve().parents[1]
 TINY = REPO / "tests" / "data" / "tiny.yaml"
@@ -58,7 +58,7 @@ def test_a_larger_zone_is_placed_better_and_severities_come_from_the_study(tiny)
 
 def test_the_command_prints_the_functions_numbers():
     out = subprocess.run(
-        [sys.executable, "-m", "vbishm.design", str(TINY), "10", "12+38", "--severity", "0.4"],
+        [sys.executable, "-m", "vbishm.study.design", str(TINY), "10", "12+38", "--severity", "0.4"],
         capture_output=True, text=True, timeout=120, cwd=REPO,
     )  # fmt: skip
     assert out.returncode == 0, f"python -m vbishm.design failed:\n{out.stderr}"
@@ -90,7 +90,7 @@ def test_a_centre_off_the_span_is_refused(tiny):
     with pytest.raises(ParameterError, match="centre"):
         case_bounds(tiny, [(tiny["bridge"]["span"] + 1,)])
     out = subprocess.run(
-        [sys.executable, "-m", "vbishm.design", str(TINY), "-3"],
+        [sys.executable, "-m", "vbishm.study.design", str(TINY), "-3"],
         capture_output=True, text=True, timeout=120, cwd=REPO,
     )  # fmt: skip
     assert out.returncode != 0 and "centre" in out.stderr, f"a negative centre was not refused:\n{out.stderr}"
@@ -112,7 +112,7 @@ def test_what_if_adds_sensors_and_passages_as_the_config_would_have_them(tiny):
     with pytest.raises(ParameterError, match="sensors"):
         what_if(tiny, [span + 1])
     out = subprocess.run(
-        [sys.executable, "-m", "vbishm.design", str(TINY), f"{near:g}", "--add-sensor", f"{near:g}",
+        [sys.executable, "-m", "vbishm.study.design", str(TINY), f"{near:g}", "--add-sensor", f"{near:g}",
          "--passages", str(4 * obs["baseline"]), str(4 * obs["test"]), "--severity", "0.4"],
         capture_output=True, text=True, timeout=120, cwd=REPO,
     )  # fmt: skip

@@ -5,7 +5,7 @@ import pytest
 from scipy.spatial.distance import mahalanobis
 from scipy.stats import norm
 
-from vbishm.detection import (
+from vbishm.detection.mahalanobis import (
     DetectionSettings,
     covariance,
     detect,
@@ -114,7 +114,7 @@ def test_sensor_with_too_few_converged_reference_fits_is_reported_not_crashed():
 
 
 def test_papers_six_passages_have_no_leave_one_out_distances():
-    from vbishm.detection import leave_one_out, threshold
+    from vbishm.detection.mahalanobis import leave_one_out, threshold
 
     x = np.random.default_rng(2).normal(size=(6, 5))
     assert np.isnan(leave_one_out(x)).all()

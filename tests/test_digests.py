@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from vbishm import digests
+from vbishm.pipeline import digests
 
-WORKFLOW = Path(digests.__file__).resolve().parents[1]
+WORKFLOW = Path(digests.__file__).resolve().parents[2]
 SCRIPTS = sorted(p.name for p in (WORKFLOW / "scripts").glob("*.py"))
 MODULES = sorted(
     p.relative_to(WORKFLOW).as_posix()
@@ -52,7 +52,10 @@ def type_checking_imports() -> frozenset[str]:
         for node in ast.walk(ast.parse((WORKFLOW / rel).read_text())):
             if isinstance(node, ast.If) and getattr(node.test, "id", "") == "TYPE_CHECKING":
                 for child in node.body:
-                    assert isinstance(child, ast.ImportFrom) and child.level, ast.dump(child)
+                    assert isinstance(child, ast.ImportFrom), ast.dump(child)
+                    if not child.level:
+                        found.add(child.module)
+                        continue
                     base = package[: len(package) - child.level + 1]
                     found.add(".".join([*base, child.module]))
     return frozenset(found)
@@ -69,7 +72,7 @@ def test_a_scripts_modules_are_those_the_bytecode_imports(script):
     for module in type_checking_imports():
         annotation_only |= bytecode_closure(module=module)
     assert scanned - found <= annotation_only, scanned - found - annotation_only
-    assert "vbishm.jobs" in found, "every script runs in vbishm.jobs.job_log"
+    assert "vbishm.pipeline.job" in found, "every script runs in vbishm.pipeline.job.job_log"
 
 
 @pytest.fixture(scope="module")
@@ -79,7 +82,8 @@ def digests_before(library_copy):
 
 def load_digests(root: Path):
     """The digests module of the library copy under ``root`` (it imports only the standard library)."""
-    spec = importlib.util.spec_from_file_location("copied_digests", root / "vbishm" / "digests.py")
+    path = root / "vbishm" / "pipeline" / "digests.py"
+    spec = importlib.util.spec_from_file_location("copied_digests", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -174,9 +178,9 @@ def test_the_sources_key_covers_every_source_file_and_no_bytecode(library_copy, 
 
 
 def test_no_job_script_imports_the_library_through_the_io_facade():
-    """``vbishm.io`` re-exports every schema: through it an edit to one would rerun every job."""
+    """``vbishm.files.io`` re-exports every schema: through it an edit to one would rerun every job."""
     for script in SCRIPTS:
-        assert "vbishm.io" not in digests.script_modules(script), script
+        assert "vbishm.files.io" not in digests.script_modules(script), script
 
 
 def test_sideways_edits_rerun_nothing_of_another_family():
@@ -185,10 +189,10 @@ def test_sideways_edits_rerun_nothing_of_another_family():
     other_floors = ("vbishm.detection", "vbishm.features", "vbishm.measured")
     assert not {m for m in simulate if m.startswith(other_floors)}
     fit = set(digests.script_modules("fit_features.py"))
-    assert "vbishm.features.deflection" not in fit and "vbishm.passage" not in fit
+    assert "vbishm.features.deflection" not in fit and "vbishm.simulation.passage" not in fit
     deflection = set(digests.script_modules("deflection_features.py"))
     assert "vbishm.features.arima" not in deflection
     ingest = set(digests.script_modules("ingest_record.py"))
-    assert "vbishm.passage" not in ingest and "vbishm.interaction" not in ingest
+    assert "vbishm.simulation.passage" not in ingest and "vbishm.simulation.interaction" not in ingest
     for script in SCRIPTS:
-        assert "vbishm.config" not in digests.script_modules(script), script
+        assert "vbishm.study.checks.cross_keys" not in digests.script_modules(script), script

@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from vbishm.bridge import Bridge
-from vbishm.detection.compensation import Compensation, distances
+from vbishm.detection.arima.compensation import Compensation, distances
 from vbishm.detection.mahalanobis import DetectionSettings, detect
-from vbishm.environment import Campaign, Environment, StiffnessModel, TemperatureModel
 from vbishm.errors import ParameterError
-from vbishm.passage import PassageSetup, Simulation, passage_weather, simulate, study_weather
+from vbishm.simulation.bridge import Bridge
+from vbishm.simulation.environment import Campaign, Environment, StiffnessModel, TemperatureModel
+from vbishm.simulation.passage import PassageSetup, Simulation, passage_weather, simulate, study_weather
 
 
 def closed_form_frequencies(bridge: Bridge, ei: float, modes: int) -> np.ndarray:
@@ -148,7 +148,7 @@ def test_latent_compensation_keeps_false_alarms_within_twice_nominal_without_a_t
 def test_regression_d2_equals_the_plain_distance_when_temperature_explains_nothing():
     # with x = [1] the compensated D^2 is the plain one: compare on a regression with a
     # constant column only, by reducing the design to the intercept
-    from vbishm.detection.compensation import prediction_sq
+    from vbishm.detection.arima.compensation import prediction_sq
     from vbishm.detection.mahalanobis import covariance, mahalanobis_sq
 
     rng = np.random.default_rng(0)
@@ -163,7 +163,7 @@ def test_regression_threshold_is_hotellings_prediction_limit_by_monte_carlo():
     # D^2 (n / (n + 1)) (n - q - p + 1) / (p (n - q)) ~ F(p, n - q - p + 1), checked against scipy
     from scipy.stats import f, kstest
 
-    from vbishm.detection.compensation import design, prediction_sq
+    from vbishm.detection.arima.compensation import design, prediction_sq
 
     rng = np.random.default_rng(3)
     n, p, q = 25, 5, 2
@@ -232,7 +232,7 @@ def test_a_bare_yaml_date_is_the_campaigns_iso_start(tmp_path):
     import yaml
     from helpers.workflow import TINY
 
-    from vbishm.plan import Plan
+    from vbishm.study.plan import Plan
 
     text = yaml.safe_dump(TINY) + "environment:\n  campaign:\n    start: 2025-06-01\n"
     path = tmp_path / "config.yaml"
@@ -243,7 +243,7 @@ def test_a_bare_yaml_date_is_the_campaigns_iso_start(tmp_path):
 
 
 def test_the_control_chart_of_a_cold_spell_alarms_without_compensation_and_not_with_it():
-    from vbishm.detection import monitoring
+    from vbishm.detection.dataset import monitoring
 
     rng = np.random.default_rng(8)
     tb, tu = rng.uniform(10, 25, 40), np.full(30, -3.0)  # a healthy bridge through a cold spell
@@ -320,7 +320,7 @@ def test_the_weather_is_a_grid_axis_of_a_detectability_map():
     import yaml
     from helpers.workflow import TINY
 
-    from vbishm.plan import Plan
+    from vbishm.study.plan import Plan
 
     def plan_of(extra: str):
         import tempfile

@@ -66,7 +66,7 @@ def test_at_least_as_good_as_statsmodels_and_agrees_at_the_optimum(statsmodels_a
 
 
 def test_on_passage_records_not_worse_than_statsmodels(statsmodels_arima):
-    from vbishm.passage import PassageSetup, Simulation, simulate
+    from vbishm.simulation.passage import PassageSetup, Simulation, simulate
 
     p = simulate(PassageSetup(simulation=Simulation(noise_ratio=0.05), sensors=(12.5, 25.0)), index=1)
     for rec in p.acceleration:

@@ -50,7 +50,7 @@ def test_a_report_into_another_studys_folder_is_refused_naming_both(two_studies)
 
 
 def test_the_default_studys_hint_needs_no_configfile(tmp_path):
-    from vbishm.closing import report_command
+    from vbishm.pipeline.closing import report_command
 
     assert report_command("results/default", ["-j2"]) == "snakemake --report results/default/report.html"
     assert report_command("results/x", ["-j2", "--configfile", "a b.yaml", "--config", "k=1", "-n"]) == (
@@ -95,7 +95,7 @@ def test_the_tiny_studys_summary_reads_and_its_sidecar_says_what_made_it(two_stu
 
     import pandas as pd
 
-    from vbishm.detection.summary import read_summary
+    from vbishm.detection.dataset.summary import read_summary
     from vbishm.files.store import CorruptFileError
 
     wd, _ = two_studies
@@ -139,13 +139,13 @@ def _misspell(cfg: dict, path: tuple[str, ...], right: str) -> dict:
 def _schema_message(cfg: dict) -> str:
     from snakemake.utils import validate
 
-    from vbishm import config_errors
+    from vbishm.study.checks import messages
 
     repo = Path(__file__).resolve().parents[1]
     try:
         validate(cfg, str(repo / "workflow/schemas/config.schema.yaml"), set_default=True)
     except Exception as err:
-        return str(config_errors.schema_error(err))
+        return str(messages.schema_error(err))
     raise AssertionError("the schema accepted it")
 
 
@@ -164,7 +164,7 @@ def test_a_misspelt_key_is_named_with_the_nearest_valid_one_in_ten_lines(path, r
 
 @pytest.mark.parametrize("severity", [1.5, 0.95, 0.0, -0.2])
 def test_one_range_for_severity_in_the_schema_the_checks_and_the_readme(severity, tmp_path, monkeypatch):
-    from vbishm.physics_checks import MAX_SEVERITY
+    from vbishm.study.checks.physics import MAX_SEVERITY
 
     monkeypatch.chdir(tmp_path)
     cfg = {**TINY, "damage": {**TINY["damage"], "severities": [severity]}}

@@ -19,7 +19,7 @@ def study(tmp_path_factory):
 
 
 def scrub(wd, *args) -> str:
-    cmd = [sys.executable, "-m", "vbishm.verify", "results/tiny", *args]
+    cmd = [sys.executable, "-m", "vbishm.pipeline.scrub", "results/tiny", *args]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=wd).stdout
 
 

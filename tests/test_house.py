@@ -42,9 +42,9 @@ def test_no_module_is_over_400_lines(path):
 
 
 def import_graph() -> dict[str, set[str]]:
-    """Module -> the library modules it imports (from vbishm.digests' reading of the imports),
+    """Module -> the library modules it imports (from vbishm.pipeline.digests' reading of the imports),
     without a module's own parent packages (importing ``.x`` runs them, but that is no arrow)."""
-    from vbishm import digests
+    from vbishm.pipeline import digests
 
     graph = {}
     for path in library_modules():
@@ -92,7 +92,7 @@ def test_no_import_runs_from_a_lower_floor_up_to_a_higher_one():
 
 def test_the_floor_check_can_fail():
     """A physics module importing detection is caught (the check is not vacuous)."""
-    assert floor_of("vbishm.detection.zones") > floor_of("vbishm.bridge")
+    assert floor_of("vbishm.detection.deflection.zones") > floor_of("vbishm.simulation.bridge")
     assert floor_of("vbishm.measured.study") > floor_of("vbishm.measured.manifest")
 
 
@@ -152,8 +152,8 @@ def _value(text: str):
 def test_config_readme_states_the_schemas_defaults():
     """Every default config/README.md states is the schema's, or for the half car's own keys
     (whose defaults the schema leaves to the library) the library's."""
-    from vbishm.physics import DEFAULT_K
-    from vbishm.vehicle import HalfCar
+    from vbishm.simulation.from_config import DEFAULT_K
+    from vbishm.simulation.vehicle import HalfCar
 
     schema, readme = schema_defaults(), readme_defaults()
     schema["roughness.k"] = DEFAULT_K
@@ -173,12 +173,12 @@ def test_config_readme_states_the_schemas_defaults():
 @pytest.mark.parametrize(
     "section, cls",
     [
-        ("bridge", "vbishm.bridge:Bridge"),
-        ("simulation", "vbishm.passage:Simulation"),
-        ("roughness", "vbishm.roughness:Roughness"),
+        ("bridge", "vbishm.simulation.bridge:Bridge"),
+        ("simulation", "vbishm.simulation.passage:Simulation"),
+        ("roughness", "vbishm.simulation.roughness:Roughness"),
         ("features.arima", "vbishm.features.arima:ArimaSpec"),
-        ("plots", "vbishm.plots:Style"),
-        ("monitoring", "vbishm.detection.monitoring:AlarmRule"),
+        ("plots", "vbishm.outputs.plots.style:Style"),
+        ("monitoring", "vbishm.detection.dataset.monitoring:AlarmRule"),
         ("measured", "vbishm.measured.declaration:MeasuredSpec"),
     ],
 )

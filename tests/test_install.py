@@ -118,7 +118,7 @@ def test_a_stale_kernel_build_is_detected(tmp_path):
 
 def test_a_wheel_holds_every_module_of_the_library(no_compiler, tmp_path):
     """``pip install .`` (not editable) installs from a wheel: every module of the library must
-    be in it (a hand-kept package list once left vbishm.files and vbishm.plots out)."""
+    be in it (a hand-kept package list once left vbishm.files and vbishm.outputs.plots out)."""
     src = checkout_without_kernel(tmp_path / "src")
     wheel_of = [no_compiler["python"], "-m", "pip", "wheel", "--no-deps", "-w", tmp_path, src]
     out = run(wheel_of, tmp_path, 600, CC="no-such-cc", PATH=no_compiler["path"])

@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from vbishm.bridge import Bridge, modal_analysis, static_deflection
-from vbishm.interaction import integrate
-from vbishm.passage import Operation, PassageSetup, Simulation, simulate
-from vbishm.roughness import Roughness, road_profile
-from vbishm.vehicle import HalfCar, MovingForce
+from vbishm.simulation.bridge import Bridge, modal_analysis, static_deflection
+from vbishm.simulation.interaction import integrate
+from vbishm.simulation.passage import Operation, PassageSetup, Simulation, simulate
+from vbishm.simulation.roughness import Roughness, road_profile
+from vbishm.simulation.vehicle import HalfCar, MovingForce
 
 SMOOTH = Roughness(k=None, smooth=True, approach_length=0.0)
 
@@ -94,8 +94,8 @@ def test_newmark_converges_at_second_order():
 def test_the_step_operators_block_elimination_equals_the_full_solve():
     """The vehicles' block of the effective stiffness is constant, so each step is solved by its
     Schur complement; the same operators must follow from the full n x n solve."""
-    from vbishm.interaction import coupled_matrices, step_operators
-    from vbishm.trucks import ArticulatedTruck
+    from vbishm.simulation.interaction import coupled_matrices, step_operators
+    from vbishm.simulation.trucks import ArticulatedTruck
 
     bridge = Bridge(n_modes=4)
     modes = modal_analysis(bridge)
@@ -119,7 +119,7 @@ def test_the_step_operators_block_elimination_equals_the_full_solve():
 
 @pytest.mark.parametrize("constant", [True, False])
 def test_the_bordered_solve_is_the_full_solve_whether_or_not_the_trailing_block_varies(constant):
-    from vbishm.interaction import _solve_bordered
+    from vbishm.simulation.interaction import _solve_bordered
 
     rng = np.random.default_rng(4)
     steps, m, n = 50, 3, 8

@@ -60,9 +60,9 @@ def test_the_note_names_the_sensors_that_reject_and_what_it_means_for_the_thresh
 def detection_of(baseline: np.ndarray):
     """The detection dataset of one sensor's baseline (observation, 1, term), with a healthy and
     a damaged test state drawn beside it."""
+    from vbishm.detection.dataset.build import build_dataset
     from vbishm.detection.inputs import ParameterMatrices
     from vbishm.detection.mahalanobis import DetectionSettings
-    from vbishm.detection.study import build_dataset
     from vbishm.states import HEALTHY_STATE, State
 
     rng = np.random.default_rng(3)
@@ -98,9 +98,9 @@ def test_detection_carries_each_sensors_p_value_and_notes_a_curved_reference():
 
 
 def test_compensated_distances_are_not_tested_for_normality():
-    from vbishm.detection import compensation as cmp
+    from vbishm.detection.arima import compensation as cmp
+    from vbishm.detection.dataset.build import reference_normality
     from vbishm.detection.mahalanobis import DetectionSettings
-    from vbishm.detection.study import reference_normality
 
     mats = type("M", (), {"sensor_x": np.array([5.0, 25.0])})()
     latent = cmp.Compensation(method="latent")

@@ -7,11 +7,11 @@ import sys
 import numpy as np
 import pytest
 
-from vbishm.bridge import Bridge, DamageZone
 from vbishm.errors import ParameterError
-from vbishm.passage import Operation, PassageSetup, Simulation, simulate, study_road
-from vbishm.roughness import Roughness
-from vbishm.sampling import antialias_filter, decimate
+from vbishm.simulation.bridge import Bridge, DamageZone
+from vbishm.simulation.passage import Operation, PassageSetup, Simulation, simulate, study_road
+from vbishm.simulation.roughness import Roughness
+from vbishm.simulation.sampling import antialias_filter, decimate
 
 SMALL = PassageSetup(sensors=(12.5, 25.0, 37.5))
 
@@ -44,7 +44,7 @@ def test_same_seed_same_bits_in_another_process():
     p = simulate(SMALL, study_seed=5, role="test", index=3)
     digest = hashlib.sha256(p.acceleration.tobytes() + p.roughness.tobytes()).hexdigest()
     code = (
-        "import hashlib; from vbishm.passage import PassageSetup, simulate;"
+        "import hashlib; from vbishm.simulation.passage import PassageSetup, simulate;"
         "p = simulate(PassageSetup(sensors=(12.5, 25.0, 37.5)),"
         " study_seed=5, role='test', index=3);"
         "print(hashlib.sha256(p.acceleration.tobytes() + p.roughness.tobytes()).hexdigest())"

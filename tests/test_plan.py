@@ -5,10 +5,10 @@ from pathlib import Path
 import pytest
 from helpers.workflow import REPO, TINY, make_workdir, planned_jobs_of, snakemake
 
-from vbishm.layout import DEFLECTION, FEATURE, Bundle, bundles, passage_label
-from vbishm.plan import Plan
-from vbishm.size import JOB_TARGET_S, passages_per_job
 from vbishm.states import severity_label
+from vbishm.study.layout import DEFLECTION, FEATURE, Bundle, bundles, passage_label
+from vbishm.study.plan import Plan
+from vbishm.study.size import JOB_TARGET_S, passages_per_job
 
 SHIPPED = sorted(p.name for p in (REPO / "config").glob("*.yaml"))
 

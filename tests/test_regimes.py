@@ -7,9 +7,9 @@ their binomial standard error is stated beside each bound.
 import numpy as np
 import pytest
 
-from vbishm.detection.compensation import Compensation, distances
+from vbishm.detection.arima.compensation import Compensation, distances
+from vbishm.detection.arima.regimes import bic_gain, split
 from vbishm.detection.mahalanobis import DetectionSettings, detect
-from vbishm.detection.regimes import bic_gain, split
 from vbishm.errors import ParameterError
 
 P = 5

@@ -8,11 +8,14 @@ import numpy as np
 import pytest
 import yaml
 
-from vbishm import config, io, physics, size
-from vbishm.detection import DetectionSettings, detect
+from vbishm.detection.mahalanobis import DetectionSettings, detect
 from vbishm.errors import ParameterError
 from vbishm.features.arima import ArimaFit, ArimaSpec, FeatureError, fit
 from vbishm.features.stationarity import adf_pvalue
+from vbishm.files import io
+from vbishm.simulation import from_config
+from vbishm.study import size
+from vbishm.study.checks import config_file, cross_keys
 
 REPO = Path(__file__).resolve().parents[1]
 TINY = yaml.safe_load((REPO / "tests/data/tiny.yaml").read_text())
@@ -91,32 +94,32 @@ ACCEPTED_BEFORE = {
 
 
 def test_the_severity_bound_is_inclusive_and_says_why():
-    from vbishm.config_errors import schema_error
+    from vbishm.study.checks.messages import schema_error
 
-    config.validate(study(lambda c: c["damage"].update(severities=[0.9])))
+    cross_keys.validate(study(lambda c: c["damage"].update(severities=[0.9])))
     with pytest.raises(Exception) as err:  # the schema's range, the checks' own: (0, 0.9]
         study(lambda c: c["damage"].update(severities=[0.9000001]))
     assert "in (0, 0.9]" in str(schema_error(err.value)) and "hinge" in str(schema_error(err.value))
     with pytest.raises(ParameterError, match="hinge"):  # the library's check, for a config built by hand
-        config.validate({**study(), "damage": {**study()["damage"], "severities": [0.9000001]}})
+        cross_keys.validate({**study(), "damage": {**study()["damage"], "severities": [0.9000001]}})
 
 
 def test_sensors_one_element_apart_are_accepted():
     span, n = TINY_SPAN, 20
     step = span / n
-    config.validate(study(lambda c: c.update(sensors=[12.5, 25.0, 25.0 + step, 37.5])))
+    cross_keys.validate(study(lambda c: c.update(sensors=[12.5, 25.0, 25.0 + step, 37.5])))
 
 
 def test_modes_above_the_records_nyquist_frequency_are_warned_of_naming_them():
-    from vbishm.bridge import Bridge, modal_analysis
+    from vbishm.simulation.bridge import Bridge, modal_analysis
 
-    _, warnings = config.validate(study(lambda c: c["bridge"].update(n_modes=7)))
+    _, warnings = cross_keys.validate(study(lambda c: c["bridge"].update(n_modes=7)))
     f = modal_analysis(Bridge(**{**TINY["bridge"], "n_modes": 7})).frequencies
     above = [k + 1 for k, fk in enumerate(f) if fk > 50.0]  # tiny records at 100 Hz
     assert above, "the check is vacuous: no mode above 50 Hz"
     text = " ".join(w for w in warnings if "Nyquist" in w)
     assert "bridge.n_modes" in text and all(f"mode {k} at" in text for k in above), warnings
-    _, fewer = config.validate(study())
+    _, fewer = cross_keys.validate(study())
     assert not [w for w in fewer if "Nyquist" in w]
 
 
@@ -129,7 +132,7 @@ def test_config_that_used_to_pass_is_refused_naming_the_key(what):
         assert key.split(".")[-1] in str(exc) or "cases" in str(exc), exc
         return
     with pytest.raises(ParameterError) as err:
-        config.validate(cfg)
+        cross_keys.validate(cfg)
     assert key in str(err.value), err.value
 
 
@@ -150,8 +153,8 @@ def test_schema_bounds_name_the_key(change, key):
 
 
 def test_library_bounds_without_the_schema():
-    from vbishm.passage import Simulation
-    from vbishm.roughness import Roughness
+    from vbishm.simulation.passage import Simulation
+    from vbishm.simulation.roughness import Roughness
 
     with pytest.raises(ParameterError, match="roughness.k"):
         Roughness(k=20)
@@ -160,17 +163,18 @@ def test_library_bounds_without_the_schema():
 
 
 def test_study_size_is_predicted_and_memory_scales_with_the_record():
-    predicted, _ = config.validate(study())
+    predicted, _ = cross_keys.validate(study())
     assert predicted.passages == 4 + 2 * 2 and predicted.jobs >= 2 * predicted.passages
-    fast = size.simulation_memory_mb(physics.passage_setup(study()))
-    slow = size.simulation_memory_mb(physics.passage_setup(study(lambda c: c["vehicle"].update(speed=2.5))))
+    fast = size.simulation_memory_mb(from_config.passage_setup(study()))
+    slow_study = study(lambda c: c["vehicle"].update(speed=2.5))
+    slow = size.simulation_memory_mb(from_config.passage_setup(slow_study))
     # ten times the steps: the step operators dominate over the fixed 60 MB
     assert slow > 1.5 * fast
 
 
 def test_damage_rounded_to_elements_is_a_warning_not_silence():
     # 2.5 m elements: a 3 m zone at 25 m covers the elements centred at 23.75 and 26.25 m
-    _, warnings = config.validate(study(lambda c: c["damage"].update(length=3.0)))
+    _, warnings = cross_keys.validate(study(lambda c: c["damage"].update(length=3.0)))
     assert warnings and "damage.cases.D1" in warnings[0] and "5 m of girder" in warnings[0]
 
 
@@ -178,7 +182,7 @@ def test_python_tags_are_refused_with_a_clear_message(tmp_path):
     path = tmp_path / "evil.yaml"
     path.write_text("study: x\nbridge: !!python/object/apply:os.system ['true']\n")
     with pytest.raises(ParameterError, match="tags"):
-        config.check_duplicate_keys(str(path))
+        config_file.check_duplicate_keys(str(path))
 
 
 # -- bad data in the library ------------------------------------------------------------------
@@ -346,7 +350,7 @@ def test_atomic_write_sweeps_what_a_killed_job_left(tmp_path):
     ],
 )
 def test_a_dry_run_or_a_report_is_told_from_a_run_by_its_command_line(argv, runs):
-    from vbishm.guards import runs_jobs
+    from vbishm.pipeline.guards import runs_jobs
 
     assert runs_jobs(argv) is runs
 
@@ -357,7 +361,7 @@ def test_the_memory_estimate_grows_with_the_road_band():
     small, so the estimate is checked on the road's own term."""
     from types import SimpleNamespace
 
-    from vbishm.size import road_memory_mb
+    from vbishm.study.size import road_memory_mb
 
     def setup(high):
         vehicle = SimpleNamespace(system=lambda: SimpleNamespace(offsets=(0.0, -4.0)))

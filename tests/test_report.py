@@ -1,11 +1,13 @@
 """The report's words and colours: the verdict's statistics, the table's marks, the palette's contrast."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy import stats
 
-from vbishm import front, verdict
-from vbishm.plots.style import PALETTE
+from vbishm.outputs import front, verdict
+from vbishm.outputs.plots.style import PALETTE
 
 
 @pytest.mark.parametrize("n, alpha", [(10, 0.01), (10, 0.05), (30, 0.01), (6, 0.1)])
@@ -120,17 +122,14 @@ def test_the_palette_has_nine_distinct_colours_readable_on_white():
         assert 1.05 / (_luminance(colour) + 0.05) >= 3.0, colour
 
 
-def test_every_detection_figure_has_a_caption_template_that_includes_its_own_caption():
+def test_every_figure_has_a_caption_template_that_includes_its_own_caption(tmp_path):
     """One job draws all of a detection file's figures, so the report finds each figure's caption
-    through a template of its own (workflow/report/captions), which includes that figure's text
-    (the monitoring chart's too, alike)."""
-    from pathlib import Path
+    through a template of its own, written from the figures' table, which includes that
+    figure's text (the monitoring chart's too, alike)."""
+    from vbishm.outputs.figures import FIGURES, caption_template
 
-    from vbishm.plots import FIGURES
-
-    folder = Path(__file__).parents[1] / "workflow/report/captions"
-    names = [*FIGURES, "monitoring"]
-    assert sorted(p.stem for p in folder.glob("*.rst")) == sorted(names)
-    for name in names:
-        text = (folder / f"{name}.rst").read_text()
-        assert f".. include:: {{{{ snakemake.output.{name}_caption }}}}" in text, name
+    for figure in FIGURES:
+        path = Path(caption_template(figure.name, tmp_path))
+        assert path.parent == tmp_path.resolve() and path.stem == figure.name
+        assert f".. include:: {{{{ snakemake.output.{figure.name}_caption }}}}" in path.read_text()
+    assert sorted(p.stem for p in tmp_path.glob("*.rst")) == sorted(f.name for f in FIGURES)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from vbishm.errors import ParameterError
-from vbishm.roughness import ISO_CLASSES, Roughness, road_profile
+from vbishm.simulation.roughness import ISO_CLASSES, Roughness, road_profile
 
 
 def periodogram(r, spacing):

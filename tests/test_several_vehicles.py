@@ -7,21 +7,22 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.physics import FLEET, soft
 from scipy import stats
-from test_traffic import FLEET, soft
 
-from vbishm.bridge import Bridge, modal_analysis, static_deflection
+from vbishm import streams
 from vbishm.errors import ParameterError
 from vbishm.features.deflection import DeflectionSpec, MeasuredVehicle, measured_vehicle, position_grid
 from vbishm.features.influence import REFERENCE_LOAD, conditioned_deflection, influence_lines
 from vbishm.files import passage_file
-from vbishm.interaction import Crossing, integrate_event
-from vbishm.passage import seed_sequence, simulate
-from vbishm.physics import passage_setup, traffic
-from vbishm.roughness import Roughness, road_profile
-from vbishm.traffic import Flow
-from vbishm.trucks import ArticulatedTruck, RigidTruck
-from vbishm.vehicle import MovingForce
+from vbishm.simulation.bridge import Bridge, modal_analysis, static_deflection
+from vbishm.simulation.from_config import passage_setup, traffic
+from vbishm.simulation.interaction import Crossing, integrate_event
+from vbishm.simulation.passage import simulate
+from vbishm.simulation.roughness import Roughness, road_profile
+from vbishm.simulation.traffic import Flow
+from vbishm.simulation.trucks import ArticulatedTruck, RigidTruck
+from vbishm.simulation.vehicle import MovingForce
 
 SMOOTH = Roughness(k=None, smooth=True, approach_length=0.0)
 
@@ -157,8 +158,8 @@ def flow_setup(flow):
     }
     if flow:
         cfg["traffic"]["flow"] = flow
-    from vbishm.guards import check_schema, prepare_config
-    from vbishm.plan import SCHEMA
+    from vbishm.study.checks.config_file import check_schema, prepare_config
+    from vbishm.study.plan import SCHEMA
 
     cfg = {"study": "flow", **cfg}
     prepare_config(cfg)
@@ -211,7 +212,7 @@ def test_without_a_flow_a_passage_is_as_before_and_its_stream_is_untouched():
         a = simulate(alone, study_seed=9, role="baseline", index=index)
         b = simulate(busy, study_seed=9, role="baseline", index=index)
         assert a.vehicle == b.vehicle and a.speed == b.speed and a.companions is None
-        draw = np.random.default_rng(seed_sequence(9, "baseline", index, "traffic"))
+        draw = np.random.default_rng(streams.passage(9, "baseline", index, "traffic"))
         assert busy.traffic.draw(draw).gross_weight == pytest.approx(b.vehicle.gross_weight, rel=1e-12)
         assert b.companions is not None
 
@@ -219,11 +220,12 @@ def test_without_a_flow_a_passage_is_as_before_and_its_stream_is_untouched():
 def shared_study(tmp_path, sensors=(12.5, 25.0)):
     """Feature files of a healthy and a damaged state; passages 2 and 5 of each (and baseline
     3 and 8) had another vehicle on the bridge, with coefficients far off."""
-    from test_study import D1
 
-    from vbishm import io
     from vbishm.features.arima import ArimaFit, ArimaSpec
-    from vbishm.states import HEALTHY_STATE
+    from vbishm.files import io
+    from vbishm.states import HEALTHY_STATE, State
+
+    D1 = State("D1", 0.4, (25.0,), 1.0, 1.0)  # one damaged state, as test_study's
 
     def write(name, seed, role, state, vehicles, shift):
         rng = np.random.default_rng(seed + 100 * (role == "test") + 1000 * (state is D1))
@@ -257,16 +259,19 @@ def shared_study(tmp_path, sensors=(12.5, 25.0)):
 
 
 def test_excluding_shared_passages_from_arima_is_the_study_without_them(tmp_path):
-    from vbishm.detection import DetectionSettings, inputs, study, summary
+    from vbishm.detection import inputs
+    from vbishm.detection.dataset import summary
+    from vbishm.detection.dataset.build import build_dataset
+    from vbishm.detection.mahalanobis import DetectionSettings
 
     base, tests, states = shared_study(tmp_path)
     mats = inputs.load_matrices(base, tests, states)
     assert list(mats.baseline_vehicles) == [1, 1, 1, 2, 1, 1, 1, 1, 2, 1, 1, 1, 1, 1]
-    excluded = study.build_dataset(inputs.without_shared(mats), DetectionSettings(), 25.0)
+    excluded = build_dataset(inputs.without_shared(mats), DetectionSettings(), 25.0)
     # the same study with those files never written: an independent path to the same numbers
     shared = {"b3", "b8", "healthy2", "healthy5", "D12", "D15"}
     keep = [p for p in base + tests if Path(p).stem not in shared]
-    alone = study.build_dataset(
+    alone = build_dataset(
         inputs.load_matrices([p for p in keep if p in base], [p for p in keep if p not in base], states),
         DetectionSettings(),
         25.0,
@@ -285,14 +290,14 @@ def test_excluding_shared_passages_from_arima_is_the_study_without_them(tmp_path
     about = summary.table_about(tmp_path / "summary.csv")  # its sidecar, summary.json
     assert about["shared_passages_excluded"] == "2 baseline; test healthy/0 2, D1/0.4 2"
     # kept, the far-off shared passages move the threshold: the option changes something
-    kept_all = study.build_dataset(mats, DetectionSettings(), 25.0)
+    kept_all = build_dataset(mats, DetectionSettings(), 25.0)
     assert not np.allclose(kept_all.threshold.values, excluded.threshold.values)
 
 
 def test_excluding_shared_passages_without_a_flow_is_refused_naming_the_key(tmp_path):
     import yaml
 
-    from vbishm.plan import Plan
+    from vbishm.study.plan import Plan
 
     path = tmp_path / "c.yaml"
     path.write_text(yaml.safe_dump({"study": "x", "detection": {"several_vehicles": "exclude"}}))

@@ -6,9 +6,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vbishm import io
 from vbishm.detection.inputs import read_checked
 from vbishm.features.arima import ArimaFit, ArimaSpec
+from vbishm.files import io
 from vbishm.files.state_store import read_entries, read_store, write_store
 
 SENSORS = np.array([12.5, 25.0, 37.5])

@@ -7,10 +7,13 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from vbishm import io
-from vbishm.detection import DetectionSettings, inputs, study, summary
+from vbishm.detection import inputs
+from vbishm.detection.dataset import summary
+from vbishm.detection.dataset.build import build_dataset
+from vbishm.detection.mahalanobis import DetectionSettings
 from vbishm.features.arima import ArimaFit, ArimaSpec
-from vbishm.jobs import job_log
+from vbishm.files import io
+from vbishm.pipeline.job import job_log
 from vbishm.states import HEALTHY_STATE, State
 
 D1 = State("D1", 0.4, (25.0,), 1.0, 1.0)
@@ -45,7 +48,7 @@ def make_study(tmp_path, sensors=(12.5, 25.0)):
 def test_dataset_and_summary_from_feature_files(tmp_path):
     base, healthy, damaged = make_study(tmp_path)
     mats = inputs.load_matrices(base, healthy + damaged, [HEALTHY_STATE, D1])
-    ds = study.build_dataset(mats, DetectionSettings(), 25.0)
+    ds = build_dataset(mats, DetectionSettings(), 25.0)
     io.write_dataset(ds, tmp_path / "detection.nc")
     summary.write_summary(ds, tmp_path / "summary.csv")
     out = io.open_dataset(tmp_path / "detection.nc")
@@ -62,14 +65,12 @@ def test_dataset_and_summary_from_feature_files(tmp_path):
 def test_states_travel_by_name_not_by_order(tmp_path):
     """Shuffled files and states in another order give the same numbers per state name."""
     base, healthy, damaged = make_study(tmp_path)
-    a = study.build_dataset(
+    a = build_dataset(
         inputs.load_matrices(base, healthy + damaged, [HEALTHY_STATE, D1]), DetectionSettings(), 25.0
     )
     rng = np.random.default_rng(0)
     files = list(rng.permutation(healthy + damaged))
-    b = study.build_dataset(
-        inputs.load_matrices(base[::-1], files, [D1, HEALTHY_STATE]), DetectionSettings(), 25.0
-    )
+    b = build_dataset(inputs.load_matrices(base[::-1], files, [D1, HEALTHY_STATE]), DetectionSettings(), 25.0)
     assert list(b.case.values) == ["D1", "healthy"]
     for var in ("mahalanobis_sq", "damage_index", "detection_rate", "auc"):
         np.testing.assert_array_equal(a[var].values[::-1], b[var].values)

@@ -6,9 +6,9 @@ import pytest
 import yaml
 from scipy import linalg
 
-from vbishm.detection import deflection as dfl
+from vbishm.detection.deflection import fit as dfl
+from vbishm.detection.deflection.subspace import HealthyDirections, directions, without_healthy_directions
 from vbishm.detection.inputs import DeflectionMatrices
-from vbishm.detection.subspace import HealthyDirections, directions, without_healthy_directions
 from vbishm.errors import ParameterError
 from vbishm.features.influence import REFERENCE_LOAD
 
@@ -105,7 +105,7 @@ def test_removing_the_healthy_directions_keeps_false_alarms_nominal_and_finds_th
     ],
 )
 def test_nuisance_nonsense_is_refused_naming_the_key(tmp_path, section, key):
-    from vbishm.plan import Plan
+    from vbishm.study.plan import Plan
 
     path = tmp_path / "c.yaml"
     path.write_text(yaml.safe_dump({"study": "x", "detection": {"deflection_nuisance": section}}))

@@ -108,14 +108,14 @@ def values(path: Path) -> dict[str, np.ndarray]:
 
 
 def scrub_says(results: Path, *args: str) -> str:
-    cmd = [sys.executable, "-m", "vbishm.verify", str(results), *args]
+    cmd = [sys.executable, "-m", "vbishm.pipeline.scrub", str(results), *args]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=300).stdout
 
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_a_bit_in_any_variables_chunk_key_is_named_by_the_reader(study, kind, tmp_path):
     from vbishm.files.store import CorruptFileError
-    from vbishm.verify import checker
+    from vbishm.pipeline.scrub import checker
 
     relative = Path("results/tiny") / KINDS[kind]
     source = study / relative

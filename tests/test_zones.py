@@ -1,4 +1,4 @@
-"""Several damaged zones: their number, places and intervals (vbishm.detection.zones).
+"""Several damaged zones: their number, places and intervals (vbishm.detection.deflection.zones).
 
 The deflection changes here are built independently of the fit's templates: the unit-load
 integral of each zone's flexibility loss over its length (quadrature over the zone, where the
@@ -10,27 +10,17 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.physics import EI, SPAN, static_deflection
 
-from vbishm.detection import deflection as dfl
-from vbishm.detection import zones as zn
+from vbishm.detection.deflection import fit as dfl
+from vbishm.detection.deflection import zones as zn
 from vbishm.features.deflection import DeflectionSpec, lowpass, position_grid, quasi_static
 
-SPAN, EI = 50.0, 6.96e10
 SENSORS = np.arange(5.0, 46.0, 5.0)
 VEHICLE = dfl.Vehicle((0.0, -4.0), (60e3, 120e3))
 POSITIONS = position_grid(SPAN, 4.0, 0.5)
 X = dfl.candidates(SPAN)
 G = dfl.templates(X, SENSORS, POSITIONS, VEHICLE, SPAN)
-
-
-def static_deflection(x: np.ndarray, a: np.ndarray) -> np.ndarray:
-    """Downward-negative static deflection at x under a unit load at a (closed form, m/N)."""
-    x, a = np.broadcast_arrays(np.asarray(x, float), np.asarray(a, float))
-    b = SPAN - a
-    left = b * x * (SPAN**2 - b**2 - x**2) / (6 * EI * SPAN)
-    right = a * (SPAN - x) * (SPAN**2 - a**2 - (SPAN - x) ** 2) / (6 * EI * SPAN)
-    w = np.where(x <= a, left, right)
-    return -np.where((a >= 0) & (a <= SPAN), w, 0.0)
 
 
 def zone_change(centre: float, length: float, severity: float, positions=POSITIONS) -> np.ndarray:
@@ -163,11 +153,11 @@ def every_pair_solved(p: zn.Problem, b: np.ndarray, separation: float) -> list[i
 
 
 def test_the_screened_pair_search_picks_the_pair_that_every_pair_solved_picks():
-    """The closed-form screen (vbishm.detection.pair_search) against every pair's own LAPACK
+    """The closed-form screen (vbishm.detection.deflection.pair_search) against every pair's own LAPACK
     solve: noisy one-, two- and three-zone states, their bootstrap-like redraws, and the
     noise-free changes, among them the healthy one, whose change is the nuisance term's alone
     (every pair then ties to rounding)."""
-    from vbishm.detection.pair_search import best_pair
+    from vbishm.detection.deflection.pair_search import best_pair
 
     rng = np.random.default_rng(17)
     states = [[(20.0, 1.0, 0.4)], [(12.0, 1.0, 0.4), (33.0, 1.0, 0.4)], [(5.0, 1.0, 0.2), (45.0, 1.0, 0.4)]]
@@ -241,15 +231,15 @@ def test_near_support_zones_of_simulated_passages_are_placed_alike_at_both_ends(
     pipeline."""
     import yaml
 
-    from vbishm import physics
-    from vbishm.bridge import DamageZone
-    from vbishm.passage import simulate
+    from vbishm.simulation import from_config
+    from vbishm.simulation.bridge import DamageZone
+    from vbishm.simulation.passage import simulate
 
     cfg = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml").read_text())
     cfg["simulation"].update(noise_ratio=0.0, displacement_noise_ratio=0.0)
     cfg["vehicle"].update(speed_variation=0.0, mass_variation=0.0)
     cfg["roughness"] = {"smooth": True, "approach_length": 20.0}
-    setup = physics.passage_setup(cfg)
+    setup = from_config.passage_setup(cfg)
     spec = DeflectionSpec()
     vehicle = setup.vehicle.system()
     grid = position_grid(setup.bridge.span, vehicle.length, spec.position_step)

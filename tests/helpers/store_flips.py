@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path[:0] = sys.argv[3:]
-from vbishm import io  # noqa: E402 (this checkout's library, on the path just given)
+from vbishm.files import io  # noqa: E402 (this checkout's library, on the path just given)
 from vbishm.files.state_store import read_store  # noqa: E402
 
 store = Path(sys.argv[1])

@@ -1,4 +1,4 @@
-# The study's plan (vbishm.plan, built from the validated config) and the input functions over it.
+# The study's plan (vbishm.study.plan, built from the validated config) and the input functions over it.
 
 import os
 import sys
@@ -8,18 +8,21 @@ from snakemake.utils import validate
 # the jobs and this Snakefile use the library of this checkout (guards.use_library)
 LIBRARY = os.path.join(workflow.basedir, "workflow")
 sys.path.insert(0, LIBRARY)
-from vbishm import closing, config_errors, digests, guards
-from vbishm.plan import NOMINAL, Plan, canonical
-from vbishm.plan_identity import detection_settings, expected_settings
+from vbishm.pipeline import closing, digests, guards
+from vbishm.study.checks import config_file, messages
+from vbishm.outputs import figures as figures_table
+from vbishm.study import layout
+from vbishm.study.identity import detection_settings, expected_settings
+from vbishm.study.plan import NOMINAL, Plan, canonical
 
 guards.use_library(LIBRARY)
 for _path in getattr(workflow, "configfiles", []) or []:
-    guards.check_config_file(_path)
-guards.prepare_config(config)
+    config_file.check_config_file(_path)
+config_file.prepare_config(config)
 try:
     validate(config, "../schemas/config.schema.yaml", set_default=True)
 except Exception as err:
-    raise config_errors.schema_error(err) from None
+    raise messages.schema_error(err) from None
 # the study checked (every key, before any job) and its results folder guarded, then planned
 SIZE = guards.check_study(config, f"results/{config['study']}", workflow)
 PLAN = Plan.from_config(config)
@@ -29,6 +32,39 @@ CODE = digests.digests(".snakemake/vbishm/code_digests.json")
 # the passage stages' group: on a cluster a bundle's jobs of every stage are one cluster job
 # (simulate.smk says why); local runs ignore groups
 PASSAGE_GROUP = "passages"
+# the study's paths, written once (vbishm.study.layout), relative to results/<study>: each rule
+# names its files by these, each feature family's by its folder (vbishm.features.families)
+PASSAGE = layout.PASSAGE
+
+
+def per_passage(folder):
+    """The per-passage files under ``folder`` (``passages``, a family's folder)."""
+    return layout.per_passage(folder)
+
+
+def per_state(folder):
+    """A state's store under a family's ``folder``."""
+    return layout.per_state(folder)
+
+
+def passage_log(stage):
+    """A per-passage job's log: ``logs/<stage>/...``."""
+    return results(layout.stage_log(stage))
+
+
+def passage_benchmark(stage):
+    """A per-passage job's benchmark: ``benchmarks/<stage>/...``."""
+    return results(layout.stage_benchmark(stage))
+
+
+def state_log(stage):
+    """A state's job's log: ``logs/<stage>/<cell>/<case>/<severity>/<role>.log``."""
+    return results(layout.per_state(f"logs/{stage}", ".log"))
+
+
+def state_benchmark(stage):
+    """A state's job's benchmark."""
+    return results(layout.per_state(f"benchmarks/{stage}", ".tsv"))
 
 
 def results(path):
@@ -47,7 +83,7 @@ def figures(folder, category):
     """
     out = {}
     for name in PLAN.detection_figures:
-        caption = f"../report/captions/{name}.rst"
+        caption = figures_table.caption_template(name)
         png = results(f"{folder}/{name}.png")
         out[name] = report(
             png, caption=caption, labels={"figure": name}, category=category

@@ -3,82 +3,38 @@
 # each state's stores: its passages of each family gathered into one file, which detection reads.
 
 
-for bundle in PLAN.bundles():
+for family in PLAN.families:
+    for bundle in PLAN.bundles():
 
-    rule:
-        name:
-            f"fit_features{bundle.suffix}"
-        input:
-            bundle.outputs(
-                results("passages/{cell}/{case}/{severity}/{role}/{seed}.nc")
-            ),
-        output:
-            bundle.outputs(
-                results("features/{cell}/{case}/{severity}/{role}/{seed}.nc")
-            ),
-        log:
-            bundle.log(
-                results("logs/features/{cell}/{case}/{severity}/{role}/{seed}.log")
-            ),
-        benchmark:
-            bundle.log(
-                results(
-                    "benchmarks/features/{cell}/{case}/{severity}/{role}/{seed}.tsv"
-                )
-            )
-        wildcard_constraints:
-            **bundle.constraints(),
-        group:
-            PASSAGE_GROUP
-        conda:
-            "../envs/vbishm.yaml"
-        threads: 1
-        resources:
-            mem_mb=400,
-            runtime=bundle.runtime(5),
-        params:
-            arima=canonical(config["features"]["arima"]),
-            code=CODE["fit_features"],
-        script:
-            "../scripts/fit_features.py"
-
-    rule:
-        name:
-            f"deflection_features{bundle.suffix}"
-        input:
-            bundle.outputs(
-                results("passages/{cell}/{case}/{severity}/{role}/{seed}.nc")
-            ),
-        output:
-            bundle.outputs(
-                results("deflection/{cell}/{case}/{severity}/{role}/{seed}.nc")
-            ),
-        log:
-            bundle.log(
-                results("logs/deflection/{cell}/{case}/{severity}/{role}/{seed}.log")
-            ),
-        benchmark:
-            bundle.log(
-                results(
-                    "benchmarks/deflection/{cell}/{case}/{severity}/{role}/{seed}.tsv"
-                )
-            )
-        wildcard_constraints:
-            **bundle.constraints(),
-        group:
-            PASSAGE_GROUP
-        conda:
-            "../envs/vbishm.yaml"
-        threads: 1
-        resources:
-            mem_mb=400,
-            runtime=bundle.runtime(5),
-        params:
-            deflection=canonical(config["features"]["deflection"]),
-            physics=physics_params,
-            code=CODE["deflection_features"],
-        script:
-            "../scripts/deflection_features.py"
+        rule:
+            name:
+                f"{family.stage}{bundle.suffix}"
+            input:
+                bundle.outputs(results(PASSAGE)),
+            output:
+                bundle.outputs(results(per_passage(family.folder))),
+            log:
+                bundle.log(passage_log(family.folder)),
+            benchmark:
+                bundle.log(passage_benchmark(family.folder))
+            wildcard_constraints:
+                **bundle.constraints(),
+            group:
+                PASSAGE_GROUP
+            conda:
+                "../envs/vbishm.yaml"
+            threads: 1
+            resources:
+                mem_mb=400,
+                runtime=bundle.runtime(5),
+            params:
+                **({"physics": physics_params} if family.needs_physics else {}),
+                settings=canonical(config["features"].get(family.name, {})),
+                stage=family.stage,
+                code=CODE[family.stage],
+            # the path is read again when the job runs, after the loop: by its own params
+            script:
+                "../scripts/{params.stage}.py"
 
 
 # on a cluster a state's gather runs where Snakemake runs: a few ms a file, against the 5-10 s a
@@ -91,16 +47,11 @@ rule gather_state:
     input:
         unpack(store_input),
     output:
-        **(
-            {"deflection": results("deflection/{cell}/{case}/{severity}/{role}.nc")}
-            if PLAN.deflection
-            else {}
-        ),
-        features=results("features/{cell}/{case}/{severity}/{role}.nc"),
+        **{f.folder: results(per_state(f.folder)) for f in PLAN.families},
     log:
-        results("logs/stores/{cell}/{case}/{severity}/{role}.log"),
+        state_log("stores"),
     benchmark:
-        results("benchmarks/stores/{cell}/{case}/{severity}/{role}.tsv")
+        state_benchmark("stores")
     conda:
         "../envs/vbishm.yaml"
     threads: 1
@@ -115,24 +66,14 @@ rule gather_state:
 
 rule features:
     input:
-        PLAN.all_cells("features/{cell}/{case}/{severity}/{role}/{seed}.nc"),
-        (
-            PLAN.all_cells("deflection/{cell}/{case}/{severity}/{role}/{seed}.nc")
-            if PLAN.deflection
-            else []
-        ),
-        PLAN.stores("features/{cell}/{case}/{severity}/{role}.nc"),
-        (
-            PLAN.stores("deflection/{cell}/{case}/{severity}/{role}.nc")
-            if PLAN.deflection
-            else []
-        ),
+        [PLAN.all_cells(per_passage(f.folder)) for f in PLAN.families],
+        [PLAN.stores(per_state(f.folder)) for f in PLAN.families],
 
 
 rule order_selection:
     input:
         PLAN.files(
-            "passages/{cell}/{case}/{severity}/{role}/{seed}.nc",
+            PASSAGE,
             PLAN.baseline_keys()[: config["features"]["order_selection"]["records"]],
             PLAN.overview_cell,
         ),

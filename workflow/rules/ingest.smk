@@ -1,6 +1,6 @@
 # Stage 1 of a measured study: one job per manifest record, read, checked and written as a passage
 # file of the contract's schema (the simulation stage's paths), so that features and detection
-# run unchanged. The records were checked when the workflow was planned (vbishm.plan).
+# run unchanged. The records were checked when the workflow was planned (vbishm.study.plan).
 # PASSAGE_GROUP (simulate.smk says why): on a cluster a bundle's records are ingested
 # and fitted in one cluster job.
 
@@ -9,11 +9,11 @@ rule ingest_record:
     input:
         lambda wildcards: record(wildcards).path,
     output:
-        records(results("passages/{cell}/{case}/{severity}/{role}/{seed}.nc")),
+        records(results(PASSAGE)),
     log:
-        results("logs/ingest/{cell}/{case}/{severity}/{role}/{seed}.log"),
+        passage_log("ingest"),
     benchmark:
-        results("benchmarks/ingest/{cell}/{case}/{severity}/{role}/{seed}.tsv")
+        passage_benchmark("ingest")
     group:
         PASSAGE_GROUP
     conda:
@@ -38,4 +38,4 @@ rule ingest_record:
 
 rule passages:
     input:
-        PLAN.all_cells("passages/{cell}/{case}/{severity}/{role}/{seed}.nc"),
+        PLAN.all_cells(PASSAGE),

@@ -35,7 +35,7 @@ rule plot_monitoring:
     output:
         monitoring=report(
             results("figures/monitoring.png"),
-            caption="../report/captions/monitoring.rst",
+            caption=figures_table.caption_template("monitoring"),
             labels={"figure": "monitoring"},
             category="Monitoring",
         ),

@@ -1,5 +1,5 @@
 # Stage 1: one passage file per (cell, case, severity, role, seed); sensors are a dimension inside.
-# A job makes one passage, or passages_per_job of one state (vbishm.layout.Bundle).
+# A job makes one passage, or passages_per_job of one state (vbishm.study.layout.Bundle).
 # PASSAGE_GROUP ("passages"): on a cluster a bundle's simulation, fit and deflection jobs are one cluster
 # job, so the 5-10 s a cluster job costs before its script is paid once, not three times
 # (features.smk's two rules and ingest.smk's join the group; local runs ignore groups).
@@ -11,21 +11,11 @@ for bundle in PLAN.bundles():
         name:
             f"simulate_passage{bundle.suffix}"
         output:
-            records(
-                bundle.outputs(
-                    results("passages/{cell}/{case}/{severity}/{role}/{seed}.nc")
-                )
-            ),
+            records(bundle.outputs(results(PASSAGE))),
         log:
-            bundle.log(
-                results("logs/simulate/{cell}/{case}/{severity}/{role}/{seed}.log")
-            ),
+            bundle.log(passage_log("simulate")),
         benchmark:
-            bundle.log(
-                results(
-                    "benchmarks/simulate/{cell}/{case}/{severity}/{role}/{seed}.tsv"
-                )
-            )
+            bundle.log(passage_benchmark("simulate"))
         wildcard_constraints:
             **bundle.constraints(),
         group:
@@ -47,4 +37,4 @@ for bundle in PLAN.bundles():
 
 rule passages:
     input:
-        PLAN.all_cells("passages/{cell}/{case}/{severity}/{role}/{seed}.nc"),
+        PLAN.all_cells(PASSAGE),

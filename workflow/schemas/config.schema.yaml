@@ -108,7 +108,7 @@ properties:
     type: object
     additionalProperties: false
     description: >-
-      the weather (vbishm.environment): without this section every passage sees one constant
+      the weather (vbishm.simulation.environment): without this section every passage sees one constant
       temperature, at which bridge.flexural_rigidity holds; with it each passage has a time
       in the campaign, a deck temperature and EI(T)
     properties:
@@ -149,7 +149,7 @@ properties:
     additionalProperties: false
     required: [classes, speed]
     description: >-
-      a fleet (vbishm.traffic): each passage draws a vehicle class by its share, a gross weight
+      a fleet (vbishm.simulation.traffic): each passage draws a vehicle class by its share, a gross weight
       from the class's distribution and a speed; without this section every passage is the
       vehicle section's one vehicle. With it, the vehicle section's keys are not used.
     properties:
@@ -197,7 +197,7 @@ properties:
         additionalProperties: false
         default: {}
         description: >-
-          heavy vehicles per hour in each lane (vbishm.traffic.Flow): the first to arrive in a
+          heavy vehicles per hour in each lane (vbishm.simulation.traffic.Flow): the first to arrive in a
           lane while a passage's vehicle is on the bridge shares it; absent or 0: one vehicle per
           passage
         properties:
@@ -308,7 +308,7 @@ properties:
         additionalProperties: false
         default: {}
         description: >-
-          the deflection family's subspace detector (vbishm.detection.subspace): the baseline's
+          the deflection family's subspace detector (vbishm.detection.deflection.subspace): the baseline's
           leading healthy directions removed from every passage and template
         properties:
           components:
@@ -350,7 +350,7 @@ properties:
         additionalProperties: false
         default: {}
         description: >-
-          removing the weather from the ARIMA family's distances (vbishm.detection.compensation);
+          removing the weather from the ARIMA family's distances (vbishm.detection.arima.compensation);
           the plain distance's rates are kept beside the compensated ones
         properties:
           method: {type: string, enum: [none, regression, latent], default: none}
@@ -368,8 +368,8 @@ properties:
             default: 1
             description: >-
               most clusters of the healthy reference, each its own Gaussian, 1 to 3 (checked by
-              vbishm.detection.compensation, which names the key); a passage's distance is the
-              nearest one's (vbishm.detection.regimes)
+              vbishm.detection.arima.compensation, which names the key); a passage's distance is the
+              nearest one's (vbishm.detection.arima.regimes)
   grid:
     type: object
     default: {}

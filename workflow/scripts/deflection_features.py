@@ -3,7 +3,7 @@
 Thin: the method lives in vbishm.features.deflection and vbishm.features.influence.
 """
 
-from vbishm.jobs import job_log, passages, regenerate_if_corrupt
+from vbishm.pipeline.job import job_log, passages, regenerate_if_corrupt
 
 with job_log(snakemake) as log:
     import numpy as np
@@ -11,9 +11,9 @@ with job_log(snakemake) as log:
     from vbishm.features.deflection import DeflectionSpec, measured_vehicle, position_grid, quasi_static
     from vbishm.features.influence import REFERENCE_LOAD, conditioned_deflection
     from vbishm.files import deflection_file, passage_file, store
-    from vbishm.physics import passage_setup, template_vehicle
+    from vbishm.simulation.from_config import passage_setup, template_vehicle
 
-    spec = DeflectionSpec.from_config(snakemake.params.deflection)
+    spec = DeflectionSpec.from_config(snakemake.params.settings)
     setup = passage_setup(snakemake.params.physics)
     span = setup.bridge.span
     for source, output, job_meta in passages(snakemake):
@@ -38,7 +38,7 @@ with job_log(snakemake) as log:
         stored = {
             **store.upstream_attrs(attrs),
             "source": source,
-            "features.deflection": dict(snakemake.params.deflection),
+            "features.deflection": dict(snakemake.params.settings),
             "measured_speed": seen.speed,
             "conditioning": "influence_line" if conditioned else "none",
             # the template's vehicle: the reference load, or the study's one vehicle

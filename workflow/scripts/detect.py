@@ -1,13 +1,15 @@
-"""Aggregate a cell's feature files into detection.nc and summary.csv (thin: see vbishm.detection.study)."""
+"""Aggregate a cell's feature files into detection.nc and summary.csv (thin: vbishm.detection.dataset)."""
 
-from vbishm.jobs import job_log, job_metadata, regenerate_if_corrupt
+from vbishm.pipeline.job import job_log, job_metadata, regenerate_if_corrupt
 
 with job_log(snakemake) as log:
-    from vbishm.detection import inputs, study, summary
-    from vbishm.detection import zones as zn
-    from vbishm.detection.compensation import Compensation
+    from vbishm.detection import inputs
+    from vbishm.detection.arima.compensation import Compensation
+    from vbishm.detection.dataset import summary
+    from vbishm.detection.dataset.build import IN_SAMPLE_NOTE, build_dataset
+    from vbishm.detection.deflection import zones as zn
+    from vbishm.detection.deflection.subspace import HealthyDirections, without_healthy_directions
     from vbishm.detection.mahalanobis import DetectionSettings
-    from vbishm.detection.subspace import HealthyDirections, without_healthy_directions
     from vbishm.files.store import flatten, write_dataset
     from vbishm.states import State
 
@@ -34,7 +36,7 @@ with job_log(snakemake) as log:
             log.warning("excluded by measured.select: %s", text)
     zones = zn.ZoneSettings.from_config(det) if deflection is not None else zn.DEFAULT
     compensation = Compensation.from_config(det["compensation"])
-    ds = study.build_dataset(mats, settings, det["existence_sensor"], attrs, deflection, zones, compensation)
+    ds = build_dataset(mats, settings, det["existence_sensor"], attrs, deflection, zones, compensation)
     if ds.attrs["failed_test_fits"] or ds.attrs["failed_baseline_fits"]:
         log.warning(
             "excluded fits that did not converge: %d test, %d baseline",
@@ -44,7 +46,7 @@ with job_log(snakemake) as log:
     if ds.attrs["notes"] != "none":
         log.warning(ds.attrs["notes"])
     if settings.reference == "in_sample":
-        log.warning(study.IN_SAMPLE_NOTE)
+        log.warning(IN_SAMPLE_NOTE)
     write_dataset(ds, snakemake.output.detection)
     summary.write_summary(ds, snakemake.output.summary)
     log.info("detection over %d states x %d observations x %d sensors", *ds.mahalanobis_sq.shape)

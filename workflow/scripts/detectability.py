@@ -1,11 +1,11 @@
 """Gather every grid cell's detection file into detectability.nc (thin: see vbishm.detection)."""
 
-from vbishm.jobs import job_log, job_metadata, regenerate_if_corrupt
+from vbishm.pipeline.job import job_log, job_metadata, regenerate_if_corrupt
 
 with job_log(snakemake) as log:
     from functools import partial
 
-    from vbishm.detection import detectability
+    from vbishm.detection.dataset import detectability
     from vbishm.files.store import open_dataset, read_all, write_dataset
 
     # each cell's file checked to be this study's cell; every bad one moved aside at once

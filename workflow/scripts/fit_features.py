@@ -1,12 +1,12 @@
 """Fit ARIMA to every sensor's record of a job's passages, one or a bundle (thin: see vbishm.features)."""
 
-from vbishm.jobs import job_log, passages, regenerate_if_corrupt
+from vbishm.pipeline.job import job_log, passages, regenerate_if_corrupt
 
 with job_log(snakemake) as log:
     from vbishm.features import arima, stationarity
     from vbishm.files import feature_file, passage_file, store
 
-    spec = arima.ArimaSpec.from_config(snakemake.params.arima)
+    spec = arima.ArimaSpec.from_config(snakemake.params.settings)
     for source, output, meta in passages(snakemake):
         with regenerate_if_corrupt(log):
             sensor_x, acceleration, passage_attrs = passage_file.read_acceleration(source)

@@ -1,13 +1,13 @@
 """Gather one state's per-passage feature files into its stores (thin: see vbishm.files.state_store)."""
 
-from vbishm.jobs import job_log, job_metadata, regenerate_if_corrupt
+from vbishm.pipeline.job import job_log, job_metadata, regenerate_if_corrupt
 
 with job_log(snakemake) as log:
     from vbishm.detection.inputs import read_checked
     from vbishm.files.state_store import write_store
 
-    families = [f for f in ("features", "deflection") if f in snakemake.output.keys()]
-    # every file read and checked once, both families before a bad one is reported, so that one
+    families = list(snakemake.output.keys())  # each family's folder (vbishm.features.families)
+    # every file read and checked once, every family before a bad one is reported, so that one
     # rerun regenerates all of them
     with regenerate_if_corrupt(log):
         entries = read_checked([(f, list(snakemake.input[f])) for f in families])

@@ -1,6 +1,6 @@
 """Ingest one measured record as a passage file (thin: see vbishm.measured.ingest)."""
 
-from vbishm.jobs import job_log, job_metadata
+from vbishm.pipeline.job import job_log, job_metadata
 
 with job_log(snakemake) as log:
     from vbishm.files.passage_file import write_passage

@@ -1,14 +1,15 @@
-"""The control chart of a measured study's unknown records (thin: see vbishm.detection.monitoring)."""
+"""The control chart of a measured study's unknown records (thin: see vbishm.detection.dataset.monitoring)."""
 
-from vbishm.jobs import job_log, job_metadata, regenerate_if_corrupt
+from vbishm.pipeline.job import job_log, job_metadata, regenerate_if_corrupt
 
 with job_log(snakemake) as log:
     import math
 
-    from vbishm.detection import inputs, monitoring
-    from vbishm.detection.compensation import Compensation, for_matrices
+    from vbishm.detection import inputs
+    from vbishm.detection.arima.compensation import Compensation, for_matrices
+    from vbishm.detection.dataset import monitoring
+    from vbishm.detection.deflection.subspace import HealthyDirections, without_healthy_directions
     from vbishm.detection.mahalanobis import DetectionSettings
-    from vbishm.detection.subspace import HealthyDirections, without_healthy_directions
     from vbishm.files.store import flatten, write_dataset
     from vbishm.states import State
 

@@ -1,6 +1,6 @@
 """AIC/BIC over a (p, d, q) grid for a sample of healthy baseline records."""
 
-from vbishm.jobs import job_log, regenerate_if_corrupt
+from vbishm.pipeline.job import job_log, regenerate_if_corrupt
 
 with job_log(snakemake) as log:
     import csv

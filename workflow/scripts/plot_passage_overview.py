@@ -1,15 +1,17 @@
 """Passage overview: roughness, a healthy and a damaged record, mode shapes."""
 
-from vbishm.jobs import job_log, regenerate_if_corrupt
+from vbishm.pipeline.job import job_log, regenerate_if_corrupt
 
 with job_log(snakemake) as log:
     import numpy as np
     import xarray as xr
 
-    from vbishm import physics, plots
-    from vbishm.bridge import modal_analysis
     from vbishm.files.passage_file import read_passage
     from vbishm.files.store import read_all
+    from vbishm.outputs.plots import simulation as plots
+    from vbishm.outputs.plots.style import Style
+    from vbishm.simulation import from_config as physics
+    from vbishm.simulation.bridge import modal_analysis
 
     bridge = physics.bridge({"bridge": snakemake.params.bridge})
     modes = modal_analysis(bridge)
@@ -32,5 +34,5 @@ with job_log(snakemake) as log:
         modes.shape(x),
         float(snakemake.params.sensor),
         snakemake.output[0],
-        plots.Style.from_config(snakemake.params.style),
+        Style.from_config(snakemake.params.style),
     )

@@ -1,14 +1,15 @@
 """The report's first screen: the verdict per state, the summary table, the figures, what was studied."""
 
-from vbishm.jobs import job_log, regenerate_if_corrupt
+from vbishm.pipeline.job import job_log, regenerate_if_corrupt
 
 with job_log(snakemake) as log:
     from pathlib import Path
 
-    from vbishm import front, report
-    from vbishm.detection.summary import read_summary
+    from vbishm.detection.dataset.summary import read_summary
     from vbishm.files.store import open_dataset, read_all
     from vbishm.files.text import write_rst
+    from vbishm.outputs import captions as report
+    from vbishm.outputs import front
 
     settings = snakemake.params.settings  # what the study's detection files must say they are
     summary = snakemake.input.summary

@@ -1,11 +1,11 @@
-"""Simulate a job's passages, one or a bundle, and store each (thin: the physics lives in vbishm.passage)."""
+"""Simulate a job's passages, one or a bundle, and store each (thin: vbishm.simulation.passage)."""
 
-from vbishm.jobs import job_log, passages
+from vbishm.pipeline.job import job_log, passages
 
 with job_log(snakemake) as log:
-    from vbishm import physics
     from vbishm.files import passage_file
-    from vbishm.passage import simulate
+    from vbishm.simulation import from_config as physics
+    from vbishm.simulation.passage import simulate
     from vbishm.states import State
 
     settings = snakemake.params.physics

@@ -1,7 +1,7 @@
 """What made a file: the code's version, git commit and location.
 
-Each job records them in its outputs' attributes (:mod:`vbishm.jobs`); what
-decides whether a job reruns is its script's code digest (:mod:`vbishm.digests`).
+Each job records them in its outputs' attributes (:mod:`vbishm.pipeline.job`); what
+decides whether a job reruns is its script's code digest (:mod:`vbishm.pipeline.digests`).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """A passage's records, the one type that both sources of passages give.
 
-A simulation (:mod:`vbishm.passage`) and a measured record
+A simulation (:mod:`vbishm.simulation.passage`) and a measured record
 (:mod:`vbishm.measured.ingest`) both give a :class:`Passage`, which the passage
 file stores (:mod:`vbishm.files.passage_file`).
 """

@@ -2,8 +2,8 @@
 
 Of n passages, k above a threshold at level L are established damage when P(X >= k) < 1 - L
 for X ~ Binomial(n, 1 - L): the count is then more than the threshold's own false alarms give,
-at the study's level [1]. The report (:mod:`vbishm.verdict`) and the zones of the deflection
-family (:mod:`vbishm.detection.zones`) use the same rule, so a state is never located in one
+at the study's level [1]. The report (:mod:`vbishm.outputs.verdict`) and the zones of the deflection
+family (:mod:`vbishm.detection.deflection.zones`) use the same rule, so a state is never located in one
 and not established in the other.
 
 References

@@ -14,11 +14,11 @@ from typing import Any
 
 import numpy as np
 
-from ..files.identity import identity_mismatch
-from ..files.state_store import read_entries
-from ..files.store import CorruptFileError
-from ..states import HEALTHY, State, severity_label
-from . import deflection as dfl
+from vbishm.detection.vehicle import Vehicle
+from vbishm.files.identity import identity_mismatch
+from vbishm.files.state_store import read_entries
+from vbishm.files.store import CorruptFileError
+from vbishm.states import HEALTHY, State, severity_label
 
 
 @dataclass(frozen=True, eq=False)
@@ -317,7 +317,7 @@ class DeflectionMatrices:
     baseline: np.ndarray
     sensor_x: np.ndarray
     positions: np.ndarray
-    vehicle: dfl.Vehicle
+    vehicle: Vehicle
     span: float
     flexural_rigidity: float
     seed: int
@@ -331,7 +331,7 @@ class DeflectionMatrices:
     (:mod:`vbishm.features.influence`); ``none``: as recorded."""
     nuisance: np.ndarray | None = None
     """(direction, sensor, position): healthy directions removed from every passage
-    (:func:`vbishm.detection.subspace.without_healthy_directions`), which the templates must
+    (:func:`vbishm.detection.deflection.subspace.without_healthy_directions`), which the templates must
     lose too; None: none."""
 
 
@@ -348,7 +348,7 @@ def load_deflection(
     base = sorted(base, key=_passage)
     groups = group_by_state(tests, states, pad, sequence)
     a = base[0]["attrs"]
-    vehicle = dfl.Vehicle(
+    vehicle = Vehicle(
         tuple(float(v) for v in np.atleast_1d(a["axle_offsets"])),
         tuple(float(v) for v in np.atleast_1d(a["axle_loads"])),
     )

@@ -1,4 +1,11 @@
-"""Where is the damage? Location rules on per-sensor damage indices."""
+"""Where is the damage? Location rules on per-sensor damage indices.
+
+References
+----------
+.. [1] M. A. Hasan and S. Rana, "Detecting damage in bridges using vehicle induced dynamic
+   response: a time series analysis and ARIMA modeling approach" (the seed paper,
+   ``../shared/seeds``): the sensor of the largest damage index as the location.
+"""
 
 from __future__ import annotations
 

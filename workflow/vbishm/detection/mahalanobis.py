@@ -18,6 +18,19 @@ Thresholds at ``level``: ``f``, Hotelling's phase-II limit for a new
 observation, p (n + 1)(n - 1) / (n (n - p)) F(level; p, n - p); ``chi2``, the
 large-sample limit; ``empirical``, the ``level`` quantile of leave-one-out
 distances of the reference passages.
+
+References
+----------
+.. [1] P. C. Mahalanobis, "On the generalised distance in statistics", *Proc. Natl. Inst.
+   Sci. India* 2(1), 49-55, 1936.
+.. [2] H. Hotelling, "The generalization of Student's ratio", *Ann. Math. Statist.* 2(3),
+   360-378, 1931.
+.. [3] N. D. Tracy, J. C. Young and R. L. Mason, "Multivariate control charts for individual
+   observations", *J. Qual. Technol.* 24(2), 88-95, 1992: the phase-II limit.
+.. [4] O. Ledoit and M. Wolf, "A well-conditioned estimator for large-dimensional covariance
+   matrices", *J. Multivariate Anal.* 88(2), 365-411, 2004.
+.. [5] K. Worden, G. Manson and N. R. J. Fieller, "Damage detection using outlier analysis",
+   *J. Sound Vib.* 229(3), 647-667, 2000.
 """
 
 from __future__ import annotations
@@ -28,8 +41,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ParameterError
-from .distributions import average_ranks, chi2_quantile, f_quantile
+from vbishm.detection.distributions import average_ranks, chi2_quantile, f_quantile
+from vbishm.errors import ParameterError
 
 COVARIANCES = ("sample", "ledoit_wolf")
 SINGULAR = 1e-14
@@ -226,8 +239,8 @@ def detect(
     settings : DetectionSettings
     healthy_state : int
     distances : callable, optional
-        A sensor's distances (default: plain; :mod:`vbishm.detection.compensation`'s remove the
-        weather first), as :func:`_sensor_distances`.
+        A sensor's distances (default: plain; :mod:`vbishm.detection.arima.compensation`'s remove the
+        weather first), as :func:`sensor_distances`.
     """
     n_state, n_obs, n_sensor, p = test.shape
     terms = np.zeros(n_sensor, dtype=int)
@@ -246,7 +259,7 @@ def detect(
     for s in range(n_sensor):
         ok = reference_ok[:, s]
         n_ref[s] = int(ok.sum())
-        sensor = (distances or _sensor_distances)(
+        sensor = (distances or sensor_distances)(
             test[:, :, s], test_ok[:, :, s], reference[ok, s], ok, settings, s
         )
         if isinstance(sensor, str):
@@ -322,7 +335,7 @@ def standardise(ref: np.ndarray, settings: DetectionSettings, s: int):
     return mean, scale
 
 
-def _sensor_distances(test, test_ok, ref, ok, settings: DetectionSettings, s: int):
+def sensor_distances(test, test_ok, ref, ok, settings: DetectionSettings, s: int):
     """(D^2 of every test row, threshold, reference D^2, compensation terms 0) at sensor ``s``, or
     a note saying why not. ``ref`` are the reference rows the mask ``ok`` selects. (A distance
     over regimes, :mod:`.regimes`, adds a fifth element: the regimes found.)

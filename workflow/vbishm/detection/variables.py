@@ -8,8 +8,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from ..states import State
-from .mahalanobis import spearman_rho
+from vbishm.detection.mahalanobis import spearman_rho
+from vbishm.states import State
 
 METHOD_VARIABLES = {
     # name: (units, long_name); method and unit are in the name

@@ -24,6 +24,16 @@ offset, gives the same coefficients.
 Signs follow statsmodels and R: y_t - mu = sum phi_i (y_{t-i} - mu) + e_t +
 sum theta_j e_{t-j}. For d > 0 the model is fitted to the d-times differenced
 record (``const`` is then its mean, the drift), as R's ``arima`` does.
+
+References
+----------
+.. [1] G. E. P. Box, G. M. Jenkins, G. C. Reinsel and G. M. Ljung, *Time Series Analysis:
+   Forecasting and Control*, 5th ed., Wiley, 2015.
+.. [2] E. J. Hannan and J. Rissanen, "Recursive estimation of mixed autoregressive-moving
+   average order", *Biometrika* 69(1), 81-94, 1982.
+.. [3] M. A. Hasan and S. Rana, "Detecting damage in bridges using vehicle induced dynamic
+   response: a time series analysis and ARIMA modeling approach" (the seed paper,
+   ``../shared/seeds``): ARIMA(3,0,2) coefficients as damage features.
 """
 
 from __future__ import annotations
@@ -33,7 +43,14 @@ from dataclasses import replace
 
 import numpy as np
 
-from .arima_spec import ArimaFit, ArimaSpec, FeatureError, criteria, failed_fit, minimum_samples
+from vbishm.features.arima_spec import (
+    ArimaFit,
+    ArimaSpec,
+    FeatureError,
+    criteria,
+    failed_fit,
+    minimum_samples,
+)
 
 __all__ = ["ArimaFit", "ArimaSpec", "FeatureError", "check_record", "fit", "minimum_samples"]
 """The fit and the types of its signature (defined in :mod:`.arima_spec`, which both engines share)."""
@@ -71,7 +88,7 @@ def fit(y: np.ndarray, spec: ArimaSpec = DEFAULT_SPEC, label: str = "record") ->
     loc, scale = float(np.mean(w)), float(np.std(w))
     z = (w - loc) / scale
     if spec.engine == "statsmodels":
-        from .statsmodels_engine import fit_statsmodels
+        from vbishm.features.statsmodels_engine import fit_statsmodels
 
         res = fit_statsmodels(z, spec)
     else:
@@ -94,7 +111,7 @@ null near Nyquist that pulls noise-free records' MA roots towards -1."""
 
 
 def _fit_kalman(w: np.ndarray, spec: ArimaSpec) -> ArimaFit:
-    from . import kernel
+    from vbishm.features import kernel
 
     p, _, q = spec.order
     w = np.ascontiguousarray(w, dtype=float)
@@ -137,7 +154,7 @@ def _continue_best(w, p, q, screened, notes):
     """The most likely screened start taken on to convergence; should it fail there, the
     others follow in order of likelihood, so a fit is reported unconverged only when every
     start failed. Returns (start name, LMResult) or None."""
-    from . import kernel
+    from vbishm.features import kernel
 
     best = None
     for name, run in sorted(screened, key=lambda r: r[1].loglik, reverse=True):

@@ -44,7 +44,7 @@ class ArimaSpec:
         return cls(**{**section, "order": tuple(section["order"])})
 
     def __post_init__(self) -> None:
-        from ..errors import ParameterError
+        from vbishm.errors import ParameterError
 
         order = tuple(int(v) for v in self.order)
         if (

@@ -6,7 +6,14 @@ deck's static response to the moving axle loads; time is mapped to the front
 axle's position with the passage's measured speed (as axle detectors or
 weigh-in-motion give it, with an optional measurement error), and the records
 are resampled on a fixed grid of front-axle positions. By Maxwell-Betti this
-curve carries where the girder is softer (:mod:`vbishm.detection.deflection`).
+curve carries where the girder is softer (:mod:`vbishm.detection.deflection.fit`).
+
+References
+----------
+.. [1] L. Frýba, *Vibration of Solids and Structures under Moving Loads*, 3rd ed., Thomas
+   Telford, 1999.
+.. [2] E. J. OBrien, M. J. Quilligan and R. Karoumi, "Calculating an influence line from
+   direct measurements", *Proc. ICE Bridge Eng.* 159(1), 31-34, 2006.
 """
 
 from __future__ import annotations
@@ -17,10 +24,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import ParameterError
+from vbishm.errors import ParameterError
 
 if TYPE_CHECKING:
-    from ..passage import PassageSetup
+    from vbishm.simulation.passage import PassageSetup
 
 SOURCES = ("displacement", "acceleration")
 CONDITIONING = ("auto", "none", "influence_line")
@@ -134,13 +141,13 @@ def measured_speed(attrs: Mapping[str, Any], spec: DeflectionSpec) -> float:
     """A passage's speed as axle detectors give it, m/s: a simulation's true one times
     1 + ``speed_error`` x a standard normal draw from its ``speed_measurement`` stream; a
     measured record's as its manifest gives it."""
-    from ..passage import seed_sequence
+    from vbishm import streams
 
     if "source_file" in attrs:
         return float(attrs["passage_speed"])
 
     draw = (int(attrs["observations.seed"]), attrs["role"], int(attrs["seed"]))
-    rng = np.random.default_rng(seed_sequence(*draw, "speed_measurement"))
+    rng = np.random.default_rng(streams.passage(*draw, "speed_measurement"))
     return float(attrs["passage_speed"]) * (1 + spec.speed_error * rng.standard_normal())
 
 
@@ -153,14 +160,14 @@ def measured_axles(
     the spacings as the measured speed times the axles' true intervals (so they share the
     speed's error). A measured record's are its manifest's, as they are.
     """
-    from ..passage import seed_sequence
+    from vbishm import streams
 
     loads = np.atleast_1d(np.asarray(attrs["passage_axle_loads"], float))
     spacings = np.atleast_1d(np.asarray(attrs["passage_axle_spacings"], float))
     if "source_file" not in attrs:
         spacings = spacings * speed / float(attrs["passage_speed"])
         draw = (int(attrs["observations.seed"]), attrs["role"], int(attrs["seed"]))
-        wim = np.random.default_rng(seed_sequence(*draw, "weigh_in_motion"))
+        wim = np.random.default_rng(streams.passage(*draw, "weigh_in_motion"))
         loads = loads * (1 + spec.axle_load_error * wim.standard_normal(loads.size))
     offsets = -np.concatenate([[0.0], np.cumsum(spacings)])
     return tuple(map(float, offsets)), tuple(map(float, loads))
@@ -175,14 +182,14 @@ def with_companions(
     from the passage's ``company_measurement`` stream (lanes in order); its entry time is
     the detectors' timestamp, taken as exact.
     """
-    from ..passage import seed_sequence
-    from ..traffic import LANES
+    from vbishm import streams
+    from vbishm.simulation.traffic import LANES
 
     lanes = [lane for lane in LANES if f"passage_{lane}_axle_loads" in attrs]
     if not lanes:
         return seen
     draw = (int(attrs["observations.seed"]), attrs["role"], int(attrs["seed"]))
-    rng = np.random.default_rng(seed_sequence(*draw, "company_measurement"))
+    rng = np.random.default_rng(streams.passage(*draw, "company_measurement"))
     offsets, loads = list(seen.offsets), list(seen.loads)
     rates = [1.0] * len(offsets)
     for lane in lanes:
@@ -214,7 +221,7 @@ def position_grid(span: float, wheelbase: float, step: float) -> np.ndarray:
 
 TAPER_END = 1.5
 """The low-pass's gain falls from 1 at (TAPER_END - 1) x its cutoff to 0 at TAPER_END x it: the
-highest frequency a record keeps (:mod:`vbishm.design` bounds what that band can tell)."""
+highest frequency a record keeps (:mod:`vbishm.study.design` bounds what that band can tell)."""
 
 
 def lowpass(records: np.ndarray, sampling_rate: float, cutoff: float) -> np.ndarray:

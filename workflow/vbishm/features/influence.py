@@ -15,7 +15,7 @@ at that corner wavelength and leaves longer ones alone.
 
 A fleet's passages, each re-expressed as the deflection one reference load would cause
 (``REFERENCE_LOAD`` times its influence line), are comparable whatever crossed: the healthy
-reference and the damage template (:mod:`vbishm.detection.deflection`, for that one load)
+reference and the damage template (:mod:`vbishm.detection.deflection.fit`, for that one load)
 are the same for every passage again.
 
 References
@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from .deflection import DeflectionSpec, MeasuredVehicle
+    from vbishm.features.deflection import DeflectionSpec, MeasuredVehicle
 
 REFERENCE_LOAD = 1.0e5
 """N: the one load a conditioned passage's deflection is expressed under."""
@@ -148,7 +148,7 @@ def conditioned_deflection(
     deflection : ndarray (sensor, position)
         m.
     """
-    from .deflection import position_grid, quasi_static
+    from vbishm.features.deflection import position_grid, quasi_static
 
     recorded = position_grid(span, max(longest, seen.extent(span)), spec.position_step)
     deflection = quasi_static(records, time, seen.speed, recorded, spec)

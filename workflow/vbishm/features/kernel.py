@@ -15,6 +15,17 @@ transform that keeps them stationary and invertible. The optimiser is
 Levenberg-Marquardt on the exact likelihood written as a sum of squares
 (Ansley's device), inside the kernel: a fit makes no Python-level call per
 iteration.
+
+References
+----------
+.. [1] A. C. Harvey, *Forecasting, Structural Time Series Models and the Kalman Filter*,
+   Cambridge University Press, 1989: the state-space form.
+.. [2] C. F. Ansley, "An algorithm for the exact likelihood of a mixed autoregressive-moving
+   average process", *Biometrika* 66(1), 59-65, 1979.
+.. [3] O. Barndorff-Nielsen and G. Schou, "On the parametrization of autoregressive models
+   by partial autocorrelations", *J. Multivariate Anal.* 3(4), 408-419, 1973.
+.. [4] J. Durbin and S. J. Koopman, *Time Series Analysis by State Space Methods*, 2nd ed.,
+   Oxford University Press, 2012.
 """
 
 from __future__ import annotations
@@ -28,7 +39,7 @@ from pathlib import Path
 import numpy as np
 
 EXTRA_SOURCES = ("_arma.c",)
-"""The compiled kernel's source: a job's code digest covers it (vbishm.digests)."""
+"""The compiled kernel's source: a job's code digest covers it (vbishm.pipeline.digests)."""
 FTOL = 1e7 * 2.220446049250313e-16
 """Stop when an iteration reduces the cost by less than this fraction (scipy's L-BFGS-B default)."""
 MAX_ORDER = 10

@@ -1,10 +1,18 @@
-"""Order selection: median AIC and BIC over a (p, d, q) grid for a sample of records."""
+"""Order selection: median AIC and BIC over a (p, d, q) grid for a sample of records.
+
+References
+----------
+.. [1] H. Akaike, "A new look at the statistical model identification", *IEEE Trans. Autom.
+   Control* 19(6), 716-723, 1974.
+.. [2] G. Schwarz, "Estimating the dimension of a model", *Ann. Statist.* 6(2), 461-464,
+   1978.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
-from .arima import ArimaSpec, fit
+from vbishm.features.arima import ArimaSpec, fit
 
 
 def order_table(

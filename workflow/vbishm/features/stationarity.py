@@ -1,4 +1,14 @@
-"""The augmented Dickey-Fuller test of a record, without statsmodels' import (0.8 s a job)."""
+"""The augmented Dickey-Fuller test of a record, without statsmodels' import (0.8 s a job).
+
+References
+----------
+.. [1] D. A. Dickey and W. A. Fuller, "Distribution of the estimators for autoregressive
+   time series with a unit root", *J. Am. Stat. Assoc.* 74(366), 427-431, 1979.
+.. [2] S. E. Said and D. A. Dickey, "Testing for unit roots in autoregressive-moving average
+   models of unknown order", *Biometrika* 71(3), 599-607, 1984.
+.. [3] J. G. MacKinnon, "Approximate asymptotic distribution functions for unit-root and
+   cointegration tests", *J. Bus. Econ. Stat.* 12(2), 167-176, 1994.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +16,7 @@ import math
 
 import numpy as np
 
-from .arima import FeatureError
+from vbishm.features.arima import FeatureError
 
 # MacKinnon (1994) response-surface coefficients of the ADF tau statistic, constant
 # only, one series (as tabulated in statsmodels.tsa.adfvalues): below TAU_STAR the

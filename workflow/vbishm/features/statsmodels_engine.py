@@ -7,7 +7,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from .arima_spec import ArimaFit, ArimaSpec, criteria, failed_fit
+from vbishm.features.arima_spec import ArimaFit, ArimaSpec, criteria, failed_fit
 
 
 def fit_statsmodels(w: np.ndarray, spec: ArimaSpec) -> ArimaFit:

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from .store import checked, flatten, require, set_attrs, variable, writing
+from vbishm.files.store import checked, flatten, require, set_attrs, variable, writing
 
 
 def write_deflection(

@@ -8,10 +8,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .store import checked, flatten, require, set_attrs, variable, writing
+from vbishm.files.store import checked, flatten, require, set_attrs, variable, writing
 
 if TYPE_CHECKING:
-    from ..features.arima import ArimaFit, ArimaSpec
+    from vbishm.features.arima import ArimaFit, ArimaSpec
 
 FIT_VARIABLES = (
     # name, units, long_name (one value per sensor, from ArimaFit fields)

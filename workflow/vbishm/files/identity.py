@@ -8,7 +8,7 @@ records what it is, and its readers compare that with what they expect:
   index, against the path it sits at (the contract's ``<case>/<severity>/<role>/<seed>.nc``);
 - an aggregate (``detection.nc``, ``summary.csv``, ``detectability.nc``) the settings it was
   made with, as a digest, against the digest the study's plan gives for it
-  (:func:`vbishm.plan_identity.expected_settings`).
+  (:func:`vbishm.study.identity.expected_settings`).
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from ..states import severity_label
+from vbishm.states import severity_label
 
 LAYOUT_ROLES = ("baseline", "test", "unknown")
 

@@ -8,11 +8,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .identity import identity_mismatch
-from .store import checked, flatten, require, set_attrs, variable, writing
+from vbishm.files.identity import identity_mismatch
+from vbishm.files.store import checked, flatten, require, set_attrs, variable, writing
 
 if TYPE_CHECKING:
-    from ..records import Passage
+    from vbishm.records import Passage
 
 PASSAGE_VARIABLES = (
     # name, dims, units, long_name, extra attributes
@@ -72,7 +72,7 @@ def write_passage(path: str | os.PathLike, passage: Passage, attrs: Mapping[str,
         if passage.companions is not None:
             ds.passage_vehicles = 1 + len(passage.companions)
         for c in passage.companions or ():
-            # one vehicle at most per lane besides the passage's (vbishm.traffic.Traffic.companions)
+            # one vehicle at most per lane besides the passage's (simulation.traffic.Traffic.companions)
             for key, value in companion_attrs(c).items():
                 ds.setncattr(key, value)
         ds.Conventions = "CF-1.8"

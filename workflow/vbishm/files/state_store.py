@@ -19,10 +19,10 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..states import severity_label
-from .deflection_file import check_deflection, deflection_from
-from .feature_file import check_features, features_from
-from .store import OWN_ATTRS, CorruptFileError, checked, set_attrs, variable, writing
+from vbishm.files.deflection_file import check_deflection, deflection_from
+from vbishm.files.feature_file import check_features, features_from
+from vbishm.files.store import OWN_ATTRS, CorruptFileError, checked, set_attrs, variable, writing
+from vbishm.states import severity_label
 
 TITLE = "vbishm feature store: every passage of one state and role"
 CODE_PREFIX = "vbishm."

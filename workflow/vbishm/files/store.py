@@ -365,7 +365,7 @@ def open_dataset(path: str | os.PathLike, settings: str | None = None):
     with ``settings``, also that it was made with the settings of that digest (the study's)."""
     import xarray as xr
 
-    from .identity import dataset_settings, settings_mismatch
+    from vbishm.files.identity import dataset_settings, settings_mismatch
 
     with checked(path) as ds:
         for var in ds.variables.values():

@@ -16,7 +16,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from .store import CorruptFileError, atomic_path
+from vbishm.files.store import CorruptFileError, atomic_path
 
 
 @contextmanager

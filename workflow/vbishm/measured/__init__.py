@@ -14,5 +14,6 @@ contract's schema, and features and detection run on them unchanged.
 - :mod:`.export`: a simulated study written out as a monitoring system would write it.
 
 The monitoring view of ``unknown`` records lives with detection
-(:mod:`vbishm.detection.monitoring`), its figure with the figures (:mod:`vbishm.plots.monitoring`).
+(:mod:`vbishm.detection.dataset.monitoring`), its figure with the figures
+(:mod:`vbishm.outputs.plots.monitoring`).
 """

@@ -13,10 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import units
-from .declaration import Channel, MeasuredSpec
-from .manifest import ManifestError, Plan, Record
-from .readers import FormatError, Raw, read
+from vbishm.measured import units
+from vbishm.measured.declaration import Channel, MeasuredSpec
+from vbishm.measured.manifest import ManifestError, Plan, Record
+from vbishm.measured.readers import FormatError, Raw, read
 
 GAP = 1.5
 """A time step longer than GAP x the record's median step is a gap (a lost sample or more)."""
@@ -158,7 +158,7 @@ def _check_ranges(values: dict[Channel, np.ndarray], span: float) -> None:
     logger's overflow, a unit that is not the column's): refused here, where it can be named
     by its column and sample, instead of failing every later run with a passage that ingest
     makes again the same."""
-    from ..files.passage_file import MAX_ACCELERATION
+    from vbishm.files.passage_file import MAX_ACCELERATION
 
     limits = {"acceleration": (MAX_ACCELERATION, "m s-2"), "displacement": (span, "m (the span)")}
     for c, v in values.items():
@@ -240,7 +240,7 @@ def _load(cache: Path | None) -> dict[str, list]:
 
 
 def _store(cache: Path, data: dict[str, list]) -> None:
-    from ..files.store import atomic_path
+    from vbishm.files.store import atomic_path
 
     try:
         with atomic_path(cache) as tmp:

@@ -6,9 +6,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..errors import ParameterError
-from . import units
-from .readers import channel_name
+from vbishm.errors import ParameterError
+from vbishm.measured import units
+from vbishm.measured.readers import channel_name
 
 
 @dataclass(frozen=True)

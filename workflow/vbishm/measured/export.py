@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..states import HEALTHY
+from vbishm.states import HEALTHY
 
 DIGITS = 17
 """Significant digits that make any double round-trip through text."""
@@ -78,9 +78,9 @@ def export(
     """Export ``results`` (a plain simulated study) to ``out``; returns the manifest's path."""
     import yaml
 
-    from ..features.deflection import DeflectionSpec, measured_speed
-    from ..files import passage_file
-    from .units import factor
+    from vbishm.features.deflection import DeflectionSpec, measured_speed
+    from vbishm.files import passage_file
+    from vbishm.measured.units import factor
 
     spec = DeflectionSpec.from_config(cfg.get("features", {}).get("deflection", {}))
 
@@ -136,7 +136,7 @@ def export(
 def _weighed(attrs: dict, spec, path) -> dict[str, str]:
     """A fleet passage's weigh-in-motion columns: what the simulated study's deflection family
     measured of it (its speed and axle-load errors), the loads in kN."""
-    from ..features.deflection import measured_axles, measured_speed
+    from vbishm.features.deflection import measured_axles, measured_speed
 
     if int(attrs.get("passage_vehicles", 1)) > 1:
         # a manifest row is one vehicle: the other's axles would be lost, and its conditioning wrong

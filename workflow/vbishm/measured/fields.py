@@ -10,8 +10,8 @@ from collections.abc import Mapping
 from datetime import datetime
 from typing import Any
 
-from ..errors import ParameterError
-from ..states import HEALTHY
+from vbishm.errors import ParameterError
+from vbishm.states import HEALTHY
 
 UNKNOWN = "unknown"
 """State label of monitoring records: distances are charted, not scored against a truth."""
@@ -98,7 +98,7 @@ def axles(fields: Mapping[str, Any], where: str) -> tuple[tuple[float, ...] | No
 
 
 TEMPERATURE_RANGE_C = (-60.0, 60.0)
-"""°C: a deck temperature outside it is a unit or sign mistake (vbishm.environment's range)."""
+"""°C: a deck temperature outside it is a unit or sign mistake (vbishm.simulation.environment's range)."""
 
 
 def temperature(fields: Mapping[str, Any], where: str) -> float | None:

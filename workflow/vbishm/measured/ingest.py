@@ -18,10 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from ..records import Passage, PassageVehicle, PassageWeather
-from .checks import check_record, file_sha256
-from .declaration import MeasuredSpec
-from .readers import read
+from vbishm.measured.checks import check_record, file_sha256
+from vbishm.measured.declaration import MeasuredSpec
+from vbishm.measured.readers import read
+from vbishm.records import Passage, PassageVehicle, PassageWeather
 
 
 def passage(

@@ -35,10 +35,10 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-from ..states import HEALTHY, State, severity_label
-from . import fields as fld
-from .declaration import spec
-from .fields import UNKNOWN, ManifestError
+from vbishm.measured import fields as fld
+from vbishm.measured.declaration import spec
+from vbishm.measured.fields import UNKNOWN, ManifestError
+from vbishm.states import HEALTHY, State, severity_label
 
 COLUMNS = (
     "file", "state", "role", "order", "speed", "weight", "temperature",

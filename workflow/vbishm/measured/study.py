@@ -9,10 +9,10 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from ..errors import ParameterError
-from ..states import HEALTHY, State
-from . import checks, declaration, manifest
-from .manifest import Plan
+from vbishm.errors import ParameterError
+from vbishm.measured import checks, declaration, manifest
+from vbishm.measured.manifest import Plan
+from vbishm.states import HEALTHY, State
 
 INGEST_MEMORY_MB = 400.0
 """A record of 10 sensors x 100,000 samples is 16 MB as doubles: an ingest job stays well below."""
@@ -60,7 +60,7 @@ _PLANS: dict[tuple, Plan] = {}
 
 def state_of(cfg: Mapping[str, Any]):
     """(case, severity) -> State: a case of ``damage.cases`` with its zones, any other without."""
-    from ..physics import state
+    from vbishm.simulation.from_config import state
 
     def make(case: str, severity: float) -> State:
         if case in cfg["damage"]["cases"]:
@@ -78,12 +78,11 @@ def validate(cfg: Mapping[str, Any]):
     ParameterError
         Naming the key, or the manifest's row and file (:class:`ManifestError`).
     """
-    from ..detection.compensation import Compensation
-    from ..detection.mahalanobis import DetectionSettings
-    from ..features.arima import ArimaSpec, minimum_samples
-    from ..features.deflection import DeflectionSpec
-    from ..physics import passage_setup
-    from ..size import AGGREGATE_JOBS, StudySize, passage_stages, records_mb, store_jobs, study_disk_mb
+    from vbishm.detection.arima.compensation import Compensation
+    from vbishm.detection.mahalanobis import DetectionSettings
+    from vbishm.features.arima import ArimaSpec, minimum_samples
+    from vbishm.features.deflection import DeflectionSpec
+    from vbishm.simulation.from_config import passage_setup
 
     if cfg.get("grid"):
         raise ParameterError("grid", dict(cfg["grid"]), "empty in a measured study (one bridge was measured)")
@@ -116,13 +115,7 @@ def validate(cfg: Mapping[str, Any]):
             raise ParameterError(
                 f"damage.cases.{st.case}", list(st.centres), f"inside the span (0, {span:g}) m"
             )
-    samples = min(c.samples for c in found.values())
-    n = len(p.records)
-    keep = bool(cfg.get("keep_records", True))
-    records = sum(records_mb(c.samples, len(s.sensor_x)) for c in found.values())
-    disk = study_disk_mb(n, records, keep, store_jobs(1, len(states)), 2 if deflection.enabled else 1)
-    jobs = passage_stages(deflection.enabled) * n + store_jobs(1, len(states)) + AGGREGATE_JOBS
-    size = StudySize(1, len(states), n, jobs, samples, INGEST_MEMORY_MB, disk, keeps_records=keep)
+    size = _size(cfg, len(p.records), found, len(s.sensor_x), len(states))
     warnings = (
         [f"{len(p.excluded)} record(s) excluded by measured.select (listed in summary.csv):"]
         if p.excluded
@@ -130,6 +123,27 @@ def validate(cfg: Mapping[str, Any]):
     )
     warnings += [f"  {t}" for t in p.excluded_text()]
     return size, warnings
+
+
+def _size(cfg: Mapping[str, Any], n: int, found: Mapping[Any, Any], n_sensors: int, n_states: int):
+    """A measured study's size: its records ingested, a job a record and stage, its stores."""
+    from vbishm.features.families import enabled
+    from vbishm.study.size import (
+        AGGREGATE_JOBS,
+        StudySize,
+        passage_stages,
+        records_mb,
+        store_jobs,
+        study_disk_mb,
+    )
+
+    samples = min(c.samples for c in found.values())
+    keep = bool(cfg.get("keep_records", True))
+    records = sum(records_mb(c.samples, n_sensors) for c in found.values())
+    families = enabled(cfg)
+    disk = study_disk_mb(n, records, keep, store_jobs(1, n_states), families)
+    jobs = passage_stages(families) * n + store_jobs(1, n_states) + AGGREGATE_JOBS
+    return StudySize(1, n_states, n, jobs, samples, INGEST_MEMORY_MB, disk, keeps_records=keep)
 
 
 def _check_counts(cfg: Mapping[str, Any], p: Plan, n_coef: int, reference: str) -> None:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..constants import GRAVITY as G
+from vbishm.constants import GRAVITY as G
 
 FACTORS: dict[str, dict[str, float]] = {
     "acceleration": {

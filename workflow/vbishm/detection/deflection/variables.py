@@ -1,0 +1,171 @@
+"""The deflection family's variables of the detection dataset.
+
+Each state's existence, location, extent and severity, and its zones with their intervals,
+matched one to one with the state's true zones."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from vbishm import streams
+from vbishm.detection.deflection import fit as dfl
+from vbishm.detection.deflection import zones as zn
+from vbishm.detection.deflection.zone_settings import ZoneSettings
+from vbishm.detection.evidence import LOCATION_TOLERANCE_M
+from vbishm.detection.inputs import DeflectionMatrices
+from vbishm.detection.location import nearest_error
+from vbishm.detection.variables import ZONE_VARIABLES, as_variables, severity_trend
+from vbishm.states import State
+
+
+def _within(err: np.ndarray, radius: float = 2.5) -> np.ndarray:
+    """Fraction of each row's finite errors at most ``radius``; NaN for a row with none."""
+    ok = np.isfinite(err)
+    with np.errstate(invalid="ignore"):
+        return np.where(ok.any(axis=1), np.sum(ok & (err <= radius), axis=1) / ok.sum(axis=1), np.nan)
+
+
+def _fill_zones(out: dict[str, np.ndarray], k: int, found: zn.Zones, ei: float) -> None:
+    """State k's row of the (state, zone) arrays: centres and extents (m) with their intervals."""
+    if found.fit is None:
+        return
+    n = found.count
+    out["zone_centre_deflection_m"][k, :n] = found.fit.centres
+    out["zone_centre_low_deflection_m"][k, :n] = found.centre_interval[:, 0]
+    out["zone_centre_high_deflection_m"][k, :n] = found.centre_interval[:, 1]
+    out["zone_extent_deflection_m"][k, :n] = found.fit.amplitudes * ei
+    out["zone_extent_low_deflection_m"][k, :n] = found.amplitude_interval[:, 0] * ei
+    out["zone_extent_high_deflection_m"][k, :n] = found.amplitude_interval[:, 1] * ei
+
+
+def zone_variables(
+    dm: DeflectionMatrices,
+    r: dfl.DeflectionResult,
+    states: Sequence[State],
+    seen: np.ndarray,
+    settings: ZoneSettings,
+    seed: int,
+) -> dict[str, tuple]:
+    """Each state's zones (:func:`vbishm.detection.deflection.zones.identify`) as (state, zone) variables,
+    matched one to one with the state's true zones."""
+    width = max(settings.max_zones, 1)
+    shape = (len(states), width)
+    out = {name: np.full(shape, np.nan) for name in ZONE_VARIABLES}
+    count = np.zeros(len(states), int)
+    missed = np.zeros(len(states), int)
+    false = np.zeros(len(states), int)
+    for k, st in enumerate(states):
+        rng = np.random.default_rng(streams.deflection_zones(seed, st.label))
+        problem = zn.Problem.of(
+            r.change[k], r.reference, r.templates, r.candidates, dm.baseline, int(r.complete[k]), r.weights
+        )
+        found = zn.identify(problem, bool(seen[k]), rng, settings)
+        count[k] = found.count
+        _fill_zones(out, k, found, dm.flexural_rigidity)
+        true = np.asarray(st.centres, float)
+        centres = out["zone_centre_deflection_m"][k, : count[k]]
+        pairs = zn.match(centres, true)
+        for t, f in enumerate(pairs):
+            if f >= 0:
+                out["zone_true_centre_m"][k, f] = true[t]
+                out["zone_error_deflection_m"][k, f] = abs(centres[f] - true[t])
+        near = out["zone_error_deflection_m"][k] <= LOCATION_TOLERANCE_M
+        missed[k] = true.size - int(np.sum(near))
+        false[k] = count[k] - int(np.sum(near))
+    zone = ("state", "zone")
+    true_counts = np.array([len(st.centres) for st in states])
+    return as_variables(
+        {
+            "zones_deflection": ("state", count),
+            "zones_true": ("state", true_counts),
+            "zones_missed_deflection": ("state", missed),
+            "zones_false_deflection": ("state", false),
+            "zones_right_deflection": (
+                "state",
+                ((count == true_counts) & (missed == 0) & (false == 0)).astype(int),
+            ),
+            **{name: (zone, values) for name, values in out.items()},
+        }
+    )
+
+
+def _truth(states: Sequence[State], span: float) -> tuple[list[float], list[int]]:
+    """Each state's true extent s/(1-s) L_d (m), and whether all its zones are locatable."""
+    extent = [st.severity / (1 - st.severity) * st.damaged_length for st in states]
+    ok = [int(bool(st.centres) and bool(np.all(dfl.locatable(np.array(st.centres), span)))) for st in states]
+    return extent, ok
+
+
+def deflection_variables(
+    dm: DeflectionMatrices,
+    states: Sequence[State],
+    healthy: int,
+    level: float,
+    seed: int,
+    zones: ZoneSettings = zn.DEFAULT,
+) -> tuple[dict[str, tuple], dict[str, Any]]:
+    """The deflection family's existence, location, extent and severity per state (and its coords)."""
+    rng = np.random.default_rng(streams.deflection_null(seed))
+    r = dfl.assess(
+        dm.test, dm.baseline, dm.sensor_x, dm.positions, dm.vehicle, dm.span, level, healthy, rng,
+        dm.cutoff_per_m, dm.nuisance,
+    )  # fmt: skip
+    centres = [st.centres for st in states]
+    # a state's location and extent are said only where its mean change establishes damage
+    seen = r.established
+    pooled = np.where(seen, r.pooled.location, np.nan)
+    per = r.passages.location
+    extent = np.where(seen, r.pooled.amplitude * dm.flexural_rigidity, np.nan)
+    # for the severity trend, no significant change is no extent
+    trend = np.where(seen, extent, 0.0)
+    true_extent, locatable = _truth(states, dm.span)
+    obs = ("state", "observation")
+    variables = as_variables(
+        {
+            "deflection_statistic": (obs, r.passages.statistic),
+            "deflection_reference_statistic": ("baseline_observation", r.reference_statistic),
+            "deflection_threshold": ((), r.threshold),
+            "detection_rate_deflection": ("state", r.detection_rate),
+            "auc_deflection": ("state", r.auc),
+            "location_passage_deflection_m": (obs, per),
+            "location_deflection_m": ("state", pooled),
+            "location_error_deflection_m": ("state", nearest_error(pooled, centres)),
+            "location_spread_deflection_m": ("state", np.nanstd(per, axis=1)),
+            "within_2_5m_deflection": ("state", _within(nearest_error(per, centres))),
+            "extent_deflection_m": ("state", extent),
+            "extent_passage_deflection_m": (obs, r.passages.amplitude * dm.flexural_rigidity),
+            "true_extent_m": ("state", true_extent),
+            "goodness_deflection": ("state", r.pooled.goodness),
+            "severity_spearman_deflection": ("state", severity_trend(states, trend[:, None], healthy)[:, 0]),
+            "locatable_deflection": ("state", locatable),
+            "deflection_change": (("state", "sensor", "position"), r.change),
+            "established_deflection": ("state", seen.astype(int)),
+            "deflection_pooled_statistic": ("state", r.pooled.statistic),
+            "deflection_pooled_threshold": ("state", r.pooled_threshold),
+        }
+    )
+    variables.update(zone_variables(dm, r, states, seen, zones, dm.seed))
+    zone = np.arange(1, max(zones.max_zones, 1) + 1)
+    return variables, {
+        "position": ("position", dm.positions, {"units": "m", "long_name": "front axle position"}),
+        "zone": ("zone", zone, {"long_name": "zone found, by position along the span"}),
+    }
+
+
+def deflection_attrs(dm: DeflectionMatrices, zones: ZoneSettings) -> dict[str, Any]:
+    return {
+        "deflection.zones.max": zones.max_zones,
+        "deflection.zones.false_zone_rate": zones.false_zone_rate,
+        "deflection.zones.confidence": zones.confidence,
+        "deflection.zones.separation_m": zones.separation_m,
+        "deflection.axle_offsets": np.asarray(dm.vehicle.offsets),
+        "deflection.axle_loads": np.asarray(dm.vehicle.loads),
+        "deflection.span": dm.span,
+        "deflection.flexural_rigidity": dm.flexural_rigidity,
+        "deflection.cutoff_per_m": dm.cutoff_per_m,
+        "deflection.conditioning": dm.conditioning,
+        "deflection.nuisance_components": 0 if dm.nuisance is None else int(dm.nuisance.shape[0]),
+    }

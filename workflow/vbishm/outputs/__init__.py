@@ -1,0 +1,1 @@
+"""What a study says: the verdict, the first screen, the figures' captions and the plots."""

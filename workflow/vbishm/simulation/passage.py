@@ -1,0 +1,368 @@
+"""One passage of a vehicle over the bridge: from parameters and a seed to sensor records.
+
+Random streams: every draw comes from the study seed through :mod:`vbishm.streams` (never
+global state): a passage's road phases (when ``roughness.per_passage``), its speed and mass
+draws (or, with a fleet, its vehicle's class, weight and speed), its sensor noise, its time
+in the campaign and its temperature sensor's error are its own streams
+(:func:`vbishm.streams.passage`); the study's single road (``per_passage: false``) and its
+weather are the study's (:func:`vbishm.streams.road`, :func:`vbishm.streams.weather`).
+
+So every state (healthy or damaged) crossed with the same test index sees the
+same road, speed, mass and noise draws (common random numbers), and adding
+passages never changes existing ones.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from vbishm import streams
+from vbishm.errors import ParameterError, require_nonnegative, require_positive
+from vbishm.records import Passage, PassageCompanion, PassageVehicle, PassageWeather
+from vbishm.simulation.bridge import Bridge, DamageZone, modal_analysis
+from vbishm.simulation.environment import Environment
+from vbishm.simulation.interaction import Crossing, integrate_event
+from vbishm.simulation.roughness import RoadProfile, Roughness, road_profile
+from vbishm.simulation.sampling import add_noise, decimate, decimation_factor, filter_half_length
+from vbishm.simulation.traffic import Companion, Draw, Traffic
+from vbishm.simulation.vehicle import HalfCar, VehicleModel
+
+ROAD_GRID = 0.01
+"""Spacing of the stored roughness profile, m."""
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """Integration and recording (the contract's ``simulation`` section).
+
+    Parameters
+    ----------
+    time_step : float
+        Newmark step, s.
+    sampling_rate : float
+        Of the stored record, Hz; 1 / time_step must be an integer multiple.
+    free_vibration : float
+        Recorded after the rear contact leaves the bridge, s.
+    noise_ratio : float
+        Accelerometer noise std as a fraction of each acceleration record's RMS.
+    displacement_noise_ratio : float
+        Displacement sensor noise std as a fraction of each displacement record's RMS.
+    """
+
+    time_step: float = 0.001
+    sampling_rate: float = 100.0
+    free_vibration: float = 0.0
+    noise_ratio: float = 0.0
+    displacement_noise_ratio: float = 0.02
+
+    def __post_init__(self) -> None:
+        require_positive("simulation.time_step", self.time_step)
+        require_positive("simulation.sampling_rate", self.sampling_rate)
+        require_nonnegative("simulation.free_vibration", self.free_vibration)
+        require_nonnegative("simulation.noise_ratio", self.noise_ratio)
+        for key in ("noise_ratio", "displacement_noise_ratio"):
+            value = getattr(self, key)
+            require_nonnegative(f"simulation.{key}", value)
+            if not value <= 1:
+                raise ParameterError(
+                    f"simulation.{key}", value, "at most 1 (noise std equal to the record's RMS)"
+                )
+        ratio = 1.0 / (self.time_step * self.sampling_rate)
+        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
+            raise ParameterError(
+                "simulation.sampling_rate",
+                self.sampling_rate,
+                f"1/time_step = {1 / self.time_step:g} Hz divided by an integer",
+            )
+
+    @property
+    def decimation(self) -> int:
+        return decimation_factor(self.time_step, self.sampling_rate)
+
+
+@dataclass(frozen=True)
+class Operation:
+    """Vehicle speed and its passage-to-passage variability.
+
+    Parameters
+    ----------
+    speed : float
+        Nominal speed, m/s.
+    speed_variation, mass_variation : float
+        Each passage's speed and body mass are uniform in nominal * (1 +- this).
+    """
+
+    speed: float = 10.0
+    speed_variation: float = 0.0
+    mass_variation: float = 0.0
+
+    def __post_init__(self) -> None:
+        require_positive("vehicle.speed", self.speed)
+        for key in ("speed_variation", "mass_variation"):
+            v = getattr(self, key)
+            require_nonnegative(f"vehicle.{key}", v)
+            if not v < 1:
+                raise ParameterError(f"vehicle.{key}", v, "in [0, 1)")
+
+    @property
+    def max_speed(self) -> float:
+        return self.speed * (1 + self.speed_variation)
+
+    @property
+    def min_speed(self) -> float:
+        return self.speed * (1 - self.speed_variation)
+
+
+@dataclass(frozen=True)
+class PassageSetup:
+    """Everything that defines the passages of a study, bar the damage state and seed."""
+
+    bridge: Bridge = field(default_factory=Bridge)
+    vehicle: VehicleModel = field(default_factory=HalfCar)
+    operation: Operation = field(default_factory=Operation)
+    roughness: Roughness = field(default_factory=Roughness)
+    simulation: Simulation = field(default_factory=Simulation)
+    sensors: tuple[float, ...] = (5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0)
+    environment: Environment | None = None
+    """The weather; None: one constant temperature, at which ``bridge`` holds."""
+    traffic: Traffic | None = None
+    """A fleet; None: every passage is ``vehicle`` at ``operation``'s speeds and masses. With a
+    fleet, ``operation`` is the speed envelope of its distribution
+    (:func:`vbishm.simulation.from_config.operation`)."""
+
+    def __post_init__(self) -> None:
+        sensors = tuple(float(s) for s in self.sensors)
+        if not sensors:
+            raise ParameterError("sensors", self.sensors, "a non-empty list of positions")
+        for s in sensors:
+            if not 0 < s < self.bridge.span:
+                raise ParameterError("sensors", s, f"strictly inside the span (0, {self.bridge.span}) m")
+        if len(set(sensors)) != len(sensors):
+            raise ParameterError("sensors", self.sensors, "distinct positions")
+        object.__setattr__(self, "sensors", sensors)
+
+    @property
+    def vehicles(self) -> tuple[VehicleModel, ...]:
+        """Every vehicle model a passage of the study can be: the fleet's classes, or the one vehicle."""
+        return (self.vehicle,) if self.traffic is None else tuple(c.model for c in self.traffic.classes)
+
+    @property
+    def vehicle_lengths(self) -> tuple[float, float]:
+        """Front to rear axle of the shortest and of the longest vehicle, m."""
+        lengths = [v.system().length for v in self.vehicles]
+        return min(lengths), max(lengths)
+
+    @property
+    def vehicle_dofs(self) -> int:
+        """DOFs of the largest vehicle model."""
+        return max(v.system().n_dof for v in self.vehicles)
+
+    @property
+    def lanes_with_flow(self) -> int:
+        """How many vehicles besides the passage's an event can hold (``traffic.flow``)."""
+        if self.traffic is None:
+            return 0
+        return int(self.traffic.flow.following > 0) + int(self.traffic.flow.opposing > 0)
+
+    def companion_seconds(self) -> float:
+        """How much longer than its vehicle's crossing an event may last, s: a companion that
+        enters as the passage's vehicle leaves and crosses at the lowest speed."""
+        if not self.lanes_with_flow:
+            return 0.0
+        return 2 * (self.bridge.span + self.vehicle_lengths[1]) / self.operation.min_speed
+
+    def road_length(self) -> float:
+        """Road a profile must cover for any passage of the study, m.
+
+        From the rear contact's start to the front contact at the end of the
+        longest record plus the filter's look-ahead; it depends on the config
+        only, so a study-wide road is the same for every passage.
+        """
+        wheelbase = self.vehicle_lengths[1]
+        pad = (filter_half_length(self.simulation.decimation) + 2) * self.simulation.time_step
+        return (
+            self.roughness.approach_length
+            + 2 * wheelbase
+            + self.bridge.span
+            + self.operation.max_speed * (self.simulation.free_vibration + pad + self.companion_seconds())
+            + 2 * self.operation.max_speed * self.simulation.time_step
+        )
+
+
+def study_road(setup: PassageSetup, study_seed: int, lane: int = 0) -> RoadProfile:
+    """The single road of a study with ``roughness.per_passage: false``; ``lane`` 1 is the
+    other lane's (``traffic.flow.opposing``)."""
+    rng = np.random.default_rng(streams.road(study_seed, lane))
+    return road_profile(setup.roughness, setup.road_length(), rng)
+
+
+def simulate(
+    setup: PassageSetup,
+    damage: Sequence[DamageZone] = (),
+    *,
+    study_seed: int = 2024,
+    role: str = "test",
+    index: int = 0,
+) -> Passage:
+    """Simulate the passage of (role, index) over the bridge in the given damage state."""
+    vehicle, speed, mass_factor, crossing, companions = _vehicle(setup, study_seed, role, index)
+    if setup.roughness.per_passage:
+        rng_road = np.random.default_rng(streams.passage(study_seed, role, index, "roughness"))
+        road = road_profile(setup.roughness, setup.road_length(), rng_road)
+        # the other lane's road after this lane's, so that drawing it moves no other draw
+        roads = (road, road_profile(setup.roughness, setup.road_length(), rng_road) if companions else road)
+    else:
+        roads = (study_road(setup, study_seed), study_road(setup, study_seed, lane=1) if companions else None)
+    kwargs = {
+        "vehicle": vehicle,
+        "mass_factor": mass_factor,
+        "companions": companions,
+        "other_road": roads[1],
+    }
+    noise_rng = np.random.default_rng(streams.passage(study_seed, role, index, "noise"))
+    if setup.environment is None:
+        passage = simulate_on_road(setup, damage, roads[0], speed, noise_rng, **kwargs)
+        return replace(passage, vehicle=crossing)
+    weather = passage_weather(setup.environment, study_seed, role, index)
+    # damage is a fraction of the local EI, so the damaged zones follow the same factor
+    stiffer = replace(
+        setup.bridge, flexural_rigidity=setup.bridge.flexural_rigidity * weather.stiffness_factor
+    )
+    passage = simulate_on_road(replace(setup, bridge=stiffer), damage, roads[0], speed, noise_rng, **kwargs)
+    return replace(passage, weather=weather, vehicle=crossing)
+
+
+def _vehicle(
+    setup: PassageSetup, study_seed: int, role: str, index: int
+) -> tuple[VehicleModel, float, float, PassageVehicle | None, tuple[Companion, ...] | None]:
+    """The vehicle of passage (role, index), its speed and mass factor, what a fleet's passage
+    records of it (None without a fleet), and the other vehicles that join it on the bridge."""
+    if setup.traffic is not None:
+        draw = setup.traffic.draw(np.random.default_rng(streams.passage(study_seed, role, index, "traffic")))
+        companions: tuple[Companion, ...] | None = None
+        if setup.traffic.flow.any:
+            on_bridge = (setup.bridge.span + draw.model.system().length) / draw.speed
+            rng = np.random.default_rng(streams.passage(study_seed, role, index, "company"))
+            companions = setup.traffic.companions(rng, draw, on_bridge)
+        return draw.model, draw.speed, draw.mass_factor, as_recorded(draw), companions
+    op = setup.operation
+    rng_op = np.random.default_rng(streams.passage(study_seed, role, index, "operation"))
+    speed = op.speed * (1 + op.speed_variation * rng_op.uniform(-1, 1))
+    mass_factor = 1 + op.mass_variation * rng_op.uniform(-1, 1)
+    vehicle = setup.vehicle.with_mass_factor(mass_factor) if mass_factor != 1 else setup.vehicle
+    return vehicle, speed, mass_factor, None, None
+
+
+def as_recorded(draw: Draw) -> PassageVehicle:
+    """What a passage file records of a fleet's vehicle."""
+    system = draw.model.system()
+    return PassageVehicle(
+        draw.vehicle_class,
+        float(np.sum(system.static_loads)),
+        tuple(float(s) for s in -np.diff(system.offsets)),
+        tuple(float(w) for w in system.static_loads),
+    )
+
+
+def study_weather(environment: Environment, study_seed: int) -> np.ndarray:
+    """The study's weather noise on its hourly grid (:meth:`Environment.weather`)."""
+    rng = np.random.default_rng(streams.weather(study_seed))
+    return environment.weather(rng)
+
+
+def passage_weather(environment: Environment, study_seed: int, role: str, index: int) -> PassageWeather:
+    """When passage (role, index) happens, the deck's temperature then and what its sensor reads."""
+    rng = np.random.default_rng(streams.passage(study_seed, role, index, "time"))
+    t = environment.passage_time(rng, role, index)
+    true = float(environment.temperature_at(t, study_weather(environment, study_seed)))
+    error = np.random.default_rng(streams.passage(study_seed, role, index, "temperature")).standard_normal()
+    return PassageWeather(
+        time=environment.campaign.timestamp(t),
+        days=t,
+        temperature=true,
+        temperature_measured=true + environment.temperature.sensor_noise * float(error),
+        stiffness_factor=float(environment.stiffness.factor(true)),
+    )
+
+
+def _crossings(
+    setup: PassageSetup, lead: Crossing, companions: tuple[Companion, ...], other_road: RoadProfile | None
+) -> tuple[tuple[Crossing, ...], float]:
+    """The event's vehicles as the integrator takes them, and when the last leaves the bridge (s
+    after the passage's vehicle entered)."""
+    dt = setup.simulation.time_step
+    crossings = [lead]
+    leaves = [(setup.bridge.span + lead.vehicle.length) / lead.speed]
+    for c in companions:
+        system = c.draw.model.system()
+        road, direction = (lead.road, 1) if c.lane == "following" else (other_road, -1)
+        crossings.append(Crossing(system, road, c.draw.speed, lead.entry_step + c.entry_time / dt, direction))
+        leaves.append(c.entry_time + (setup.bridge.span + system.length) / c.draw.speed)
+    return tuple(crossings), max(leaves)
+
+
+def simulate_on_road(
+    setup: PassageSetup,
+    damage: Sequence[DamageZone],
+    road: RoadProfile,
+    speed: float,
+    noise_rng: np.random.Generator | None = None,
+    *,
+    vehicle: VehicleModel | None = None,
+    mass_factor: float = 1.0,
+    companions: tuple[Companion, ...] | None = None,
+    other_road: RoadProfile | None = None,
+) -> Passage:
+    """Simulate one passage with an explicit road, speed and noise stream (``companions``
+    share the bridge, an opposing one on ``other_road``)."""
+    sim = setup.simulation
+    vsys = (vehicle or setup.vehicle).system()
+    modes = modal_analysis(setup.bridge, damage)
+    dt, factor = sim.time_step, sim.decimation
+    half = filter_half_length(factor)
+    start = int(round(setup.roughness.approach_length / (speed * dt)))
+    crossings, leaves = _crossings(setup, Crossing(vsys, road, speed, start), companions or (), other_road)
+    record_time = leaves + sim.free_vibration
+    # the last sample is the first at or after the end, so the exit lies inside the record
+    count = int(np.ceil(record_time * sim.sampling_rate - 1e-9)) + 1
+    last = start + (count - 1) * factor
+    response = integrate_event(modes, crossings, dt, last + half + 1)
+
+    # the bridge is at rest until the front contact arrives, so zeros are its true past
+    lead = max(0, half - start)
+    modal = np.concatenate([response.modal_displacement, response.modal_acceleration], axis=1)
+    modal = np.concatenate([np.zeros((lead, modal.shape[1])), modal], axis=0)
+    modal_rec = decimate(modal, start + lead, count, factor)  # (count, 2 n_modes)
+    nm = modes.frequencies.size
+    shapes = modes.shape(np.asarray(setup.sensors))  # (sensor, mode)
+    displacement = shapes @ modal_rec[:, :nm].T
+    acceleration = shapes @ modal_rec[:, nm:].T
+    if sim.noise_ratio > 0 or sim.displacement_noise_ratio > 0:
+        if noise_rng is None:
+            raise ValueError("sensor noise needs a noise stream")
+        # accelerometers first, then displacement sensors, from the passage's one noise stream
+        acceleration = add_noise(acceleration, sim.noise_ratio, noise_rng)
+        displacement = add_noise(displacement, sim.displacement_noise_ratio, noise_rng)
+
+    x_start = response.contact_position[0, : vsys.offsets.size].min()
+    x_end = response.contact_position[last, 0]
+    n_road = int(np.floor((x_end - x_start) / ROAD_GRID)) + 2
+    return Passage(
+        time=np.arange(count) / sim.sampling_rate,
+        sensor_x=np.asarray(setup.sensors, dtype=float),
+        acceleration=acceleration,
+        displacement=displacement,
+        x_road=x_start + ROAD_GRID * np.arange(n_road),
+        roughness=road.on_grid(x_start, ROAD_GRID, n_road),
+        natural_frequency=modes.frequencies.copy(),
+        speed=float(speed),
+        mass_factor=float(mass_factor),
+        companions=None if companions is None else tuple(map(_recorded_companion, companions)),
+    )
+
+
+def _recorded_companion(c: Companion) -> PassageCompanion:
+    return PassageCompanion(c.lane, as_recorded(c.draw), float(c.draw.speed), float(c.entry_time))

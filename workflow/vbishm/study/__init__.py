@@ -1,0 +1,1 @@
+"""Everything before any job: the config checked, the grid, size, design, layout and plan."""
