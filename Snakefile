@@ -72,3 +72,4 @@ rule all:
         PLAN.in_sample_outputs,
         results("report.rst"),
         PLAN.monitoring,
+        PLAN.plugin_outputs,

@@ -483,6 +483,13 @@ def bench_startup() -> list[dict]:
     return startup.run()
 
 
+def bench_plugins() -> list[dict]:
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    import plugins
+
+    return plugins.run()
+
+
 def print_table(rows: list[dict]) -> None:
     for row in rows:
         items = [
@@ -495,7 +502,7 @@ def print_table(rows: list[dict]) -> None:
 
 SECTIONS = [
     "passage", "arima", "jobs", "study", "scaling", "location", "zones", "bundling", "cluster", "measured",
-    "startup", "seasons", "traffic", "false_alarms", "coverage", "digest",
+    "startup", "seasons", "traffic", "false_alarms", "coverage", "digest", "plugins",
 ]  # fmt: skip
 
 
@@ -530,6 +537,7 @@ def main() -> None:
             "false_alarms": bench_false_alarms,
             "coverage": bench_coverage,
             "digest": bench_digest,
+            "plugins": bench_plugins,
         }[name]()
         print_table(section)
         print(f"           ({name}: {time.perf_counter() - t:.0f} s)", flush=True)

@@ -88,6 +88,8 @@ STUDIES = {
             _cells(REPO / "config" / "detectability.yaml"),
         ),
         Study("weather", REPO / "config" / "weather.yaml", ("summary.csv",)),
+        # the weather study with the modal example plug-in (pip install ./examples/vbishm-modal)
+        Study("modal", REPO / "config" / "modal.yaml", ("summary.csv", "plugins/modal/summary.csv")),
         Study("seasons", REPO / "config" / "seasons.yaml", ("summary.csv", "monitoring.csv")),
         Study("traffic", REPO / "config" / "traffic.yaml", ("summary.csv",)),
         # the same fleet and passages with the deflection family unconditioned (TRAFFIC_COMMAND)
@@ -536,6 +538,58 @@ def weather_block(study: Study) -> str:
     return "\n".join([*weather_table(rows), "", para(weather_text(study, rows, when))])
 
 
+def modal_block(study: Study) -> str:
+    """The three families over a year of weather, plain and compensated: the modal plug-in's
+    first frequency beside the ARIMA coefficients and the deflection."""
+    rows, modal = study.rows(), study.rows("plugins/modal/summary.csv")
+    h, hm = healthy(rows), healthy(modal)
+    label = compensation_label(h)
+    lines = [
+        f"| state | ARIMA at {num(h, 'sensor_x'):g} m: plain / {label} | "
+        f"modal f1 at {num(hm, 'sensor_x'):g} m: plain / {label} | "
+        "modal, best sensor: AUC (x) | deflection: rate / AUC |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+
+    def rates(r: Mapping[str, str]) -> str:
+        return f"{num(r, 'detection_rate_uncompensated'):.2f} / {num(r, 'detection_rate'):.2f}"
+
+    for r, m in zip(rows, modal, strict=True):
+        lines.append(
+            f"| {verdict.state_name(r)} | {rates(r)} | {rates(m)} | "
+            f"{num(m, 'best_auc'):.2f} ({num(m, 'best_auc_sensor_x'):g} m) | "
+            f"{num(r, 'detection_rate_deflection'):.2f} / {num(r, 'auc_deflection'):.2f} |"
+        )
+    cfg = study.cfg()
+    text = (
+        f"Detection rates (the share of a state's {cfg['observations']['test']} test passages above "
+        f"the threshold at level {cfg['detection']['threshold']['level']:g}), each family plain and "
+        f"with its distances compensated by {label} on the measured deck temperature. False alarms "
+        f"(healthy test passages flagged): ARIMA {num(h, 'false_alarm_rate_uncompensated'):.2f} plain "
+        f"and {num(h, 'false_alarm_rate'):.2f} compensated, modal "
+        f"{num(hm, 'false_alarm_rate_uncompensated'):.2f} and {num(hm, 'false_alarm_rate'):.2f}, "
+        f"deflection {num(h, 'false_alarm_rate_deflection'):.2f}. Every record runs "
+        f"{cfg['simulation']['free_vibration']:g} s past the truck's exit."
+    )
+    return "\n".join([*lines, "", para(text)])
+
+
+def plugins_block(study: Study) -> str:
+    """A plug-in's per-passage cost beyond its function, from ``benchmarks/run.py --only plugins``."""
+    stage, contract = benchmark_rows("plugins")
+    text = (
+        "The modal family on a default passage with 10 s of free vibration: its function "
+        f"{stage['direct_ms']:.1f} ms; the plug-in stage's whole per-passage work "
+        f"{stage['stage_ms']:.1f} ms, {stage['overhead_ms']:.1f} ms over the call (target "
+        f"{stage['target']}: {stage['status']}), of which the passage file's checked read is "
+        f"{stage['passage_read_ms']:.1f} ms and the feature file's write {stage['feature_write_ms']:.1f} ms, "
+        "what every stage pays for its files; the contract's own share (the records made, the answer "
+        f"checked) {1e3 * contract['overhead_ms']:.0f} µs ({contract['status']}). The ARIMA stage's fits "
+        f"of the same passage: {stage['arima_fit_ms']:.0f} ms."
+    )
+    return para(text)
+
+
 def seasons_block(study: Study) -> str:
     """A monitored year: the states' rates, then the control chart against the damage's day."""
     cfg, rows = study.cfg(), study.rows()
@@ -861,6 +915,8 @@ BLOCKS: dict[str, tuple[str, Callable[[Study], str]]] = {
     "detectability": ("detectability", detectability_block),
     "campaign": ("campaign-measured", campaign_block),
     "weather": ("weather", weather_block),
+    "modal": ("modal", modal_block),
+    "plugins": ("default", plugins_block),
     "seasons": ("seasons", seasons_block),
     "traffic": ("traffic", traffic_block),
     "false_alarms": ("default", false_alarms_block),
@@ -874,7 +930,7 @@ def block(name: str) -> str:
     return write(STUDIES[study])
 
 
-BENCHMARK_BLOCKS = ("location", "zones", "false_alarms", "coverage")
+BENCHMARK_BLOCKS = ("location", "zones", "false_alarms", "coverage", "plugins")
 """The blocks written from a benchmark's kept rows rather than a study's summaries."""
 
 

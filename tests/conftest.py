@@ -56,6 +56,21 @@ def copy_of(studies, tmp_path):
     return copy
 
 
+@pytest.fixture(scope="session")
+def modal_site(tmp_path_factory) -> Path:
+    """The example plug-in package (examples/vbishm-modal) installed with pip as a user installs
+    one, into a folder of its own for PYTHONPATH, so that the test environment stays as it was."""
+    import subprocess
+
+    target = tmp_path_factory.mktemp("site")
+    pip = [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--target", str(target)]
+    subprocess.run(
+        [*pip, str(REPO / "examples" / "vbishm-modal")], check=True, timeout=600, capture_output=True
+    )
+    assert (target / "vbishm_modal" / "family.py").is_file()
+    return target
+
+
 # -- the order test files are handed to the workers in ------------------------------------------
 # pytest-xdist gives each worker whole files (`--dist loadfile`) in the collection's order
 # (`--no-loadscope-reorder`): the longest first, so that no long file starts last and keeps one

@@ -7,8 +7,15 @@ from vbishm.detection.arima.compensation import Compensation, distances
 from vbishm.detection.mahalanobis import DetectionSettings, detect
 from vbishm.errors import ParameterError
 from vbishm.simulation.bridge import Bridge
-from vbishm.simulation.environment import Campaign, Environment, StiffnessModel, TemperatureModel
-from vbishm.simulation.passage import PassageSetup, Simulation, passage_weather, simulate, study_weather
+from vbishm.simulation.environment import (
+    Campaign,
+    Environment,
+    StiffnessModel,
+    TemperatureModel,
+    passage_weather,
+    study_weather,
+)
+from vbishm.simulation.passage import PassageSetup, Simulation, simulate
 
 
 def closed_form_frequencies(bridge: Bridge, ei: float, modes: int) -> np.ndarray:

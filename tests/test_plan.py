@@ -1,5 +1,6 @@
 """The study's plan, built without Snakemake, against what Snakemake plans for the same config."""
 
+import os
 from pathlib import Path
 
 import pytest
@@ -15,10 +16,20 @@ SHIPPED = sorted(p.name for p in (REPO / "config").glob("*.yaml"))
 
 @pytest.mark.workflow
 @pytest.mark.parametrize("name", SHIPPED)
-def test_the_plan_of_each_shipped_config_is_the_job_list_of_snakemakes_dry_run(tmp_path, name):
+def test_the_plan_of_each_shipped_config_is_the_job_list_of_snakemakes_dry_run(
+    tmp_path, name, request, monkeypatch
+):
     wd = make_workdir(tmp_path, TINY)
     (wd / "config" / name).write_text((REPO / "config" / name).read_text())
-    out = snakemake(wd, "-n", "--configfile", f"config/{name}", timeout=900)
+    env = None
+    if "plugins" in (REPO / "config" / name).read_text():  # the modal study: its plug-in installed
+        site = str(request.getfixturevalue("modal_site"))
+        monkeypatch.syspath_prepend(site)
+        env = {
+            **os.environ,
+            "PYTHONPATH": os.pathsep.join(filter(None, [site, os.environ.get("PYTHONPATH")])),
+        }
+    out = snakemake(wd, "-n", "--configfile", f"config/{name}", timeout=900, env=env)
     assert dict(Plan.from_file(REPO / "config" / name).jobs()) == planned_jobs_of(out.stdout + out.stderr)
 
 

@@ -9,7 +9,7 @@ from snakemake.utils import validate
 LIBRARY = os.path.join(workflow.basedir, "workflow")
 sys.path.insert(0, LIBRARY)
 from vbishm.pipeline import closing, digests, guards
-from vbishm.study.checks import config_file, messages
+from vbishm.study.checks import config_file, messages, plugins
 from vbishm.outputs import figures as figures_table
 from vbishm.study import layout
 from vbishm.study.identity import detection_settings, expected_settings
@@ -117,6 +117,15 @@ def store_input(wildcards):
     return PLAN.store_inputs(**dict(wildcards.items()))
 
 
+def plugin_store_input(folder):
+    """A plug-in family's per-passage files of a state, for its own gather job."""
+
+    def inputs(wildcards):
+        return PLAN.store_inputs(**dict(wildcards.items()), plugin=folder)
+
+    return inputs
+
+
 def detect_input(wildcards):
     """A cell's baseline and test stores of both families (grouped by state in the job)."""
     return PLAN.detection_inputs(getattr(wildcards, "cell", NOMINAL))
@@ -125,6 +134,13 @@ def detect_input(wildcards):
 def monitor_input(wildcards):
     """The healthy baseline's stores and the monitored records' feature files, in order."""
     return PLAN.monitoring_inputs()
+
+
+def plugin_code(family):
+    """A plug-in's name, version, distribution and source digest (vbishm.plugins.run.identity):
+    a parameter of its jobs, so that an edit of its code reruns its stage and its detection.
+    """
+    return plugins.plugin_identity(config, family.name)
 
 
 def aggregate_settings(wildcards, input):

@@ -58,6 +58,39 @@ use rule detect as detect_in_sample with:
         code=CODE["detect"],
 
 
+# each plug-in family's detection: the built-in detection (Mahalanobis with the study's
+# compensation, vbishm.detection.dataset.build) on its features, in a job of its own, so that a
+# broken plug-in leaves the built-in families' results complete (run with -k to let them finish)
+for family in PLAN.plugin_families:
+
+    rule:
+        name:
+            f"detect_{family.name}"
+        input:
+            **PLAN.plugin_detection_inputs(family),
+        output:
+            detection=results(f"plugins/{family.name}/detection.nc"),
+            summary=results(f"plugins/{family.name}/summary.csv"),
+        log:
+            results(f"logs/detect_{family.name}.log"),
+        conda:
+            "../envs/vbishm.yaml"
+        threads: 1
+        resources:
+            mem_mb=2000,
+            runtime=30,
+        params:
+            states=[st.as_dict() for st in PLAN.states],
+            detection=detection_settings(PLAN),
+            upstream=upstream_params,
+            pad=PLAN.measured,
+            folder=family.folder,
+            plugin=plugin_code(family),
+            code=CODE["detect_plugin"],
+        script:
+            "../scripts/detect_plugin.py"
+
+
 rule detectability:
     input:
         expand(results("cells/{cell}/detection.nc"), cell=list(PLAN.cells)),

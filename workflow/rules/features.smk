@@ -1,6 +1,6 @@
-# Stage 2: one ARIMA fit per sensor of every passage file, one feature file per passage, and the
-# quasi-static deflection file per passage; jobs per passage or per bundle, as stage 1. Then
-# each state's stores: its passages of each family gathered into one file, which detection reads.
+# Stage 2: every feature family's file per passage (the ARIMA fits, the quasi-static deflection,
+# each plug-in's features; vbishm.features.families), jobs per passage or per bundle, as stage 1.
+# Then each state's stores: its passages of each family gathered into one file, which detection reads.
 
 
 for family in PLAN.families:
@@ -29,12 +29,18 @@ for family in PLAN.families:
                 runtime=bundle.runtime(5),
             params:
                 **({"physics": physics_params} if family.needs_physics else {}),
-                settings=canonical(config["features"].get(family.name, {})),
-                stage=family.stage,
-                code=CODE[family.stage],
+                # a plug-in's name, version and source digest: an edit reruns its stage
+                **(
+                    {"plugin": plugin_code(family), "name": family.name}
+                    if family.plugin
+                    else {}
+                ),
+                settings=canonical(family.settings(config)),
+                script=family.job_script,
+                code=CODE[family.job_script],
             # the path is read again when the job runs, after the loop: by its own params
             script:
-                "../scripts/{params.stage}.py"
+                "../scripts/{params.script}.py"
 
 
 # on a cluster a state's gather runs where Snakemake runs: a few ms a file, against the 5-10 s a
@@ -47,7 +53,11 @@ rule gather_state:
     input:
         unpack(store_input),
     output:
-        **{f.folder: results(per_state(f.folder)) for f in PLAN.families},
+        **{
+            f.folder: results(per_state(f.folder))
+            for f in PLAN.families
+            if not f.plugin
+        },
     log:
         state_log("stores"),
     benchmark:
@@ -62,6 +72,31 @@ rule gather_state:
         code=CODE["gather_state"],
     script:
         "../scripts/gather_state.py"
+
+
+# a plug-in's stores: a gather of its own, so that a broken plug-in stops nothing of the others
+for family in PLAN.plugin_families:
+
+    rule:
+        name:
+            f"gather_{family.folder}"
+        input:
+            unpack(plugin_store_input(family.folder)),
+        output:
+            **{family.folder: results(per_state(family.folder))},
+        log:
+            state_log(f"stores_{family.folder}"),
+        localrule: True
+        conda:
+            "../envs/vbishm.yaml"
+        threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=10,
+        params:
+            code=CODE["gather_state"],
+        script:
+            "../scripts/gather_state.py"
 
 
 rule features:

@@ -282,6 +282,30 @@ properties:
           speed_error: {type: number, minimum: 0, exclusiveMaximum: 0.5, default: 0.0}
           conditioning: {type: string, enum: [auto, none, influence_line], default: auto}
           axle_load_error: {type: number, minimum: 0, exclusiveMaximum: 0.5, default: 0.05}
+      plugins:
+        type: object
+        description: >-
+          feature families of a user's own (docs/extending.md), by the name their results carry;
+          the config names code to import, so it is as trusted as a Snakefile
+        default: {}
+        propertyNames: {pattern: "^[a-z][a-z0-9_]{0,30}$"}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [family]
+          properties:
+            family:
+              type: string
+              description: an installed vbishm.families entry point, or module:function
+              pattern: "^[A-Za-z_][A-Za-z0-9_.]*(:[A-Za-z_][A-Za-z0-9_]*)?$"
+            params: {type: object, default: {}, description: the family's keyword arguments}
+            enabled: {type: boolean, default: true}
+      allow_any_module:
+        type: boolean
+        default: false
+        description: >-
+          import a plug-in's module:function from anywhere on the path, not only from an
+          installed package or the study's folder
       order_selection:
         type: object
         additionalProperties: false

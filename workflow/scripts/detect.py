@@ -7,6 +7,7 @@ with job_log(snakemake) as log:
     from vbishm.detection.arima.compensation import Compensation
     from vbishm.detection.dataset import summary
     from vbishm.detection.dataset.build import IN_SAMPLE_NOTE, build_dataset
+    from vbishm.detection.dataset.load import load_families
     from vbishm.detection.deflection import zones as zn
     from vbishm.detection.deflection.subspace import HealthyDirections, without_healthy_directions
     from vbishm.detection.mahalanobis import DetectionSettings
@@ -18,7 +19,7 @@ with job_log(snakemake) as log:
     states = [State.from_dict(s) for s in snakemake.params.states]
     files = snakemake.input
     with regenerate_if_corrupt(log):
-        mats, deflection = inputs.load_families(files, "test", states, pad=bool(snakemake.params.pad))
+        mats, deflection = load_families(files, "test", states, pad=bool(snakemake.params.pad))
     if deflection is not None:
         # the healthy scatter's own leading directions as nuisance (detection.deflection_nuisance)
         nuisance = HealthyDirections.from_config(det["deflection_nuisance"])

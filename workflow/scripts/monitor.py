@@ -5,9 +5,9 @@ from vbishm.pipeline.job import job_log, job_metadata, regenerate_if_corrupt
 with job_log(snakemake) as log:
     import math
 
-    from vbishm.detection import inputs
     from vbishm.detection.arima.compensation import Compensation, for_matrices
     from vbishm.detection.dataset import monitoring
+    from vbishm.detection.dataset.load import load_families
     from vbishm.detection.deflection.subspace import HealthyDirections, without_healthy_directions
     from vbishm.detection.mahalanobis import DetectionSettings
     from vbishm.files.store import flatten, write_dataset
@@ -19,7 +19,7 @@ with job_log(snakemake) as log:
     rule = monitoring.AlarmRule(section["window"], section["exceedances"])
     unknown = [State("unknown", math.nan)]  # one "state": the records in order
     with regenerate_if_corrupt(log):
-        mats, dm = inputs.load_families(files, "unknown", unknown, pad=True, sequence=True)
+        mats, dm = load_families(files, "unknown", unknown, pad=True, sequence=True)
     if dm is not None:
         nuisance = HealthyDirections.from_config(snakemake.params.detection["deflection_nuisance"])
         dm = without_healthy_directions(dm, nuisance)

@@ -16,6 +16,7 @@ FLOORS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("detection's shared types and statistics", ("detection",)),
     ("each family's detection, siblings", ("detection.arima", "detection.deflection")),
     ("the detection dataset over every family", ("detection.dataset",)),
+    ("methods of a user's own: the plug-in contracts", ("plugins",)),
     ("outputs", ("outputs",)),
     ("the study, before any job", ("study", "measured.study", "measured.export")),
     ("the pipeline, while Snakemake runs", ("pipeline",)),

@@ -17,6 +17,8 @@ spawn key                  stream                               used by
                            synthetic healthy draws
 ``(5, crc32(label))``      a state's zone tests and bootstrap   :func:`deflection_zones`
 ``(6, sensor)``            the latent compensation's threshold  :func:`latent`
+``(7, role, index, k)``    a plug-in family's draws for one     :func:`plugin`
+                           passage (``Records.rng(k)``)
 =========================  ===================================  ============================
 
 Every state crossed with the same test index sees the same road, speed, mass and noise
@@ -54,7 +56,7 @@ PURPOSES = {
     "company_measurement": 9,
 }
 """A passage's streams by purpose: the last entry of its spawn key (append new ones only)."""
-ROAD, WEATHER, DEFLECTION_NULL, DEFLECTION_ZONES, LATENT = 2, 3, 4, 5, 6
+ROAD, WEATHER, DEFLECTION_NULL, DEFLECTION_ZONES, LATENT, PLUGIN = 2, 3, 4, 5, 6, 7
 """The study-wide streams' first spawn-key entries."""
 
 
@@ -94,6 +96,14 @@ def deflection_zones(study_seed: int, label: str) -> np.random.SeedSequence:
 def latent(study_seed: int, sensor: int) -> np.random.SeedSequence:
     """The latent weather compensation's threshold draws for one sensor."""
     return _sequence(study_seed, LATENT, sensor)
+
+
+def plugin(study_seed: int, role: str, index: int, key: int = 0) -> np.random.SeedSequence:
+    """A plug-in family's stream for one passage (its ``key``-th), the only randomness the
+    family contract allows (:meth:`vbishm.plugins.contract.Records.rng`)."""
+    if role not in ROLES:
+        raise ParameterError("role", role, f"one of {sorted(ROLES)}")
+    return _sequence(study_seed, PLUGIN, ROLES[role], int(index), int(key))
 
 
 def coverage_study(entropy: int, index: int) -> np.random.SeedSequence:

@@ -107,9 +107,9 @@ def read_checked(groups: Sequence[tuple[str, Sequence[str]]]) -> list[list[dict[
     return out
 
 
-def _add_passage_fields(entries: Sequence[dict[str, Any]]) -> None:
-    """What detection reads of ARIMA entries' attributes, added to each; every entry must have
-    the first one's sensors and terms."""
+def _add_passage_fields(entries: Sequence[dict[str, Any]], names: str = "term") -> None:
+    """What detection reads of vector features' attributes, added to each; every entry must have
+    the first one's sensors and feature ``names``."""
     first = entries[0]
     x = first["sensor_x"]
     for f in entries:
@@ -118,8 +118,10 @@ def _add_passage_fields(entries: Sequence[dict[str, Any]]) -> None:
                 f"{f['path']}: sensors {list(f['sensor_x'])} differ from {list(first['sensor_x'])} in "
                 f"{first['path']}; every passage of a study must be recorded at the same sensors"
             )
-        if f["term"] != first["term"]:
-            raise ValueError(f"{f['path']}: terms {f['term']} differ from {first['term']} in {first['path']}")
+        if f[names] != first[names]:
+            raise ValueError(
+                f"{f['path']}: {names}s {f[names]} differ from {first[names]} in {first['path']}"
+            )
         f["temperature"] = measured_temperature(f["attrs"])
         f["vehicle_class"] = str(f["attrs"].get("passage_vehicle_class", ""))
         f["vehicles"] = int(f["attrs"].get("passage_vehicles", 0))
@@ -239,14 +241,20 @@ def _padded(groups: Sequence[Sequence[Mapping[str, Any]]], key: str, fill) -> np
     return out
 
 
+FIELDS = {"features": ("coefficient", "converged", "term"), "plugin": ("value", "valid", "feature")}
+"""Vector features' (values, valid flags, names) in the ARIMA family's files and a plug-in's."""
+
+
 def load_matrices(
     baseline_files: Sequence[str],
     test_files: Sequence[str],
     states: Sequence[State],
     pad: bool = False,
     sequence: bool = False,
+    family: str = "features",
 ) -> ParameterMatrices:
-    """Read a study's feature files and group the test files by the state their attributes name.
+    """Read a study's feature files (the ARIMA family's, or ``family``, a plug-in's folder) and
+    group the test files by the state their attributes name.
 
     ``pad``: states may have different numbers of test passages; observation k is
     each state's k-th passage, and a shorter state's missing ones are not-converged.
@@ -257,8 +265,9 @@ def load_matrices(
         If a file's sensors or terms differ from the first file's (naming both),
         or a file belongs to no state of the study.
     """
-    base, tests = read_checked([("features", baseline_files), ("features", test_files)])
-    _add_passage_fields([*base, *tests])
+    values, ok, names = FIELDS["plugin" if family.startswith("plugin_") else family]
+    base, tests = read_checked([(family, baseline_files), (family, test_files)])
+    _add_passage_fields([*base, *tests], names)
     base = sorted(base, key=_passage)
     groups = group_by_state(tests, states, pad, sequence)
     test = [groups[st.label] for st in states]
@@ -271,12 +280,12 @@ def load_matrices(
     weather = bool(np.isfinite(base_t).any())
     return ParameterMatrices(
         states=tuple(states),
-        test=_padded(test, "coefficient", np.nan),
-        test_ok=_padded(test, "converged", 0).astype(bool),
-        baseline=stack(base, "coefficient"),
-        baseline_ok=stack(base, "converged").astype(bool),
+        test=_padded(test, values, np.nan),
+        test_ok=_padded(test, ok, 0).astype(bool),
+        baseline=stack(base, values),
+        baseline_ok=stack(base, ok).astype(bool),
         sensor_x=np.asarray(base[0]["sensor_x"], dtype=float),
-        terms=list(base[0]["term"]),
+        terms=list(base[0][names]),
         test_passages=[_passage(f) for f in longest],
         baseline_passages=[_passage(f) for f in base],
         seed=int(base[0]["attrs"].get("observations.seed", 0)),
@@ -365,32 +374,3 @@ def load_deflection(
         / float(np.mean([float(f["attrs"]["measured_speed"]) for f in base])),
         conditioning=str(a.get("conditioning", "none")),
     )
-
-
-def load_families(files: Any, test: str, states: Sequence[State], pad: bool = False, sequence: bool = False):
-    """Both feature families of a job's inputs: ``(ParameterMatrices, DeflectionMatrices or None)``.
-
-    ``files`` has ``baseline`` and ``<test>`` feature files, and, where the deflection
-    family runs, ``deflection_baseline`` and ``deflection_<test>`` (Snakemake's named input).
-    """
-    loads = [lambda: load_matrices(list(files.baseline), list(getattr(files, test)), states, pad, sequence)]
-    if hasattr(files, "deflection_baseline"):
-        loads.append(
-            lambda: load_deflection(
-                list(files.deflection_baseline),
-                list(getattr(files, f"deflection_{test}")),
-                states,
-                pad,
-                sequence,
-            )
-        )
-    # both families are read before a bad input is reported, so that one rerun heals all of them
-    loaded, bad = [], []
-    for load in loads:
-        try:
-            loaded.append(load())
-        except CorruptFileError as exc:
-            bad.append(exc)
-    if bad:
-        raise CorruptFileError.of({p: why for exc in bad for p, why in exc.found.items()})
-    return loaded[0], (loaded[1] if len(loaded) > 1 else None)

@@ -17,6 +17,7 @@ from typing import Any
 
 from vbishm.files.deflection_file import read_deflection
 from vbishm.files.feature_file import read_features
+from vbishm.files.plugin_file import read_plugin_features
 
 
 @dataclass(frozen=True)
@@ -45,10 +46,28 @@ class FeatureFamily:
     needs_physics: bool = False
     """Whether its job takes the cell's physics as a parameter (the deflection family's
     template needs the vehicle's axles and the span)."""
+    script: str = ""
+    """Its job script's name, when not its stage's (every plug-in's stage runs
+    ``plugin_features``)."""
+    plugin: bool = False
+    """A user's family (``features.plugins.<name>``, :mod:`vbishm.plugins`): detected by its own
+    job, so that a broken plug-in leaves the built-in families' detection complete."""
 
     def enabled(self, cfg: Mapping[str, Any]) -> bool:
         """Whether a (schema-checked) study config computes this family."""
+        if self.plugin:
+            return bool(self.settings(cfg).get("enabled", True))
         return not self.switchable or bool(cfg["features"].get(self.name, {}).get("enabled", False))
+
+    def settings(self, cfg: Mapping[str, Any]) -> dict[str, Any]:
+        """Its config section: ``features.<name>``, or a plug-in's ``features.plugins.<name>``."""
+        section = cfg["features"].get("plugins", {}) if self.plugin else cfg["features"]
+        return dict(section.get(self.name, {}))
+
+    @property
+    def job_script(self) -> str:
+        """The job script its stage runs (``workflow/scripts/<job_script>.py``)."""
+        return self.script or self.stage
 
     def cpu_s(self, n_sensors: int) -> float:
         """One passage's CPU time of this family's stage with ``n_sensors`` sensors, s."""
@@ -81,11 +100,34 @@ FAMILIES: tuple[FeatureFamily, ...] = (ARIMA, DEFLECTION)
 """Every family, in the order the rules, stores and summaries list them."""
 
 
+PLUGIN_CPU_S = 0.05
+"""A plug-in's assumed CPU time per passage, s (the modal example's is a few ms)."""
+
+
+def plugin_family(name: str) -> FeatureFamily:
+    """The row of the plug-in family ``features.plugins.<name>``."""
+    return FeatureFamily(
+        name=name,
+        folder=f"plugin_{name}",
+        stage=f"plugin_{name}",
+        input_prefix=f"plugin_{name}_",
+        read=read_plugin_features,
+        cpu_s_per_passage=PLUGIN_CPU_S,
+        file_bytes=20_000,
+        switchable=False,
+        script="plugin_features",
+        plugin=True,
+    )
+
+
 def enabled(cfg: Mapping[str, Any]) -> tuple[FeatureFamily, ...]:
-    """The families a study config computes."""
-    return tuple(f for f in FAMILIES if f.enabled(cfg))
+    """The families a study config computes: the built-in ones, then its plug-ins."""
+    plugins = tuple(plugin_family(name) for name in cfg["features"].get("plugins") or {})
+    return tuple(f for f in (*FAMILIES, *plugins) if f.enabled(cfg))
 
 
 def by_folder(folder: str) -> FeatureFamily:
-    """The family whose files lie in ``results/<study>/<folder>/``."""
+    """The family whose files lie in ``results/<study>/<folder>/`` (a plug-in's: ``plugin_<name>``)."""
+    if folder.startswith("plugin_"):
+        return plugin_family(folder.removeprefix("plugin_"))
     return next(f for f in FAMILIES if f.folder == folder)

@@ -21,6 +21,7 @@ import numpy as np
 
 from vbishm.files.deflection_file import check_deflection, deflection_from
 from vbishm.files.feature_file import check_features, features_from
+from vbishm.files.plugin_file import check_plugin, plugin_from
 from vbishm.files.store import OWN_ATTRS, CorruptFileError, checked, set_attrs, variable, writing
 from vbishm.states import severity_label
 
@@ -57,7 +58,21 @@ FAMILIES = {
         deflection_from,
     ),
 }
-"""The two families by the folder their files lie in (``features/``, ``deflection/``)."""
+"""The two built-in families by the folder their files lie in (``features/``, ``deflection/``)."""
+PLUGIN = Family(
+    (("sensor_x", "sensor"), ("feature", "feature")),
+    (("value", "f8", ("sensor", "feature")), ("valid", "i1", ("sensor",))),
+    check_plugin,
+    plugin_from,
+)
+"""Every plug-in family's store (folders ``plugin_<name>/``, :mod:`vbishm.files.plugin_file`)."""
+TEXT_COORDINATES = ("term", "feature")
+"""Shared variables that hold names, not numbers."""
+
+
+def schema(family: str) -> Family:
+    """The store schema of a family by its folder name (a plug-in's: ``plugin_<name>``)."""
+    return PLUGIN if family.startswith("plugin_") else FAMILIES[family]
 
 
 def _json(value: Any) -> Any:
@@ -110,7 +125,7 @@ def write_store(
     ValueError
         No entries, or entries whose shared arrays (sensors, terms, positions) differ.
     """
-    fam = FAMILIES[family]
+    fam = schema(family)
     if not entries:
         raise ValueError(f"{path}: a store needs at least one passage")
     entries = sorted(entries, key=lambda e: int(e["attrs"]["seed"]))
@@ -123,7 +138,7 @@ def write_store(
                 if list(np.asarray(e[name]).ravel()) != list(np.asarray(values).ravel()):
                     raise ValueError(f"{e['path']}: {name} differs from {entries[0]['path']}'s")
             ds.createDimension(dim, len(values))
-            if name == "term":
+            if name in TEXT_COORDINATES:
                 _strings(ds, name, dim, values)
             else:
                 variable(ds, name, "f8", (dim,), np.asarray(values, float), "m")
@@ -167,12 +182,13 @@ def entries_from(ds, path: str | os.PathLike) -> list[dict[str, Any]]:
     """Every passage of an open, checked store, as its per-passage reader would give it: arrays,
     ``attrs``, and ``path`` (the store) and ``source`` (the passage's feature file)."""
     attrs = {k: ds.getncattr(k) for k in ds.ncattrs()}
-    family = FAMILIES[str(attrs["family"])]
+    family = schema(str(attrs["family"]))
     if why := store_identity_mismatch(path, attrs):
         raise CorruptFileError(path, why)
     shared = {name: ds[name][:].copy() for name, _ in family.shared}
-    if "term" in shared:
-        shared["term"] = [str(t) for t in shared["term"]]
+    for name in TEXT_COORDINATES:
+        if name in shared:
+            shared[name] = [str(t) for t in shared[name]]
     stacked = {name: ds[name][:].copy() for name, _, _ in family.stacked}
     common = json.loads(str(attrs["common_attrs"]))
     family.check(path, {**shared, **stacked}, common)
@@ -212,7 +228,7 @@ def read_entries(path: str | os.PathLike, family: str) -> list[dict[str, Any]]:
     ------
     CorruptFileError
     """
-    fam = FAMILIES[family]
+    fam = schema(family)
     with checked(path) as ds:
         if is_store(ds):
             return entries_from(ds, path)

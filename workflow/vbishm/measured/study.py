@@ -109,6 +109,9 @@ def validate(cfg: Mapping[str, Any]):
     compensation.check(len(p.of(HEALTHY, "0", "baseline")), len(spec.terms), temperatures=measured)
     deflection = DeflectionSpec.from_config(cfg["features"]["deflection"])
     _check_sensors(cfg, s, p, deflection)
+    from vbishm.study.checks.plugins import check_plugins
+
+    check_plugins(cfg, ("acceleration", "displacement") if s.has_displacement else ("acceleration",))
     span = passage_setup(cfg).bridge.span
     for st in states:
         if st.centres and any(not 0 < c < span for c in st.centres):

@@ -59,6 +59,9 @@ def headline(results: str, argv: list[str] | None = None) -> str:
         lines += [_headline_row(r) for r in rows]
     except (KeyError, ValueError):  # a summary written by an older version
         lines.append("  (summary.csv has no per-method columns: rerun the detection)")
+    for plugin in sorted(Path(results).glob("plugins/*/summary.csv")):  # each plug-in family's own
+        lines.append(f"  plug-in {plugin.parent.name} ({plugin.relative_to(results)}), rate/AUC per state:")
+        lines.append("    " + "   ".join(_plugin_cell(r) for r in _checked_rows(plugin, lines) or []))
     monitoring = Path(results) / "monitoring.csv"
     if monitoring.exists():  # a measured study's unknown records
         lines.append("  monitoring (monitoring.csv, figures/monitoring.png):")
@@ -81,6 +84,10 @@ def _checked_rows(path: Path, lines: list[str]) -> list[dict[str, str]] | None:
         moved = quarantine(path)
         lines.append(f"  {path.name} is corrupt ({exc.reason}): moved to {moved.name}; run again to make it")
         return None
+
+
+def _plugin_cell(r: Mapping[str, str]) -> str:
+    return f"{r['case']} {float(r['severity']):.0%} {float(r['detection_rate']):.2f} / {float(r['auc']):.2f}"
 
 
 def _headline_row(r: Mapping[str, str]) -> str:

@@ -24,7 +24,7 @@ from collections.abc import Callable, Iterator
 from functools import partial
 from pathlib import Path
 
-from vbishm.features.families import FAMILIES
+from vbishm.features.families import FAMILIES, by_folder
 from vbishm.files.passage_file import read_passage
 from vbishm.files.state_store import read_store
 from vbishm.files.store import CorruptFileError, checked, open_dataset, quarantine
@@ -98,7 +98,9 @@ def checker(path: Path, seed: int | None = None) -> Callable[[Path], object] | N
     parts = path.parts
     if path.suffix == ".nc":
         kinds = {"passages": _passage, **{f.folder: f.read for f in FAMILIES}}
-        per_passage = next((kinds[p] for p in parts if p in kinds), None)
+        per_passage = next((kinds[p] for p in parts if p in kinds), None) or next(
+            (by_folder(p).read for p in parts if p.startswith("plugin_")), None
+        )
         if per_passage is None:
             return _every_variable
         if per_passage is not _passage and not path.stem.isdigit():

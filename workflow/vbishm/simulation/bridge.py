@@ -103,6 +103,13 @@ def element_rigidities(bridge: Bridge, damage: Sequence[DamageZone] = ()) -> np.
     An element is damaged when its centre lies inside a zone (ends included).
     Overlapping zones multiply their remaining fractions.
 
+    Parameters
+    ----------
+    bridge : Bridge
+        The girder: span (m), EI (N m^2), mass per length (kg/m), elements.
+    damage : sequence of DamageZone
+        Zones of lost stiffness: centre (m), length (m), severity (fraction of EI lost).
+
     Raises
     ------
     ParameterError
@@ -133,13 +140,28 @@ def element_rigidities(bridge: Bridge, damage: Sequence[DamageZone] = ()) -> np.
 
 
 def damaged_length(bridge: Bridge, damage: Sequence[DamageZone]) -> float:
-    """Girder length that actually loses stiffness (whole elements), m."""
+    """Girder length that actually loses stiffness (whole elements), m.
+
+    Parameters
+    ----------
+    bridge : Bridge
+        The girder (its element length, m, sets the rounding).
+    damage : sequence of DamageZone
+        Zones of lost stiffness: centre (m), length (m), severity (fraction).
+    """
     ei = element_rigidities(bridge, damage)
     return float((ei < bridge.flexural_rigidity).sum() * bridge.element_length)
 
 
 def assemble(bridge: Bridge, damage: Sequence[DamageZone] = ()) -> tuple[np.ndarray, np.ndarray]:
     """Global stiffness and consistent mass matrices with the supports removed.
+
+    Parameters
+    ----------
+    bridge : Bridge
+        The girder: span (m), EI (N m^2), mass per length (kg/m), elements.
+    damage : sequence of DamageZone
+        Zones of lost stiffness (:func:`element_rigidities`).
 
     Returns
     -------
@@ -279,6 +301,18 @@ def modal_analysis(bridge: Bridge, damage: Sequence[DamageZone] = ()) -> Modes:
     the epsilon times the mesh's highest eigenvalue: 2.5e-10 to 3e-9 in the first
     frequency of the Teesta Bridge's 50 elements, by a different amount on each CPU,
     as BLAS picks its kernels by CPU (tests/test_bridge.py).
+
+    Parameters
+    ----------
+    bridge : Bridge
+        The girder: span (m), EI (N m^2), mass per length (kg/m), damping ratio, modes kept.
+    damage : sequence of DamageZone
+        Zones of lost stiffness (:func:`element_rigidities`).
+
+    Returns
+    -------
+    Modes
+        Natural frequencies (Hz), mass-normalised shapes (kg^-1/2) and their slopes.
     """
     k, m = assemble(bridge, damage)
     chol = np.linalg.cholesky(k)

@@ -44,7 +44,9 @@ from typing import Any
 
 import numpy as np
 
+from vbishm import streams
 from vbishm.errors import ParameterError, require_nonnegative, require_positive
+from vbishm.records import PassageWeather
 
 PHYSICAL_RANGE_C = (-60.0, 60.0)
 """°C: a deck temperature outside it is no weather a road bridge sees (the extremes of
@@ -284,3 +286,49 @@ class Environment:
         grid = HISTORY_STEP_DAYS * np.arange(weather.size)
         noise = np.interp(t, grid, weather)
         return self.temperature.cycles(self.campaign.start_day_of_year + t) + noise
+
+
+def study_weather(environment: Environment, study_seed: int) -> np.ndarray:
+    """The study's weather noise on its hourly grid (:meth:`Environment.weather`).
+
+    Parameters
+    ----------
+    environment : Environment
+        The campaign, the temperature model (°C) and EI(T).
+    study_seed : int
+        The study seed (:func:`vbishm.streams.weather`).
+    """
+    rng = np.random.default_rng(streams.weather(study_seed))
+    return environment.weather(rng)
+
+
+def passage_weather(environment: Environment, study_seed: int, role: str, index: int) -> PassageWeather:
+    """When passage (role, index) happens, the deck's temperature then and what its sensor reads.
+
+    Parameters
+    ----------
+    environment : Environment
+        The campaign, the temperature model (°C) and EI(T).
+    study_seed : int
+        The study seed.
+    role : str
+        ``baseline`` or ``test``.
+    index : int
+        The passage index within its role.
+
+    Returns
+    -------
+    PassageWeather
+        Its time (ISO text, days), true and measured deck temperature (°C), EI factor.
+    """
+    rng = np.random.default_rng(streams.passage(study_seed, role, index, "time"))
+    t = environment.passage_time(rng, role, index)
+    true = float(environment.temperature_at(t, study_weather(environment, study_seed)))
+    error = np.random.default_rng(streams.passage(study_seed, role, index, "temperature")).standard_normal()
+    return PassageWeather(
+        time=environment.campaign.timestamp(t),
+        days=t,
+        temperature=true,
+        temperature_measured=true + environment.temperature.sensor_noise * float(error),
+        stiffness_factor=float(environment.stiffness.factor(true)),
+    )

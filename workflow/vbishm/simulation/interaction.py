@@ -134,6 +134,22 @@ def integrate_event(
     """Integrate an event: one or more vehicles on the bridge, coupled through it.
 
     Time 0 is when the first crossing's front contact reaches its lane's entrance.
+
+    Parameters
+    ----------
+    modes : Modes
+        The bridge's modes (frequencies Hz, mass-normalised shapes), span m.
+    crossings : tuple of Crossing
+        Each vehicle's system, road (m), speed (m/s), entry step and direction.
+    time_step : float
+        The Newmark-beta step, s.
+    n_steps : int
+        Steps integrated.
+
+    Returns
+    -------
+    Response
+        Modal coordinates and vehicle DOFs at every step, and the contact forces (N).
     """
     vehicle = combined(tuple(c.vehicle for c in crossings))
     nm, nv = modes.frequencies.size, vehicle.n_dof

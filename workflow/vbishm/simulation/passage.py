@@ -21,13 +21,13 @@ import numpy as np
 
 from vbishm import streams
 from vbishm.errors import ParameterError, require_nonnegative, require_positive
-from vbishm.records import Passage, PassageCompanion, PassageVehicle, PassageWeather
+from vbishm.records import Passage, PassageVehicle
 from vbishm.simulation.bridge import Bridge, DamageZone, modal_analysis
-from vbishm.simulation.environment import Environment
+from vbishm.simulation.environment import Environment, passage_weather
 from vbishm.simulation.interaction import Crossing, integrate_event
 from vbishm.simulation.roughness import RoadProfile, Roughness, road_profile
 from vbishm.simulation.sampling import add_noise, decimate, decimation_factor, filter_half_length
-from vbishm.simulation.traffic import Companion, Draw, Traffic
+from vbishm.simulation.traffic import Companion, Traffic, as_recorded, recorded_companion
 from vbishm.simulation.vehicle import HalfCar, VehicleModel
 
 ROAD_GRID = 0.01
@@ -193,8 +193,17 @@ class PassageSetup:
 
 
 def study_road(setup: PassageSetup, study_seed: int, lane: int = 0) -> RoadProfile:
-    """The single road of a study with ``roughness.per_passage: false``; ``lane`` 1 is the
-    other lane's (``traffic.flow.opposing``)."""
+    """The single road of a study with ``roughness.per_passage: false``.
+
+    Parameters
+    ----------
+    setup : PassageSetup
+        The study's passage set-up (its roughness and road length, m).
+    study_seed : int
+        The study seed (``observations.seed``): the road's stream is :func:`vbishm.streams.road`.
+    lane : int
+        0 the passages' lane, 1 the other lane's (``traffic.flow.opposing``).
+    """
     rng = np.random.default_rng(streams.road(study_seed, lane))
     return road_profile(setup.roughness, setup.road_length(), rng)
 
@@ -207,7 +216,27 @@ def simulate(
     role: str = "test",
     index: int = 0,
 ) -> Passage:
-    """Simulate the passage of (role, index) over the bridge in the given damage state."""
+    """Simulate the passage of (role, index) over the bridge in the given damage state.
+
+    Parameters
+    ----------
+    setup : PassageSetup
+        Bridge, vehicle (or fleet), roughness, operation (speeds m/s, mass factors), simulation
+        (time step s, sampling rate Hz, noise ratios), sensors (m) and weather.
+    damage : sequence of DamageZone
+        Zones of lost stiffness: centre (m), length (m), severity (fraction of EI).
+    study_seed : int
+        The study seed; every draw of the passage comes from :func:`vbishm.streams.passage`.
+    role : str
+        ``baseline`` or ``test``.
+    index : int
+        The passage index within its role.
+
+    Returns
+    -------
+    Passage
+        Its records: time (s), accelerations (m s^-2) and displacements (m) per sensor.
+    """
     vehicle, speed, mass_factor, crossing, companions = _vehicle(setup, study_seed, role, index)
     if setup.roughness.per_passage:
         rng_road = np.random.default_rng(streams.passage(study_seed, role, index, "roughness"))
@@ -256,38 +285,6 @@ def _vehicle(
     return vehicle, speed, mass_factor, None, None
 
 
-def as_recorded(draw: Draw) -> PassageVehicle:
-    """What a passage file records of a fleet's vehicle."""
-    system = draw.model.system()
-    return PassageVehicle(
-        draw.vehicle_class,
-        float(np.sum(system.static_loads)),
-        tuple(float(s) for s in -np.diff(system.offsets)),
-        tuple(float(w) for w in system.static_loads),
-    )
-
-
-def study_weather(environment: Environment, study_seed: int) -> np.ndarray:
-    """The study's weather noise on its hourly grid (:meth:`Environment.weather`)."""
-    rng = np.random.default_rng(streams.weather(study_seed))
-    return environment.weather(rng)
-
-
-def passage_weather(environment: Environment, study_seed: int, role: str, index: int) -> PassageWeather:
-    """When passage (role, index) happens, the deck's temperature then and what its sensor reads."""
-    rng = np.random.default_rng(streams.passage(study_seed, role, index, "time"))
-    t = environment.passage_time(rng, role, index)
-    true = float(environment.temperature_at(t, study_weather(environment, study_seed)))
-    error = np.random.default_rng(streams.passage(study_seed, role, index, "temperature")).standard_normal()
-    return PassageWeather(
-        time=environment.campaign.timestamp(t),
-        days=t,
-        temperature=true,
-        temperature_measured=true + environment.temperature.sensor_noise * float(error),
-        stiffness_factor=float(environment.stiffness.factor(true)),
-    )
-
-
 def _crossings(
     setup: PassageSetup, lead: Crossing, companions: tuple[Companion, ...], other_road: RoadProfile | None
 ) -> tuple[tuple[Crossing, ...], float]:
@@ -316,8 +313,23 @@ def simulate_on_road(
     companions: tuple[Companion, ...] | None = None,
     other_road: RoadProfile | None = None,
 ) -> Passage:
-    """Simulate one passage with an explicit road, speed and noise stream (``companions``
-    share the bridge, an opposing one on ``other_road``)."""
+    """Simulate one passage with an explicit road (m), speed (m/s) and noise stream.
+
+    Parameters
+    ----------
+    setup, damage
+        As :func:`simulate`.
+    road, other_road : RoadProfile
+        This lane's road and the other lane's (elevation m, x m from the bridge entrance).
+    speed : float
+        The vehicle's speed, m/s.
+    noise_rng : numpy.random.Generator, optional
+        The sensor noise's stream (None: noise-free records).
+    vehicle, mass_factor : VehicleModel, float
+        Another vehicle than the set-up's; a factor on the set-up vehicle's masses.
+    companions : tuple of Companion, optional
+        Other vehicles sharing the bridge (an opposing one on ``other_road``).
+    """
     sim = setup.simulation
     vsys = (vehicle or setup.vehicle).system()
     modes = modal_analysis(setup.bridge, damage)
@@ -331,6 +343,31 @@ def simulate_on_road(
     last = start + (count - 1) * factor
     response = integrate_event(modes, crossings, dt, last + half + 1)
 
+    acceleration, displacement = _sensor_records(setup, modes, response, start, count, noise_rng)
+
+    x_start = response.contact_position[0, : vsys.offsets.size].min()
+    x_end = response.contact_position[last, 0]
+    n_road = int(np.floor((x_end - x_start) / ROAD_GRID)) + 2
+    return Passage(
+        time=np.arange(count) / sim.sampling_rate,
+        sensor_x=np.asarray(setup.sensors, dtype=float),
+        acceleration=acceleration,
+        displacement=displacement,
+        x_road=x_start + ROAD_GRID * np.arange(n_road),
+        roughness=road.on_grid(x_start, ROAD_GRID, n_road),
+        natural_frequency=modes.frequencies.copy(),
+        speed=float(speed),
+        mass_factor=float(mass_factor),
+        companions=None if companions is None else tuple(map(recorded_companion, companions)),
+    )
+
+
+def _sensor_records(setup: PassageSetup, modes, response, start: int, count: int, noise_rng):
+    """The sensors' accelerations (m s^-2) and displacements (m), decimated to the sampling rate
+    from the integration's modal response, with their noise."""
+    sim = setup.simulation
+    factor = sim.decimation
+    half = filter_half_length(factor)
     # the bridge is at rest until the front contact arrives, so zeros are its true past
     lead = max(0, half - start)
     modal = np.concatenate([response.modal_displacement, response.modal_acceleration], axis=1)
@@ -346,23 +383,4 @@ def simulate_on_road(
         # accelerometers first, then displacement sensors, from the passage's one noise stream
         acceleration = add_noise(acceleration, sim.noise_ratio, noise_rng)
         displacement = add_noise(displacement, sim.displacement_noise_ratio, noise_rng)
-
-    x_start = response.contact_position[0, : vsys.offsets.size].min()
-    x_end = response.contact_position[last, 0]
-    n_road = int(np.floor((x_end - x_start) / ROAD_GRID)) + 2
-    return Passage(
-        time=np.arange(count) / sim.sampling_rate,
-        sensor_x=np.asarray(setup.sensors, dtype=float),
-        acceleration=acceleration,
-        displacement=displacement,
-        x_road=x_start + ROAD_GRID * np.arange(n_road),
-        roughness=road.on_grid(x_start, ROAD_GRID, n_road),
-        natural_frequency=modes.frequencies.copy(),
-        speed=float(speed),
-        mass_factor=float(mass_factor),
-        companions=None if companions is None else tuple(map(_recorded_companion, companions)),
-    )
-
-
-def _recorded_companion(c: Companion) -> PassageCompanion:
-    return PassageCompanion(c.lane, as_recorded(c.draw), float(c.draw.speed), float(c.entry_time))
+    return acceleration, displacement

@@ -110,7 +110,13 @@ class Roughness:
         return 2.0 ** (2 * self.k - 1) * 1e-6
 
     def psd(self, n: np.ndarray) -> np.ndarray:
-        """One-sided displacement PSD Gd(n), m^3, at spatial frequencies n (cycles/m)."""
+        """One-sided displacement PSD Gd(n), m^3, at spatial frequencies n (cycles/m).
+
+        Parameters
+        ----------
+        n : array_like
+            Spatial frequencies, cycles/m.
+        """
         n = np.asarray(n, dtype=float)
         return self.reference_psd * (n / REFERENCE_FREQUENCY) ** -2.0
 
@@ -144,13 +150,31 @@ class RoadProfile:
         return float(self.frequencies[1] - self.frequencies[0]) if self.frequencies.size > 1 else 1.0
 
     def at(self, x: np.ndarray) -> np.ndarray:
-        """Elevation at arbitrary points by direct summation, m (slow; for checks)."""
+        """Elevation at arbitrary points by direct summation, m (slow; for checks).
+
+        Parameters
+        ----------
+        x : array_like
+            Positions along the road from the bridge entrance, m.
+        """
         x = np.asarray(x, dtype=float)
         arg = 2 * np.pi * np.multiply.outer(x, self.frequencies) + self.phases
         return np.cos(arg) @ self.amplitudes
 
     def on_grid(self, start: float, spacing: float, count: int, derivative: int = 0) -> np.ndarray:
-        """Elevation (m) or slope (m/m) at ``start + spacing * arange(count)``, exactly."""
+        """Elevation (m) or slope (m/m) at ``start + spacing * arange(count)``, exactly.
+
+        Parameters
+        ----------
+        start : float
+            The first point, m from the bridge entrance.
+        spacing : float
+            The grid's spacing, m.
+        count : int
+            Points.
+        derivative : int
+            0 the elevation (m), 1 the slope (m/m).
+        """
         if derivative not in (0, 1):
             raise ValueError("derivative must be 0 or 1")
         c = self._coefficients(np.array([start], dtype=float))
@@ -163,6 +187,15 @@ class RoadProfile:
 
         One grid spacing for every start (the contacts of one vehicle), so the chirp transform
         is shared and only the coefficients differ.
+
+        Parameters
+        ----------
+        starts : ndarray
+            Each grid's first point, m from the bridge entrance.
+        spacing : float
+            The grids' spacing, m.
+        count : int
+            Points per grid.
 
         Returns
         -------

@@ -30,6 +30,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from vbishm.errors import ParameterError, require_nonnegative, require_positive
+from vbishm.records import PassageCompanion, PassageVehicle
 from vbishm.simulation.trucks import unsprung_weight
 from vbishm.simulation.vehicle import VehicleModel
 
@@ -273,3 +274,18 @@ class Traffic:
                     draw = replace(draw, speed=lead.speed)
                 out.append(Companion(lane, draw, gaps[lane]))
         return tuple(out)
+
+
+def as_recorded(draw: Draw) -> PassageVehicle:
+    """What a passage file records of a fleet's vehicle."""
+    system = draw.model.system()
+    return PassageVehicle(
+        draw.vehicle_class,
+        float(np.sum(system.static_loads)),
+        tuple(float(s) for s in -np.diff(system.offsets)),
+        tuple(float(w) for w in system.static_loads),
+    )
+
+
+def recorded_companion(c: Companion) -> PassageCompanion:
+    return PassageCompanion(c.lane, as_recorded(c.draw), float(c.draw.speed), float(c.entry_time))

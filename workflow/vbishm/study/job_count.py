@@ -20,7 +20,10 @@ def jobs(plan: Plan) -> Counter[str]:
         jobs.update(_per_bundle(plan, stage))
     for family in plan.families:
         jobs.update(_per_bundle(plan, family.stage))
+    jobs.update({f"detect_{family.name}": 1 for family in plan.plugin_families})
     jobs["gather_state"] = len(plan.cells) * len(plan.store_groups())
+    for family in plan.plugin_families:
+        jobs[f"gather_{family.folder}"] = len(plan.cells) * len(plan.store_groups())
     # one job draws all of a detection (or detectability) file's figures
     jobs["plot_detection"] = 1
     if plan.grid:

@@ -117,6 +117,11 @@ class Plan(PlanOutputs):
         """The feature families the study computes (:data:`vbishm.features.families.FAMILIES`)."""
         return enabled(self.config)
 
+    @property
+    def plugin_families(self) -> tuple[FeatureFamily, ...]:
+        """The study's plug-in families, each detected by a job of its own."""
+        return tuple(f for f in self.families if f.plugin)
+
     def computes(self, family: str) -> bool:
         """Whether the study computes the family of this name."""
         return any(f.name == family for f in self.families)
@@ -271,10 +276,14 @@ class Plan(PlanOutputs):
         case, severity, role = group
         return self.path(pattern.format(cell=cell, case=case, severity=severity, role=role))
 
-    def store_inputs(self, cell: str, case: str, severity: str, role: str) -> dict[str, list[str]]:
-        """The per-passage files a state's stores gather, by each family's folder."""
+    def store_inputs(
+        self, cell: str, case: str, severity: str, role: str, plugin: str = ""
+    ) -> dict[str, list[str]]:
+        """The per-passage files a state's stores gather, by family folder: the built-in
+        families' (one job), or the plug-in's of folder ``plugin`` (a job of its own)."""
         keys = self._group_keys(case, severity, role)
-        return {f.folder: self.files(per_passage(f.folder), keys, cell) for f in self.families}
+        chosen = [f for f in self.families if (f.folder == plugin if plugin else not f.plugin)]
+        return {f.folder: self.files(per_passage(f.folder), keys, cell) for f in chosen}
 
     def stores(self, pattern: str) -> list[str]:
         """``pattern``'s store of every state of every cell."""
@@ -286,15 +295,27 @@ class Plan(PlanOutputs):
         baseline, *tests = self.store_groups()
         files = {}
         for f in self.families:
+            if f.plugin:
+                continue  # each plug-in is detected by a job of its own (plugin_detection_inputs)
             files[f"{f.input_prefix}baseline"] = [self.store(per_state(f.folder), cell, baseline)]
             files[f"{f.input_prefix}test"] = [self.store(per_state(f.folder), cell, g) for g in tests]
         return files
+
+    def plugin_detection_inputs(self, family: FeatureFamily) -> dict[str, list[str]]:
+        """A plug-in family's baseline and test stores (the nominal cell's)."""
+        baseline, *tests = self.store_groups()
+        return {
+            "baseline": [self.store(per_state(family.folder), NOMINAL, baseline)],
+            "test": [self.store(per_state(family.folder), NOMINAL, g) for g in tests],
+        }
 
     def monitoring_inputs(self) -> dict[str, list[str]]:
         """The healthy baseline's stores and the monitored records' feature files, in order."""
         unknown, baseline = self.monitored_keys(), (HEALTHY, "0", "baseline")
         files = {}
         for f in self.families:
+            if f.plugin:
+                continue  # the control chart is the built-in families'
             files[f"{f.input_prefix}baseline"] = [self.store(per_state(f.folder), NOMINAL, baseline)]
             files[f"{f.input_prefix}unknown"] = self.files(per_passage(f.folder), unknown, NOMINAL)
         return files

@@ -52,6 +52,12 @@ class PlanOutputs:
         return [self.path(f) for f in ("monitoring.nc", "monitoring.csv", "figures/monitoring.png")]
 
     @property
+    def plugin_outputs(self) -> list[str]:
+        """Each plug-in family's detection file and summary (``plugins/<name>/``)."""
+        names = ("detection.nc", "summary.csv")
+        return [self.path(f"plugins/{f.name}/{n}") for f in self.plugin_families for n in names]
+
+    @property
     def cell_outputs(self) -> list[str]:
         """A grid study's per-cell detection files and summaries (none without a grid)."""
         if not self.grid:

@@ -22,11 +22,13 @@ from vbishm.errors import ParameterError
 from vbishm.features.arima import ArimaSpec
 from vbishm.features.deflection import DeflectionSpec
 from vbishm.features.families import enabled
+from vbishm.plugins.contract import CHANNELS
 from vbishm.simulation.bridge import Bridge, modal_analysis
 from vbishm.simulation.from_config import case_geometry, passage_setup
 from vbishm.simulation.passage import PassageSetup
 from vbishm.study.checks.config_file import check_values
 from vbishm.study.checks.physics import check_cell, check_damage, check_names, check_resolution
+from vbishm.study.checks.plugins import check_plugins
 from vbishm.study.checks.weather import check_weather
 from vbishm.study.grid import apply_overrides, grid_cells
 from vbishm.study.size import (
@@ -229,6 +231,7 @@ def validate(cfg: Mapping[str, Any]) -> tuple[StudySize, list[str]]:
         from vbishm.measured.study import validate as validate_measured
 
         return validate_measured(cfg)
+    check_plugins(cfg, CHANNELS)
     spec = ArimaSpec.from_config(cfg["features"]["arima"])
     settings = DetectionSettings.from_config(cfg["detection"])
     check_names(cfg)

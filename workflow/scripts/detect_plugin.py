@@ -1,0 +1,36 @@
+"""A plug-in family's detection file and summary (thin: the built-in detection on its features)."""
+
+from vbishm.pipeline.job import job_log, job_metadata, regenerate_if_corrupt
+
+with job_log(snakemake) as log:
+    from vbishm.detection import inputs
+    from vbishm.detection.arima.compensation import Compensation
+    from vbishm.detection.dataset import summary
+    from vbishm.detection.dataset.build import build_dataset
+    from vbishm.detection.mahalanobis import DetectionSettings
+    from vbishm.files.store import flatten, write_dataset
+    from vbishm.plugins.contract import PluginError
+    from vbishm.states import State
+
+    det, name = snakemake.params.detection, snakemake.params.plugin["plugin.name"]
+    states = [State.from_dict(s) for s in snakemake.params.states]
+    files = snakemake.input
+    with regenerate_if_corrupt(log):
+        mats = inputs.load_matrices(
+            list(files.baseline), list(files.test), states, pad=bool(snakemake.params.pad),
+            family=snakemake.params.folder,
+        )  # fmt: skip
+    if not mats.baseline_ok.any():
+        raise PluginError(
+            f"family {name!r} gave no finite features for any baseline passage: nothing to detect with"
+        )
+    provenance = flatten({**snakemake.params.upstream, "detection": det})
+    attrs = {**provenance, **snakemake.params.plugin, **job_metadata(snakemake)}
+    compensation = Compensation.from_config(det["compensation"])
+    ds = build_dataset(mats, DetectionSettings.from_config(det), det["existence_sensor"], attrs, None,
+                       compensation=compensation)  # fmt: skip
+    if ds.attrs["notes"] != "none":
+        log.warning("%s: %s", name, ds.attrs["notes"])
+    write_dataset(ds, snakemake.output.detection)
+    summary.write_summary(ds, snakemake.output.summary)
+    log.info("%s: detection over %d states x %d observations x %d sensors", name, *ds.mahalanobis_sq.shape)

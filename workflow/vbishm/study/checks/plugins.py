@@ -1,0 +1,99 @@
+"""Checks of a study's plug-in families before any job: installed, declared, named once, fed.
+
+Each ``features.plugins.<name>`` is loaded as its job will load it
+(:func:`vbishm.plugins.discovery.load`), its declaration read, its parameters bound to its
+signature, and its channels checked against the study's records; each failure names the key.
+"""
+
+from __future__ import annotations
+
+import functools
+import inspect
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+from vbishm.errors import ParameterError
+from vbishm.features.families import FAMILIES
+from vbishm.plugins import discovery
+from vbishm.plugins.contract import PluginError
+from vbishm.plugins.run import identity, info_of
+
+
+def load_family(cfg: Mapping[str, Any], name: str, folder: Path = Path(".")) -> Callable[..., Any]:
+    """The family ``features.plugins.<name>`` names, loaded and declared.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``features.plugins.<name>.family``.
+    """
+    key = f"features.plugins.{name}.family"
+    entry = cfg["features"]["plugins"][name]
+    allow_any = bool(cfg["features"].get("allow_any_module", False))
+    family = discovery.load(entry["family"], discovery.FAMILIES_GROUP, key, folder, allow_any)
+    try:
+        info_of(family, entry["family"])
+    except PluginError as exc:
+        raise ParameterError(key, entry["family"], f"a declared feature family ({exc})") from None
+    return family
+
+
+def check_plugins(cfg: Mapping[str, Any], channels: tuple[str, ...], folder: Path = Path(".")) -> None:
+    """Every plug-in of the config loads, is declared, takes its parameters and finds its
+    channels among the study's (``channels``: what its records hold).
+
+    Raises
+    ------
+    ParameterError
+        Naming the key: a name a built-in family has, a family not installed or not
+        importable (saying what is installed), parameters it does not take, a channel the
+        records lack, or plug-ins in a grid study (their detection is the nominal cell's).
+    """
+    plugins = cfg["features"].get("plugins") or {}
+    if plugins and cfg.get("grid"):
+        raise ParameterError(
+            "features.plugins", sorted(plugins), "none in a grid study (a plug-in is detected on one cell)"
+        )
+    builtin = {f.name for f in FAMILIES} | {f.folder for f in FAMILIES}
+    for name, entry in plugins.items():
+        if name in builtin:
+            raise ParameterError(
+                f"features.plugins.{name}", name, f"a name no built-in family has ({sorted(builtin)})"
+            )
+        if not entry.get("enabled", True):
+            continue
+        family = load_family(cfg, name, folder)
+        info = info_of(family)
+        lacking = sorted(set(info.channels) - set(channels))
+        if lacking:
+            raise ParameterError(
+                f"features.plugins.{name}.family",
+                entry["family"],
+                f"a family the records can feed: {info.name!r} needs {lacking}, "
+                f"the study's records hold {list(channels)}",
+            )
+        try:
+            inspect.signature(family).bind(None, **(entry.get("params") or {}))
+        except TypeError as exc:
+            raise ParameterError(
+                f"features.plugins.{name}.params",
+                entry.get("params"),
+                f"parameters {info.name!r} takes ({exc})",
+            ) from None
+
+
+def plugin_identity(cfg: Mapping[str, Any], name: str, folder: Path = Path(".")) -> dict[str, str]:
+    """What names plug-in ``name``'s code (:func:`vbishm.plugins.run.identity`): a parameter of
+    its jobs, so that an edit of its source or a new version reruns its stage and its detection.
+    Read once per process (every bundle's rule asks for it)."""
+    allow_any = bool(cfg["features"].get("allow_any_module", False))
+    return dict(_identity(cfg["features"]["plugins"][name]["family"], allow_any, str(folder.resolve())))
+
+
+@functools.cache
+def _identity(ref: str, allow_any: bool, folder: str) -> tuple[tuple[str, str], ...]:
+    family = discovery.load(
+        ref, discovery.FAMILIES_GROUP, f"features.plugins ({ref})", Path(folder), allow_any
+    )
+    return tuple(identity(family).items())
