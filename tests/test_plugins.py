@@ -259,3 +259,24 @@ def test_two_installed_packages_registering_one_name_are_refused_naming_both(tmp
     monkeypatch.syspath_prepend(str(tmp_path))
     with pytest.raises(ParameterError, match=r"(one|two)_module:family, (one|two)_module:family"):
         discovery.load("clash", discovery.FAMILIES_GROUP, "features.plugins.x.family")
+
+
+class NotADetector:
+    def fit(self, baseline):
+        return self
+
+
+def test_a_detector_that_is_not_one_or_takes_other_parameters_is_refused_naming_the_key():
+    from vbishm.study.checks.plugins import check_plugins
+
+    here = REPO / "tests"
+    entry = {"family": "test_plugins:good", "detector": "test_plugins:NotADetector"}
+    with pytest.raises(ParameterError, match=r"features.plugins.p.detector.*fit\(baseline\), score\(x\)"):
+        check_plugins(_config({"p": entry}), ("acceleration",), here)
+    entry = {"family": "test_plugins:good", "detector": "test_plugins:Blind", "detector_params": {"x": 1}}
+    with pytest.raises(ParameterError, match=r"features.plugins.p.detector_params"):
+        check_plugins(_config({"p": entry}), ("acceleration",), here)
+    with pytest.raises(ParameterError, match=r"vbishm.detectors entry point"):
+        check_plugins(
+            _config({"p": {"family": "test_plugins:good", "detector": "nosuch"}}), ("acceleration",), here
+        )

@@ -176,3 +176,54 @@ def test_a_family_of_another_folder_is_refused_before_any_job(tmp_path):
     said = out.stdout + out.stderr
     assert out.returncode != 0 and "features.plugins.far.family" in said and "allow_any_module" in said
     assert not (wd / "results/tiny/passages").exists()
+
+
+DETECTOR = """
+import numpy as np
+
+
+class LargestZ:
+    '''The largest |z| of a passage's features against the baseline's: a detector of the user's.'''
+
+    def __init__(self, limit=3.0):
+        self.limit = limit
+
+    def fit(self, baseline):
+        self.mean_, self.sd_ = baseline.mean(axis=0), baseline.std(axis=0, ddof=1)
+        return self
+
+    def score(self, x):
+        return np.max(np.abs((np.asarray(x) - self.mean_) / self.sd_), axis=1)
+
+    def threshold(self, level):
+        return self.limit
+"""
+
+
+def test_a_detector_of_the_users_own_detects_a_plugin_family(site, tmp_path):
+    """``features.plugins.<name>.detector`` names a class in the study's folder: the conformance
+    suite passes it, and the plug-in's detection uses its scores and threshold."""
+    wd = make_workdir(
+        tmp_path / "study",
+        config({"modal": {**MODAL, "detector": "largest_z:LargestZ", "detector_params": {"limit": 2.5}}}),
+    )
+    (wd / "largest_z.py").write_text(DETECTOR)
+    sys.path.insert(0, str(wd))
+    try:
+        from largest_z import LargestZ
+
+        from vbishm.plugins.conformance import check_detector
+
+        assert check_detector(LargestZ)[-1] == "NaN handling"
+    finally:
+        sys.path.remove(str(wd))
+    env = env_with(site)
+    env["PYTHONPATH"] = os.pathsep.join([str(wd), env["PYTHONPATH"]])
+    snakemake(wd, "-j2", env=env)
+    with open(wd / "results/tiny/plugins/modal/summary.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert {float(r["threshold"]) for r in rows} == {2.5}
+    arrays = netcdf_arrays(wd / "results")["tiny/plugins/modal/detection.nc"]
+    scores, limit = arrays["mahalanobis_sq"], 2.5
+    rate = np.nansum(scores > limit, axis=1) / np.sum(np.isfinite(scores), axis=1)
+    assert np.allclose(rate[:, 1], [float(r["detection_rate"]) for r in rows])

@@ -86,6 +86,8 @@ for family in PLAN.plugin_families:
             pad=PLAN.measured,
             folder=family.folder,
             plugin=plugin_code(family),
+            detector=plugins.detector_identity(config, family.name),
+            plugin_key=family.name,
             code=CODE["detect_plugin"],
         script:
             "../scripts/detect_plugin.py"

@@ -300,6 +300,14 @@ properties:
               pattern: "^[A-Za-z_][A-Za-z0-9_.]*(:[A-Za-z_][A-Za-z0-9_]*)?$"
             params: {type: object, default: {}, description: the family's keyword arguments}
             enabled: {type: boolean, default: true}
+            detector:
+              type: string
+              default: mahalanobis
+              description: >-
+                mahalanobis (the built-in detection with the study's compensation), an installed
+                vbishm.detectors entry point, or module:Class (fit / score / threshold)
+              pattern: "^[A-Za-z_][A-Za-z0-9_.]*(:[A-Za-z_][A-Za-z0-9_]*)?$"
+            detector_params: {type: object, default: {}, description: the detector's keyword arguments}
       allow_any_module:
         type: boolean
         default: false

@@ -3,6 +3,8 @@
 from vbishm.pipeline.job import job_log, job_metadata, regenerate_if_corrupt
 
 with job_log(snakemake) as log:
+    from pathlib import Path
+
     from vbishm.detection import inputs
     from vbishm.detection.arima.compensation import Compensation
     from vbishm.detection.dataset import summary
@@ -10,7 +12,9 @@ with job_log(snakemake) as log:
     from vbishm.detection.mahalanobis import DetectionSettings
     from vbishm.files.store import flatten, write_dataset
     from vbishm.plugins.contract import PluginError
+    from vbishm.plugins.detectors import as_distances
     from vbishm.states import State
+    from vbishm.study.checks.plugins import load_detector
 
     det, name = snakemake.params.detection, snakemake.params.plugin["plugin.name"]
     states = [State.from_dict(s) for s in snakemake.params.states]
@@ -25,10 +29,15 @@ with job_log(snakemake) as log:
             f"family {name!r} gave no finite features for any baseline passage: nothing to detect with"
         )
     provenance = flatten({**snakemake.params.upstream, "detection": det})
-    attrs = {**provenance, **snakemake.params.plugin, **job_metadata(snakemake)}
-    compensation = Compensation.from_config(det["compensation"])
+    attrs = {**provenance, **snakemake.params.plugin, **snakemake.params.detector, **job_metadata(snakemake)}
+    # the built-in detection with the study's compensation, or the plug-in's own detector
+    # (fit / score / threshold) per sensor, uncompensated
+    detector = load_detector(snakemake.config, snakemake.params.plugin_key, Path.cwd())
+    entry = snakemake.config["features"]["plugins"][snakemake.params.plugin_key]
+    distances = None if detector is None else as_distances(detector, entry.get("detector_params") or {})
+    compensation = Compensation.from_config(det["compensation"] if detector is None else {"method": "none"})
     ds = build_dataset(mats, DetectionSettings.from_config(det), det["existence_sensor"], attrs, None,
-                       compensation=compensation)  # fmt: skip
+                       compensation=compensation, distances=distances)  # fmt: skip
     if ds.attrs["notes"] != "none":
         log.warning("%s: %s", name, ds.attrs["notes"])
     write_dataset(ds, snakemake.output.detection)

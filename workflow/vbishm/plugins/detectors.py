@@ -24,9 +24,12 @@ References
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
+from typing import Any
+
 import numpy as np
 
-from vbishm.detection.mahalanobis import covariance, f_threshold, mahalanobis_sq
+from vbishm.detection.mahalanobis import DetectionSettings, covariance, f_threshold, mahalanobis_sq
 
 
 class Mahalanobis:
@@ -69,3 +72,25 @@ class Mahalanobis:
     def threshold(self, level: float) -> float:
         """Hotelling's phase-II limit for one new observation at ``level``."""
         return f_threshold(self.n_, self.p_, level)
+
+
+def as_distances(detector: type, params: Mapping[str, Any]) -> Callable[..., Any]:
+    """A detector of the fit / score / threshold form as the built-in detection's per-sensor
+    distances (:func:`vbishm.detection.mahalanobis.detect`'s ``distances``): fitted on the
+    reference's rows of each sensor, its scores in place of D^2 and its threshold at the
+    study's level; a sensor it cannot fit is left without distances, with the reason."""
+
+    def sensor(
+        test: np.ndarray, test_ok: np.ndarray, ref: np.ndarray, ok, settings: DetectionSettings, s: int
+    ):
+        try:
+            fitted = detector(**dict(params)).fit(np.asarray(ref, dtype=float))
+            shape = test.shape[:-1]
+            scores = np.asarray(fitted.score(test.reshape(-1, test.shape[-1])), dtype=float).reshape(shape)
+            threshold = float(fitted.threshold(settings.level))
+            reference = np.asarray(fitted.score(ref), dtype=float)
+        except Exception as exc:  # the sensor is left out, said in the notes
+            return f"sensor {s}: {detector.__name__} could not fit or score ({type(exc).__name__}: {exc})"
+        return np.where(test_ok, scores, np.nan), threshold, reference, 0
+
+    return sensor

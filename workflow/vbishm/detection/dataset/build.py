@@ -7,7 +7,7 @@ dataset's summary rows are :mod:`.summary`'s.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -72,12 +72,15 @@ def build_dataset(
     deflection: DeflectionMatrices | None = None,
     zones: ZoneSettings = zn.DEFAULT,
     compensation: Compensation = cmp.NONE,
+    distances: Callable[..., Any] | None = None,
 ):
     """Run detection and return the contract's detection dataset
     (:func:`vbishm.files.detection_file.detection_dataset`); with a ``compensation``, the
-    ARIMA family's distances are compensated and the plain ones' rates kept beside them."""
+    ARIMA family's distances are compensated and the plain ones' rates kept beside them;
+    ``distances``: a detector's own per sensor, in place of the Mahalanobis ones (a plug-in's,
+    :func:`vbishm.plugins.detectors.as_distances`)."""
     healthy = mats.healthy
-    distances = cmp.for_matrices(mats, compensation, settings.reference)
+    distances = distances or cmp.for_matrices(mats, compensation, settings.reference)
     res: DetectionResult = detect(
         mats.test, mats.test_ok, mats.baseline, mats.baseline_ok, settings, healthy, distances
     )

@@ -8,7 +8,9 @@ signature, and its channels checked against the study's records; each failure na
 from __future__ import annotations
 
 import functools
+import hashlib
 import inspect
+import json
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -73,6 +75,7 @@ def check_plugins(cfg: Mapping[str, Any], channels: tuple[str, ...], folder: Pat
                 f"a family the records can feed: {info.name!r} needs {lacking}, "
                 f"the study's records hold {list(channels)}",
             )
+        check_detector_entry(cfg, name, folder)
         try:
             inspect.signature(family).bind(None, **(entry.get("params") or {}))
         except TypeError as exc:
@@ -81,6 +84,38 @@ def check_plugins(cfg: Mapping[str, Any], channels: tuple[str, ...], folder: Pat
                 entry.get("params"),
                 f"parameters {info.name!r} takes ({exc})",
             ) from None
+
+
+def load_detector(cfg: Mapping[str, Any], name: str, folder: Path = Path(".")) -> type | None:
+    """The detector class ``features.plugins.<name>.detector`` names; None for the built-in one."""
+    entry = cfg["features"]["plugins"][name]
+    ref = entry.get("detector", "mahalanobis")
+    if ref in discovery.BUILTIN_DETECTORS:
+        return None
+    allow_any = bool(cfg["features"].get("allow_any_module", False))
+    return discovery.load(
+        ref, discovery.DETECTORS_GROUP, f"features.plugins.{name}.detector", folder, allow_any
+    )
+
+
+def check_detector_entry(cfg: Mapping[str, Any], name: str, folder: Path = Path(".")) -> None:
+    """A named detector is a class with fit, score and threshold that takes its parameters."""
+    detector = load_detector(cfg, name, folder)
+    if detector is None:
+        return
+    key, entry = f"features.plugins.{name}.detector", cfg["features"]["plugins"][name]
+    if not isinstance(detector, type) or not all(
+        callable(getattr(detector, m, None)) for m in ("fit", "score", "threshold")
+    ):
+        raise ParameterError(
+            key, entry["detector"], "a class with fit(baseline), score(x) and threshold(level)"
+        )
+    try:
+        inspect.signature(detector).bind(**(entry.get("detector_params") or {}))
+    except TypeError as exc:
+        raise ParameterError(
+            f"{key}_params", entry.get("detector_params"), f"parameters it takes ({exc})"
+        ) from None
 
 
 def plugin_identity(cfg: Mapping[str, Any], name: str, folder: Path = Path(".")) -> dict[str, str]:
@@ -97,3 +132,20 @@ def _identity(ref: str, allow_any: bool, folder: str) -> tuple[tuple[str, str], 
         ref, discovery.FAMILIES_GROUP, f"features.plugins ({ref})", Path(folder), allow_any
     )
     return tuple(identity(family).items())
+
+
+def detector_identity(cfg: Mapping[str, Any], name: str, folder: Path = Path(".")) -> dict[str, str]:
+    """What names plug-in ``name``'s detector: its reference and, for a detector of the user's,
+    a digest of its module's source (an edit reruns the plug-in's detection)."""
+    entry = cfg["features"]["plugins"][name]
+    ref = entry.get("detector", "mahalanobis")
+    out = {
+        "detector.name": ref,
+        "detector.params": json.dumps(entry.get("detector_params") or {}, sort_keys=True),
+    }
+    detector = load_detector(cfg, name, folder)
+    if detector is not None:
+        module = inspect.getmodule(detector)
+        source = inspect.getsource(module) if module is not None else inspect.getsource(detector)
+        out["detector.source_sha256"] = hashlib.sha256(source.encode()).hexdigest()[:16]
+    return out
