@@ -148,3 +148,37 @@ def test_tests_share_helpers_through_the_helpers_package_only():
         text = path.read_text()
         assert not re.search(r"^\s*(from|import) test_\w+", text, re.M), path.name
         assert len(text.splitlines()) <= 400, (path.name, len(text.splitlines()))
+
+
+def _public_functions(path: Path):
+    """Top-level functions and public classes' methods of a module, with their arguments."""
+    tree = ast.parse(path.read_text())
+    for node in tree.body:
+        members = [node]
+        if isinstance(node, ast.ClassDef) and not node.name.startswith("_"):
+            members = [m for m in node.body if isinstance(m, ast.FunctionDef)]
+        for m in members:
+            if isinstance(m, ast.FunctionDef) and not m.name.startswith("_"):
+                args = [a.arg for a in m.args.args + m.args.kwonlyargs if a.arg not in ("self", "cls")]
+                if args:
+                    yield m, args
+
+
+@pytest.mark.parametrize("package", ["simulation"])
+def test_every_public_function_documents_its_parameters(package):
+    """A Parameters section (numpydoc) naming every argument, in the simulation (issue 45's
+    target names detection/ too: not yet, see the closing note)."""
+    missing = []
+    for path in sorted((LIBRARY / package).glob("*.py")):
+        for node, args in _public_functions(path):
+            doc = ast.get_docstring(node) or ""
+            section = doc.split("Parameters\n")[1] if "Parameters\n" in doc else ""
+            named = {
+                n.strip()
+                for line in section.splitlines()
+                if " : " in line
+                for n in line.split(" : ")[0].split(",")
+            }
+            if not section or set(args) - named:
+                missing.append(f"{path.name}:{node.name} {sorted(set(args) - named)}")
+    assert not missing, missing

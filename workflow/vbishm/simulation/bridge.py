@@ -351,6 +351,10 @@ def static_deflection(
 
     Parameters
     ----------
+    bridge : Bridge
+        The girder: span (m), EI (N m^2).
+    damage : sequence of DamageZone
+        Zones of lost stiffness (:func:`element_rigidities`).
     load_positions : sequence of float
         m from the left support.
     loads : sequence of float

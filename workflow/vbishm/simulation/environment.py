@@ -117,7 +117,13 @@ class TemperatureModel:
         return self.mean - reach, self.mean + reach
 
     def cycles(self, day_of_year: np.ndarray) -> np.ndarray:
-        """The seasonal and daily cycles about the mean at fractional days of the year, °C."""
+        """The seasonal and daily cycles about the mean at fractional days of the year, °C.
+
+        Parameters
+        ----------
+        day_of_year : ndarray
+            Fractional days of the year (0 at 1 January, midnight).
+        """
         d = np.asarray(day_of_year, float)
         seasonal = np.cos(2 * np.pi * (d - self.coldest_day) / YEAR_DAYS)
         daily = np.cos(2 * np.pi * (np.mod(d, 1.0) - self.coldest_hour / 24.0))
@@ -164,12 +170,26 @@ class Campaign:
             )
 
     def slot_day(self, role: str, index: int) -> float:
-        """``timeline``: the day the slot of passage (role, index) starts."""
+        """``timeline``: the day the slot of passage (role, index) starts.
+
+        Parameters
+        ----------
+        role : str
+            ``baseline`` or ``test``.
+        index : int
+            The passage index within its role.
+        """
         start = 0.0 if role == "baseline" else self.baseline_days
         return start + int(index) / self.passages_per_day
 
     def test_index_from(self, day: float) -> int:
-        """``timeline``: the first test passage whose slot starts at or after ``day``."""
+        """``timeline``: the first test passage whose slot starts at or after ``day``.
+
+        Parameters
+        ----------
+        day : float
+            Days from the campaign's start.
+        """
         return max(0, int(np.ceil((float(day) - self.baseline_days) * self.passages_per_day - 1e-9)))
 
     @property
@@ -178,7 +198,13 @@ class Campaign:
         return float(dt.date.fromisoformat(str(self.start)).timetuple().tm_yday)
 
     def timestamp(self, t_days: float) -> str:
-        """ISO 8601 time of ``t_days`` after the start, to the second."""
+        """ISO 8601 time of ``t_days`` after the start, to the second.
+
+        Parameters
+        ----------
+        t_days : float
+            Days from the campaign's start.
+        """
         start = dt.datetime.combine(dt.date.fromisoformat(str(self.start)), dt.time())
         return (start + dt.timedelta(days=float(t_days))).isoformat(timespec="seconds")
 
@@ -216,7 +242,13 @@ class StiffnessModel:
             raise ParameterError("environment.stiffness.coefficient", self.coefficient, "a finite number")
 
     def factor(self, temperature: float | np.ndarray) -> np.ndarray:
-        """EI(T) / EI_ref."""
+        """EI(T) / EI_ref.
+
+        Parameters
+        ----------
+        temperature : float or ndarray
+            Deck temperature, °C.
+        """
         t = np.asarray(temperature, float)
         return (
             1.0
@@ -248,7 +280,13 @@ class Environment:
 
     @classmethod
     def from_config(cls, section: Mapping[str, Any]) -> Environment:
-        """The ``environment`` section of a study config (the schema's defaults filled)."""
+        """The ``environment`` section of a study config (the schema's defaults filled).
+
+        Parameters
+        ----------
+        section : Mapping
+            The ``environment`` section (the schema's defaults filled).
+        """
         return cls(
             TemperatureModel(**dict(section.get("temperature", {}))),
             Campaign(**dict(section.get("campaign", {}))),
@@ -256,7 +294,17 @@ class Environment:
         )
 
     def passage_time(self, rng: np.random.Generator, role: str, index: int) -> float:
-        """A passage's time, days from the campaign's start (see :class:`Campaign`'s schedules)."""
+        """A passage's time, days from the campaign's start (see :class:`Campaign`'s schedules).
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The stream it draws from (:mod:`vbishm.streams`).
+        role : str
+            ``baseline`` or ``test``.
+        index : int
+            The passage index within its role.
+        """
         c = self.campaign
         if c.schedule == "random":
             return float(rng.uniform(0.0, c.duration_days))
@@ -267,6 +315,11 @@ class Environment:
 
         An Ornstein-Uhlenbeck process sampled exactly: w_k = phi w_(k-1) + sqrt(1 - phi^2)
         sigma e_k, phi = exp(-step / tau), started from its stationary distribution.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The stream it draws from (:mod:`vbishm.streams`).
         """
         tm = self.temperature
         n = int(np.ceil(self.campaign.duration_days / HISTORY_STEP_DAYS)) + 2
@@ -281,7 +334,15 @@ class Environment:
         return w
 
     def temperature_at(self, t_days: float | np.ndarray, weather: np.ndarray) -> np.ndarray:
-        """The deck temperature at ``t_days`` after the start, given the drawn ``weather``, °C."""
+        """The deck temperature at ``t_days`` after the start, given the drawn ``weather``, °C.
+
+        Parameters
+        ----------
+        t_days : float or ndarray
+            Days from the campaign's start.
+        weather : ndarray
+            The study's hourly weather noise (:meth:`weather`), °C.
+        """
         t = np.asarray(t_days, float)
         grid = HISTORY_STEP_DAYS * np.arange(weather.size)
         noise = np.interp(t, grid, weather)

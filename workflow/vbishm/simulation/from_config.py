@@ -42,16 +42,35 @@ DEFAULT_K = 3.0
 
 
 def model_keys(name: str) -> tuple[str, ...]:
-    """The config keys a vehicle model takes (beside ``model`` and the operational keys)."""
+    """The config keys a vehicle model takes (beside ``model`` and the operational keys).
+
+    Parameters
+    ----------
+    name : str
+        A vehicle model's name (``half_car``, ``rigid_truck``, ...).
+    """
     return tuple(f.name for f in fields(MODELS[name]))
 
 
 def bridge(cfg: Mapping[str, Any]) -> Bridge:
+    """The bridge of a study config (its ``bridge`` section).
+
+    Parameters
+    ----------
+    cfg : Mapping
+        A study config, checked by the schema (its defaults filled).
+    """
     return Bridge(**dict(cfg["bridge"]))
 
 
 def vehicle(cfg: Mapping[str, Any]):
-    """The vehicle model; keys that belong to other models are ignored."""
+    """The vehicle model; keys that belong to other models are ignored.
+
+    Parameters
+    ----------
+    cfg : Mapping
+        A study config, checked by the schema (its defaults filled).
+    """
     return _model("vehicle", dict(cfg["vehicle"]))
 
 
@@ -83,7 +102,13 @@ def _model(key: str, section: dict):
 
 def operation(cfg: Mapping[str, Any]) -> Operation:
     """The speeds and masses of the one vehicle; with a fleet, its speed distribution's envelope
-    (the range's middle, +- half its width), which sizes records, roads and jobs."""
+    (the range's middle, +- half its width), which sizes records, roads and jobs.
+
+    Parameters
+    ----------
+    cfg : Mapping
+        A study config, checked by the schema (its defaults filled).
+    """
     if cfg.get("traffic") is not None:
         low, high = (float(v) for v in cfg["traffic"]["speed"]["range"])
         return Operation(speed=(low + high) / 2, speed_variation=(high - low) / (high + low))
@@ -92,7 +117,13 @@ def operation(cfg: Mapping[str, Any]) -> Operation:
 
 
 def traffic(cfg: Mapping[str, Any]) -> Traffic | None:
-    """The study's fleet, or None where it has no ``traffic`` section (one vehicle)."""
+    """The study's fleet, or None where it has no ``traffic`` section (one vehicle).
+
+    Parameters
+    ----------
+    cfg : Mapping
+        A study config, checked by the schema (its defaults filled).
+    """
     section = cfg.get("traffic")
     if section is None:
         return None
@@ -100,7 +131,13 @@ def traffic(cfg: Mapping[str, Any]) -> Traffic | None:
 
 
 def roughness(cfg: Mapping[str, Any]) -> Roughness:
-    """The roughness level is ``k``, ``iso_class`` or ``smooth``; k = 3 when none is given."""
+    """The roughness level is ``k``, ``iso_class`` or ``smooth``; k = 3 when none is given.
+
+    Parameters
+    ----------
+    cfg : Mapping
+        A study config, checked by the schema (its defaults filled).
+    """
     section = dict(cfg["roughness"])
     section.setdefault("k", None)
     if section["k"] is None and section.get("iso_class") is None and not section.get("smooth"):
@@ -114,6 +151,11 @@ def passage_setup(cfg: Mapping[str, Any]) -> PassageSetup:
     """Everything that defines a passage except the damage state and the seed.
 
     ``cfg`` is a study config or just its physics sections (:data:`PHYSICS_SECTIONS`).
+
+    Parameters
+    ----------
+    cfg : Mapping
+        A study config, checked by the schema (its defaults filled).
     """
     return PassageSetup(
         bridge=bridge(cfg),
@@ -129,7 +171,13 @@ def passage_setup(cfg: Mapping[str, Any]) -> PassageSetup:
 
 def template_vehicle(setup: PassageSetup) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """(axle offsets, loads) the deflection template assumes without conditioning: the study's
-    one vehicle, or a fleet's most common class at its nominal weight (the first by name on a tie)."""
+    one vehicle, or a fleet's most common class at its nominal weight (the first by name on a tie).
+
+    Parameters
+    ----------
+    setup : PassageSetup
+        The study's passage set-up (its one vehicle, or the fleet's).
+    """
     if setup.traffic is None:
         model = setup.vehicle
     else:
@@ -139,13 +187,25 @@ def template_vehicle(setup: PassageSetup) -> tuple[tuple[float, ...], tuple[floa
 
 
 def environment(cfg: Mapping[str, Any]) -> Environment | None:
-    """The study's weather, or None where it has no ``environment`` section (one temperature)."""
+    """The study's weather, or None where it has no ``environment`` section (one temperature).
+
+    Parameters
+    ----------
+    cfg : Mapping
+        A study config, checked by the schema (its defaults filled).
+    """
     section = cfg.get("environment")
     return None if section is None else Environment.from_config(section)
 
 
 def zones(state: State) -> list[DamageZone]:
-    """The damage zones of a state: one per centre (none for ``healthy``)."""
+    """The damage zones of a state: one per centre (none for ``healthy``).
+
+    Parameters
+    ----------
+    state : State
+        A damage state: its centres (m), length (m) and severity (fraction of EI).
+    """
     return [DamageZone(c, state.length, state.severity) for c in state.centres]
 
 
@@ -154,6 +214,13 @@ def case_geometry(cfg: Mapping[str, Any], case: str) -> tuple[list[float], float
 
     A case is a centre (m), a list of centres (several zones of ``damage.length``),
     or ``{centre: c or [c, ...], length: m}`` with its own length.
+
+    Parameters
+    ----------
+    cfg : Mapping
+        A study config, checked by the schema (its defaults filled).
+    case : str
+        A damage case's name (``damage.cases``).
     """
     cases = cfg["damage"]["cases"]
     if case not in cases:
@@ -168,7 +235,17 @@ def case_geometry(cfg: Mapping[str, Any], case: str) -> tuple[list[float], float
 
 
 def state(cfg: Mapping[str, Any], case: str, severity: float) -> State:
-    """The state (case, severity) of a study, with its geometry and its damaged length."""
+    """The state (case, severity) of a study, with its geometry and its damaged length.
+
+    Parameters
+    ----------
+    cfg : Mapping
+        A study config, checked by the schema (its defaults filled).
+    case : str
+        A damage case's name, or ``healthy``.
+    severity : float
+        Fraction of EI lost over the zone, in [0, 0.9].
+    """
     if case == HEALTHY:
         if float(severity) != 0:
             raise ParameterError("severity", severity, f"0 for the {HEALTHY} state")
@@ -179,7 +256,13 @@ def state(cfg: Mapping[str, Any], case: str, severity: float) -> State:
 
 
 def states(cfg: Mapping[str, Any]) -> list[State]:
-    """Every tested state of a study, by name: ``healthy`` and each case x severity."""
+    """Every tested state of a study, by name: ``healthy`` and each case x severity.
+
+    Parameters
+    ----------
+    cfg : Mapping
+        A study config, checked by the schema (its defaults filled).
+    """
     return [HEALTHY_STATE] + [
         state(cfg, case, float(s)) for case in cfg["damage"]["cases"] for s in cfg["damage"]["severities"]
     ]

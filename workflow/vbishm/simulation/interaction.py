@@ -190,7 +190,13 @@ def integrate_event(
 
 
 def combined(vehicles: tuple[VehicleSystem, ...]) -> VehicleSystem:
-    """Several vehicles as one system: their DOFs and contacts in turn, uncoupled but by the deck."""
+    """Several vehicles as one system: their DOFs and contacts in turn, uncoupled but by the deck.
+
+    Parameters
+    ----------
+    vehicles : tuple of VehicleSystem
+        The vehicles on the bridge, in the order of their crossings.
+    """
     if len(vehicles) == 1:
         return vehicles[0]
     first = np.cumsum([0] + [v.n_dof for v in vehicles[:-1]])
@@ -231,6 +237,10 @@ def coupled_matrices(
 
     Parameters
     ----------
+    modes : Modes
+        The bridge's modes (frequencies Hz, mass-normalised shapes).
+    vehicle : VehicleSystem
+        The vehicles on the bridge, combined.
     pos, r, dr : ndarray (steps, contact)
         Contact positions on the deck (m); elevation (m) and slope (-) of its lane's road.
     rate : ndarray (contact,)
@@ -285,6 +295,17 @@ def step_operators(
     rest, the vehicles' own block D, is the same at every step. So each step's solve goes
     through the Schur complement A - B D^-1 C, of the size of the modes, with D inverted once:
     the vehicles' size then costs matrix products, not factorisations.
+
+    Parameters
+    ----------
+    mass, damp, stiff : ndarray
+        The coupled system's M (kg), C (N s/m) and K (N/m) at each varying step, (step, n, n).
+    force : ndarray
+        The load vector at each step, N.
+    dt : float
+        The time step, s.
+    n_varying : int
+        Steps whose matrices vary (the contacts move over the deck).
     """
     n, n_steps = mass.shape[0], stiff.shape[0]
     a0, a1 = 1 / (BETA * dt**2), GAMMA / (BETA * dt)
@@ -334,7 +355,21 @@ def _solve_bordered(eff: np.ndarray, rhs: np.ndarray, m: int) -> np.ndarray:
 def initial_state(
     vehicle: VehicleSystem, nm: int, mass: np.ndarray, stiff: np.ndarray, force: np.ndarray, r: np.ndarray
 ) -> np.ndarray:
-    """Bridge at rest, vehicle statically settled on the road under it, accelerations in balance."""
+    """Bridge at rest, vehicle statically settled on the road under it, accelerations in balance.
+
+    Parameters
+    ----------
+    vehicle : VehicleSystem
+        The vehicles, combined.
+    nm : int
+        Bridge modes.
+    mass, stiff : ndarray
+        The first step's M (kg) and K (N/m).
+    force : ndarray
+        The first step's load vector, N.
+    r : ndarray
+        The road's elevation under each contact at the first step, m.
+    """
     n = mass.shape[0]
     nv = vehicle.n_dof
     state = np.zeros(3 * n)

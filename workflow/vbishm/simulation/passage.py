@@ -317,7 +317,7 @@ def simulate_on_road(
 
     Parameters
     ----------
-    setup, damage
+    setup, damage : PassageSetup, sequence of DamageZone
         As :func:`simulate`.
     road, other_road : RoadProfile
         This lane's road and the other lane's (elevation m, x m from the bridge entrance).

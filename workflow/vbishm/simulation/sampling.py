@@ -18,12 +18,26 @@ PASSBAND_EDGE = 0.8
 
 
 def decimation_factor(time_step: float, sampling_rate: float) -> int:
-    """The integer ratio (1 / time_step) / sampling_rate; the caller validated it."""
+    """The integer ratio (1 / time_step) / sampling_rate; the caller validated it.
+
+    Parameters
+    ----------
+    time_step : float
+        The integration step, s.
+    sampling_rate : float
+        The records' sampling rate, Hz.
+    """
     return int(round(1.0 / (time_step * sampling_rate)))
 
 
 def antialias_filter(factor: int) -> np.ndarray:
-    """Odd-length, unit-DC-gain low-pass taps for decimation by ``factor`` (1: no filter)."""
+    """Odd-length, unit-DC-gain low-pass taps for decimation by ``factor`` (1: no filter).
+
+    Parameters
+    ----------
+    factor : int
+        The decimation factor (integration steps per stored sample).
+    """
     if factor == 1:
         return np.ones(1)
     width = 2 * np.pi * (1 - PASSBAND_EDGE) * 0.5 / factor  # transition, rad/sample
@@ -38,7 +52,13 @@ def antialias_filter(factor: int) -> np.ndarray:
 
 
 def filter_half_length(factor: int) -> int:
-    """Samples of history the filter needs on each side of an output sample."""
+    """Samples of history the filter needs on each side of an output sample.
+
+    Parameters
+    ----------
+    factor : int
+        The decimation factor.
+    """
     return (antialias_filter(factor).size - 1) // 2
 
 
@@ -48,6 +68,17 @@ def decimate(history: np.ndarray, first: int, count: int, factor: int) -> np.nda
     Output sample m is the filtered value at input index ``first + m * factor``.
     The history must extend ``filter_half_length(factor)`` samples beyond the
     first and the last output sample.
+
+    Parameters
+    ----------
+    history : ndarray
+        The signal on the integration grid, time along axis 0.
+    first : int
+        The step of the first stored sample.
+    count : int
+        Samples kept.
+    factor : int
+        The decimation factor.
     """
     taps = antialias_filter(factor)
     half = (taps.size - 1) // 2
@@ -61,7 +92,17 @@ def decimate(history: np.ndarray, first: int, count: int, factor: int) -> np.nda
 
 
 def add_noise(record: np.ndarray, ratio: float, rng: np.random.Generator) -> np.ndarray:
-    """Add white Gaussian noise of std ``ratio`` x RMS of each row of ``record``."""
+    """Add white Gaussian noise of std ``ratio`` x RMS of each row of ``record``.
+
+    Parameters
+    ----------
+    record : ndarray
+        Records, one per row (m s^-2 or m).
+    ratio : float
+        Noise std as a fraction of each row's RMS.
+    rng : numpy.random.Generator
+        The stream it draws from (:mod:`vbishm.streams`).
+    """
     if ratio == 0:
         return record
     rms = np.sqrt(np.mean(record**2, axis=-1, keepdims=True))

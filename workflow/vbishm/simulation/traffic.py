@@ -54,7 +54,13 @@ class TruncatedNormal:
     upper: float
 
     def quantile(self, u: float) -> float:
-        """The value at cumulative probability u of the truncated distribution."""
+        """The value at cumulative probability u of the truncated distribution.
+
+        Parameters
+        ----------
+        u : float
+            A cumulative probability in [0, 1].
+        """
         if self.std == 0:
             return float(self.mean)
         from scipy.special import ndtri
@@ -77,6 +83,15 @@ class Mixture:
     modes: tuple[TruncatedNormal, ...]
 
     def draw(self, u_mode: float, u_value: float) -> float:
+        """A value of the mixture from two uniform numbers: the mode, then the value within it.
+
+        Parameters
+        ----------
+        u_mode : float
+            A uniform number choosing the mode.
+        u_value : float
+            A uniform number for the value within the mode.
+        """
         mode = min(int(np.searchsorted(np.cumsum(self.shares), u_mode, side="right")), len(self.modes) - 1)
         return self.modes[mode].quantile(u_value)
 
@@ -120,7 +135,13 @@ class VehicleClass:
         return float(np.sum(self.model.system().static_loads))
 
     def at_weight(self, weight: float) -> tuple[VehicleModel, float]:
-        """The model scaled to gross weight ``weight`` (N), and the factor on its sprung masses."""
+        """The model scaled to gross weight ``weight`` (N), and the factor on its sprung masses.
+
+        Parameters
+        ----------
+        weight : float
+            Gross weight, N.
+        """
         fixed = unsprung_weight(self.model)
         factor = (weight - fixed) / (self.nominal_weight - fixed)
         return self.model.with_mass_factor(factor), factor
@@ -174,7 +195,13 @@ class Flow:
 
     def gaps(self, u: np.ndarray) -> dict[str, float]:
         """Each lane's first arrival after the passage's vehicle entered, s (inf without flow),
-        from one uniform number per lane."""
+        from one uniform number per lane.
+
+        Parameters
+        ----------
+        u : ndarray
+            One uniform number per lane.
+        """
         out = {}
         for lane, v in zip(LANES, u, strict=True):
             rate = getattr(self, lane) / 3600.0
@@ -213,7 +240,15 @@ class Traffic:
     @classmethod
     def from_config(cls, section: dict, model) -> Traffic:
         """``model(name, vehicle_section)`` builds a class's vehicle model
-        (from :mod:`vbishm.simulation.from_config`)."""
+        (from :mod:`vbishm.simulation.from_config`).
+
+        Parameters
+        ----------
+        section : dict
+            The ``traffic`` section (the schema's defaults filled).
+        model : callable
+            ``model(name, vehicle_section)``: a class's vehicle model.
+        """
         speed = _distribution("traffic.speed", section["speed"], 0.0)
         classes = []
         # by name, so that the draw does not depend on how a mapping was ordered on its way here
@@ -250,7 +285,13 @@ class Traffic:
         return np.array([c.share for c in self.classes])
 
     def draw(self, rng: np.random.Generator) -> Draw:
-        """One passage's vehicle: four uniforms, for the class, the weight's mode, the weight, the speed."""
+        """One passage's vehicle: four uniforms, for the class, the weight's mode, the weight, the speed.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The stream it draws from (:mod:`vbishm.streams`).
+        """
         u = rng.uniform(size=4)
         index = min(int(np.searchsorted(np.cumsum(self.shares), u[0], side="right")), len(self.classes) - 1)
         vclass = self.classes[index]
@@ -264,6 +305,15 @@ class Traffic:
 
         Ten uniforms whatever joins (a gap and a vehicle per lane), so the count of draws
         is fixed. A follower keeps the lead's speed (it cannot overtake in its lane).
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The stream it draws from (:mod:`vbishm.streams`).
+        lead : Draw
+            The passage's own vehicle.
+        on_bridge : float
+            Seconds the passage's vehicle is on the bridge, s.
         """
         gaps = self.flow.gaps(rng.uniform(size=2))
         out = []
@@ -277,7 +327,13 @@ class Traffic:
 
 
 def as_recorded(draw: Draw) -> PassageVehicle:
-    """What a passage file records of a fleet's vehicle."""
+    """What a passage file records of a fleet's vehicle.
+
+    Parameters
+    ----------
+    draw : Draw
+        A fleet's draw: its class, model, weight and speed.
+    """
     system = draw.model.system()
     return PassageVehicle(
         draw.vehicle_class,
@@ -288,4 +344,11 @@ def as_recorded(draw: Draw) -> PassageVehicle:
 
 
 def recorded_companion(c: Companion) -> PassageCompanion:
+    """What a passage file records of another vehicle on the bridge.
+
+    Parameters
+    ----------
+    c : Companion
+        Another vehicle on the bridge during the passage.
+    """
     return PassageCompanion(c.lane, as_recorded(c.draw), float(c.draw.speed), float(c.entry_time))

@@ -141,6 +141,17 @@ class Axles:
         return np.concatenate([[0.0], np.cumsum(self.axle_spacings)])
 
     def assemble(self, bodies, axle_body, dof_names) -> VehicleSystem:
+        """The axles' suspension and tyre matrices over the bodies' DOFs, and the contacts.
+
+        Parameters
+        ----------
+        bodies : sequence
+            Each body's (mass kg, pitch inertia kg m^2, DOF offset).
+        axle_body : sequence of int
+            The body each axle's suspension acts on.
+        dof_names : sequence of str
+            The model's DOF names, bodies' first.
+        """
         system = _assemble(
             bodies,
             axle_body,
@@ -198,7 +209,13 @@ class RigidTruck(Axles):
         _inside("vehicle.centre_of_gravity", self.centre_of_gravity, 0.0, float(self.positions[-1]))
 
     def with_mass_factor(self, factor: float) -> RigidTruck:
-        """Scale the sprung mass and its inertia (payload spread like the body's mass)."""
+        """Scale the sprung mass and its inertia (payload spread like the body's mass).
+
+        Parameters
+        ----------
+        factor : float
+            Factor on the masses and inertias (> 0; 1 leaves the model as it is).
+        """
         return replace(self, body_mass=self.body_mass * factor, pitch_inertia=self.pitch_inertia * factor)
 
     def system(self) -> VehicleSystem:
@@ -253,7 +270,13 @@ class ArticulatedTruck(Axles):
         _inside("vehicle.trailer_centre_of_gravity", self.trailer_centre_of_gravity, self.hinge, rear)
 
     def with_mass_factor(self, factor: float) -> ArticulatedTruck:
-        """Scale both bodies' masses and inertias (the payload's share of each axle load keeps its ratio)."""
+        """Scale both bodies' masses and inertias (the payload's share of each axle load keeps its ratio).
+
+        Parameters
+        ----------
+        factor : float
+            Factor on the masses and inertias (> 0; 1 leaves the model as it is).
+        """
         return replace(
             self,
             tractor_mass=self.tractor_mass * factor,
@@ -277,6 +300,12 @@ class ArticulatedTruck(Axles):
 
 
 def unsprung_weight(model) -> float:
-    """The weight a vehicle keeps when its bodies weigh nothing (its axles), N; 0 without axles."""
+    """The weight a vehicle keeps when its bodies weigh nothing (its axles), N; 0 without axles.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        A vehicle model.
+    """
     masses = [getattr(model, k) for k in ("axle_masses", "axle_mass") if hasattr(model, k)]
     return GRAVITY * float(np.sum(masses)) if masses else 0.0

@@ -75,7 +75,15 @@ class VehicleModel(Protocol):
 
     def system(self) -> VehicleSystem: ...
 
-    def with_mass_factor(self, factor: float) -> VehicleModel: ...
+    def with_mass_factor(self, factor: float) -> VehicleModel:
+        """The model with its masses (and inertias) scaled, as a loaded or emptied vehicle.
+
+        Parameters
+        ----------
+        factor : float
+            Factor on the masses and inertias (> 0; 1 leaves the model as it is).
+        """
+        ...
 
 
 def _pair(name: str, value) -> tuple[float, float]:
@@ -136,7 +144,13 @@ class HalfCar:
         return sum(self.axle_distances)
 
     def with_mass_factor(self, factor: float) -> HalfCar:
-        """Scale the body mass and, with it, the pitch inertia (same mass distribution)."""
+        """Scale the body mass and, with it, the pitch inertia (same mass distribution).
+
+        Parameters
+        ----------
+        factor : float
+            Factor on the masses and inertias (> 0; 1 leaves the model as it is).
+        """
         return replace(self, body_mass=self.body_mass * factor, pitch_inertia=self.pitch_inertia * factor)
 
     def system(self) -> VehicleSystem:
@@ -198,6 +212,13 @@ class QuarterCar:
         require_nonnegative("vehicle.suspension_damping", self.suspension_damping)
 
     def with_mass_factor(self, factor: float) -> QuarterCar:
+        """The quarter car with its body mass scaled.
+
+        Parameters
+        ----------
+        factor : float
+            Factor on the masses and inertias (> 0; 1 leaves the model as it is).
+        """
         return replace(self, body_mass=self.body_mass * factor)
 
     def system(self) -> VehicleSystem:
@@ -239,6 +260,13 @@ class SprungMass:
         require_nonnegative("vehicle.damping", self.damping)
 
     def with_mass_factor(self, factor: float) -> SprungMass:
+        """The sprung mass scaled.
+
+        Parameters
+        ----------
+        factor : float
+            Factor on the masses and inertias (> 0; 1 leaves the model as it is).
+        """
         return replace(self, mass=self.mass * factor)
 
     def system(self) -> VehicleSystem:
@@ -271,6 +299,13 @@ class MovingForce:
         require_positive("vehicle.force", self.force)
 
     def with_mass_factor(self, factor: float) -> MovingForce:
+        """The force scaled (a moving force is its weight alone).
+
+        Parameters
+        ----------
+        factor : float
+            Factor on the masses and inertias (> 0; 1 leaves the model as it is).
+        """
         return replace(self, force=self.force * factor)
 
     def system(self) -> VehicleSystem:
