@@ -1,10 +1,9 @@
 """The study's plan, built without Snakemake, against what Snakemake plans for the same config."""
 
-import os
 from pathlib import Path
 
 import pytest
-from helpers.workflow import REPO, TINY, make_workdir, planned_jobs_of, snakemake
+from helpers.workflow import REPO, TINY, env_with_path, make_workdir, planned_jobs_of, snakemake
 
 from vbishm.states import severity_label
 from vbishm.study.layout import DEFLECTION, FEATURE, Bundle, bundles, passage_label
@@ -25,10 +24,7 @@ def test_the_plan_of_each_shipped_config_is_the_job_list_of_snakemakes_dry_run(
     if "plugins" in (REPO / "config" / name).read_text():  # the modal study: its plug-in installed
         site = str(request.getfixturevalue("modal_site"))
         monkeypatch.syspath_prepend(site)
-        env = {
-            **os.environ,
-            "PYTHONPATH": os.pathsep.join(filter(None, [site, os.environ.get("PYTHONPATH")])),
-        }
+        env = env_with_path(site)
     out = snakemake(wd, "-n", "--configfile", f"config/{name}", timeout=900, env=env)
     assert dict(Plan.from_file(REPO / "config" / name).jobs()) == planned_jobs_of(out.stdout + out.stderr)
 

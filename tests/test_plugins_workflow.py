@@ -4,14 +4,21 @@ families finish."""
 
 import copy
 import csv
-import os
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers.workflow import REPO, TINY, make_workdir, netcdf_arrays, planned_jobs_of, snakemake
+from helpers.workflow import (
+    REPO,
+    TINY,
+    env_with_path,
+    make_workdir,
+    netcdf_arrays,
+    planned_jobs_of,
+    snakemake,
+)
 
 pytestmark = pytest.mark.workflow
 
@@ -30,17 +37,10 @@ def config(plugins: dict) -> dict:
     return cfg
 
 
-def env_with(site: Path) -> dict:
-    return {
-        **os.environ,
-        "PYTHONPATH": os.pathsep.join(filter(None, [str(site), os.environ.get("PYTHONPATH")])),
-    }
-
-
 @pytest.fixture(scope="module")
 def study(site, tmp_path_factory) -> Path:
     wd = make_workdir(tmp_path_factory.mktemp("modal"), config({"modal": MODAL}))
-    snakemake(wd, "-j2", env=env_with(site))
+    snakemake(wd, "-j2", env=env_with_path(site))
     return wd
 
 
@@ -82,7 +82,7 @@ def test_the_plugins_summary_has_the_builtin_arima_familys_columns(study):
 def test_the_scrub_calls_a_plugin_studys_files_good(study, site):
     out = subprocess.run(
         [sys.executable, "-m", "vbishm.verify", "results/tiny"], cwd=study, capture_output=True, text=True,
-        timeout=300, env={**env_with(site), "PYTHONPATH": f"{REPO / 'workflow'}{os.pathsep}{site}"},
+        timeout=300, env=env_with_path(REPO / "workflow", site),
     )  # fmt: skip
     assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
 
@@ -97,11 +97,11 @@ def test_editing_the_plugins_source_reruns_its_stage_and_detection_only(study, s
     before = {p: (p.read_bytes(), p.stat().st_mtime_ns) for p in (wd / "results/tiny").rglob("*.nc")}
     with open(edited / "vbishm_modal" / "family.py", "a") as fh:
         fh.write("\n# an edit\n")
-    out = snakemake(wd, "-n", env=env_with(edited))
+    out = snakemake(wd, "-n", env=env_with_path(edited))
     planned = planned_jobs_of(out.stdout + out.stderr)
     stages = {rule for rule in planned if rule.startswith("plugin_modal")}
     assert stages and set(planned) == stages | {"gather_plugin_modal", "detect_modal", "all"}, planned
-    snakemake(wd, "-j2", env=env_with(edited))
+    snakemake(wd, "-j2", env=env_with_path(edited))
     for path, (data, mtime) in before.items():
         if "plugin_modal" in path.parts or "plugins" in path.parts:
             continue
@@ -147,8 +147,7 @@ def test_a_broken_plugin_is_named_with_its_passage_and_the_builtin_families_fini
     names = ("broken", "nans", "shape", "unseeded")
     wd = make_workdir(tmp_path / "study", config({n: {"family": f"broken_family:{n}"} for n in names}))
     (wd / "broken_family.py").write_text(BROKEN)
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(wd), os.environ.get("PYTHONPATH")]))}
-    out = snakemake(wd, "-j2", "-k", check=False, env=env)
+    out = snakemake(wd, "-j2", "-k", check=False, env=env_with_path(wd))
     said = out.stdout + out.stderr
     assert out.returncode != 0
     assert "family 'broken' raised on results/tiny/passages/nominal/D1/0.4/test/" in said, said[-3000:]
@@ -168,11 +167,7 @@ def test_a_family_of_another_folder_is_refused_before_any_job(tmp_path):
     elsewhere.mkdir()
     (elsewhere / "far_family.py").write_text(BROKEN)
     wd = make_workdir(tmp_path / "study", config({"far": {"family": "far_family:broken"}}))
-    env = {
-        **os.environ,
-        "PYTHONPATH": os.pathsep.join(filter(None, [str(elsewhere), os.environ.get("PYTHONPATH")])),
-    }
-    out = snakemake(wd, "-j2", check=False, env=env)
+    out = snakemake(wd, "-j2", check=False, env=env_with_path(elsewhere))
     said = out.stdout + out.stderr
     assert out.returncode != 0 and "features.plugins.far.family" in said and "allow_any_module" in said
     assert not (wd / "results/tiny/passages").exists()
@@ -217,9 +212,7 @@ def test_a_detector_of_the_users_own_detects_a_plugin_family(site, tmp_path):
         assert check_detector(LargestZ)[-1] == "NaN handling"
     finally:
         sys.path.remove(str(wd))
-    env = env_with(site)
-    env["PYTHONPATH"] = os.pathsep.join([str(wd), env["PYTHONPATH"]])
-    snakemake(wd, "-j2", env=env)
+    snakemake(wd, "-j2", env=env_with_path(wd, site))
     with open(wd / "results/tiny/plugins/modal/summary.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
     assert {float(r["threshold"]) for r in rows} == {2.5}

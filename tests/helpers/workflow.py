@@ -39,6 +39,13 @@ def write_config(path: Path, cfg: dict) -> None:
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 
 
+def env_with_path(*folders: Path | str) -> dict[str, str]:
+    """This process's environment with ``folders`` first on PYTHONPATH (a plug-in's install
+    folder, a study folder holding a plug-in's module)."""
+    inherited = os.environ.get("PYTHONPATH")
+    return {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [*map(str, folders), inherited]))}
+
+
 def snakemake_command(workdir: Path, *args: str) -> list[str]:
     """What a user types in the study's folder: ``snakemake <args>`` (the profile does the rest)."""
     return [SNAKEMAKE, *args]

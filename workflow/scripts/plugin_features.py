@@ -12,8 +12,7 @@ with job_log(snakemake) as log:
 
     entry, name = snakemake.params.settings, snakemake.params.name
     allow_any = bool(snakemake.config["features"].get("allow_any_module", False))
-    key = f"features.plugins.{name}.family"
-    family = discovery.load(entry["family"], discovery.FAMILIES_GROUP, key, Path.cwd(), allow_any)
+    family = discovery.load_family(entry["family"], f"features.plugins.{name}.family", Path.cwd(), allow_any)
     info = info_of(family)
     for k, (source, output, meta) in enumerate(passages(snakemake)):
         with regenerate_if_corrupt(log):

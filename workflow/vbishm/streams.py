@@ -64,11 +64,16 @@ def _sequence(seed: int, *key: int) -> np.random.SeedSequence:
     return np.random.SeedSequence(int(seed), spawn_key=tuple(int(k) for k in key))
 
 
-def passage(study_seed: int, role: str, index: int, purpose: str) -> np.random.SeedSequence:
-    """One passage's stream for one purpose (``roughness``, ``operation``, ``noise``, ...)."""
+def _role(role: str) -> int:
+    """A passage role's spawn-key entry."""
     if role not in ROLES:
         raise ParameterError("role", role, f"one of {sorted(ROLES)}")
-    return _sequence(study_seed, ROLES[role], int(index), PURPOSES[purpose])
+    return ROLES[role]
+
+
+def passage(study_seed: int, role: str, index: int, purpose: str) -> np.random.SeedSequence:
+    """One passage's stream for one purpose (``roughness``, ``operation``, ``noise``, ...)."""
+    return _sequence(study_seed, _role(role), int(index), PURPOSES[purpose])
 
 
 def road(study_seed: int, lane: int = 0) -> np.random.SeedSequence:
@@ -101,9 +106,7 @@ def latent(study_seed: int, sensor: int) -> np.random.SeedSequence:
 def plugin(study_seed: int, role: str, index: int, key: int = 0) -> np.random.SeedSequence:
     """A plug-in family's stream for one passage (its ``key``-th), the only randomness the
     family contract allows (:meth:`vbishm.plugins.contract.Records.rng`)."""
-    if role not in ROLES:
-        raise ParameterError("role", role, f"one of {sorted(ROLES)}")
-    return _sequence(study_seed, PLUGIN, ROLES[role], int(index), int(key))
+    return _sequence(study_seed, PLUGIN, _role(role), int(index), int(key))
 
 
 def coverage_study(entropy: int, index: int) -> np.random.SeedSequence:

@@ -11,7 +11,6 @@ detector pass it (``tests/test_plugins.py``), and so must a user's before it is 
 
 from __future__ import annotations
 
-import random
 from collections.abc import Callable, Sequence
 from dataclasses import replace
 from types import MappingProxyType
@@ -20,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from vbishm.plugins.contract import Features, PluginError, Records
-from vbishm.plugins.run import check_features, compute, info_of
+from vbishm.plugins.run import check_features, compute, info_of, under_global_seed
 
 
 class ConformanceError(AssertionError):
@@ -111,7 +110,7 @@ def _check_randomness(family, one: Records, params, name: str) -> list[str]:
     """The same records give the same features, whatever numpy's and Python's global random
     state: a family draws only from its passage's own stream (``records.rng()``)."""
     a, b, c = (
-        _under_global_seed(seed, lambda: compute(family, one, params, "passage 0")) for seed in (1, 1, 2)
+        under_global_seed(seed, lambda: compute(family, one, params, "passage 0")) for seed in (1, 1, 2)
     )
     if not _same(a, b):
         _fail(name, "seeded determinism", "the same records gave other features on a second call")
@@ -120,14 +119,6 @@ def _check_randomness(family, one: Records, params, name: str) -> list[str]:
             name, "no unseeded random numbers", "its features follow numpy's or Python's global random state"
         )
     return ["seeded determinism", "no unseeded random numbers"]
-
-
-def _under_global_seed(seed: int, call: Callable[[], Features]) -> Features:
-    """``call()`` with numpy's and Python's global random state seeded ``seed`` (a family that
-    draws from them gives other features under another seed)."""
-    np.random.seed(seed)  # noqa: NPY002 (the state a plug-in must not follow)
-    random.seed(seed)
-    return call()
 
 
 def _with_channels(rec: Records, channels: Sequence[str]) -> Records:

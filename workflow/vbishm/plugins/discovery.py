@@ -17,6 +17,8 @@ from pathlib import Path
 from typing import Any
 
 from vbishm.errors import ParameterError
+from vbishm.plugins.contract import PluginError
+from vbishm.plugins.run import info_of
 
 FAMILIES_GROUP = "vbishm.families"
 DETECTORS_GROUP = "vbishm.detectors"
@@ -83,3 +85,19 @@ def load(ref: str, group: str, key: str, folder: Path = Path("."), allow_any: bo
         return getattr(importlib.import_module(module), attribute)
     except Exception as exc:
         raise ParameterError(key, ref, f"module:name that imports ({type(exc).__name__}: {exc})") from None
+
+
+def load_family(ref: str, key: str, folder: Path = Path("."), allow_any: bool = False) -> Any:
+    """The feature family ``ref`` names (:func:`load`), checked to be declared.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``key``, as :func:`load`, or a function not declared a family.
+    """
+    family = load(ref, FAMILIES_GROUP, key, folder, allow_any)
+    try:
+        info_of(family, ref)
+    except PluginError as exc:
+        raise ParameterError(key, ref, f"a declared feature family ({exc})") from None
+    return family

@@ -63,20 +63,23 @@ def compute(
     return check_features(out, info, len(records.sensor_x), where)
 
 
+def under_global_seed(seed: int, call: Callable[[], Features]) -> Features:
+    """``call()`` with numpy's and Python's global random state seeded ``seed``: a family that
+    draws from them gives other features under another seed."""
+    import random
+
+    np.random.seed(seed)  # noqa: NPY002 (the state a plug-in must not follow)
+    random.seed(seed)
+    return call()
+
+
 def check_seeded(
     family: Callable[..., Features], records: Records, params: Mapping[str, Any], where: str
 ) -> Features:
     """:func:`compute` twice, under two seeds of numpy's and Python's global random state: a
     family whose features follow it draws unseeded random numbers (raises :class:`PluginError`
     naming it and the passage). The plug-in stage checks a job's first passage so."""
-    import random
-
-    out = []
-    for seed in (1, 2):
-        np.random.seed(seed)  # noqa: NPY002 (the state a plug-in must not follow)
-        random.seed(seed)
-        out.append(compute(family, records, params, where))
-    a, b = out
+    a, b = (under_global_seed(seed, lambda: compute(family, records, params, where)) for seed in (1, 2))
     if a.names != b.names or not np.array_equal(a.values, b.values, equal_nan=True):
         name = info_of(family).name
         raise PluginError(

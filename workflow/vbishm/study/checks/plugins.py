@@ -18,7 +18,6 @@ from typing import Any
 from vbishm.errors import ParameterError
 from vbishm.features.families import FAMILIES
 from vbishm.plugins import discovery
-from vbishm.plugins.contract import PluginError
 from vbishm.plugins.run import identity, info_of
 
 
@@ -30,15 +29,9 @@ def load_family(cfg: Mapping[str, Any], name: str, folder: Path = Path(".")) -> 
     ParameterError
         Naming ``features.plugins.<name>.family``.
     """
-    key = f"features.plugins.{name}.family"
     entry = cfg["features"]["plugins"][name]
     allow_any = bool(cfg["features"].get("allow_any_module", False))
-    family = discovery.load(entry["family"], discovery.FAMILIES_GROUP, key, folder, allow_any)
-    try:
-        info_of(family, entry["family"])
-    except PluginError as exc:
-        raise ParameterError(key, entry["family"], f"a declared feature family ({exc})") from None
-    return family
+    return discovery.load_family(entry["family"], f"features.plugins.{name}.family", folder, allow_any)
 
 
 def check_plugins(cfg: Mapping[str, Any], channels: tuple[str, ...], folder: Path = Path(".")) -> None:
