@@ -83,6 +83,7 @@ STUDIES = {
         Study("multiple", REPO / "config" / "multiple.yaml", ("summary.csv",)),
         Study("continuous", REPO / "config" / "continuous.yaml", ("summary.csv",)),
         Study("driveby", REPO / "config" / "driveby.yaml", ("summary.csv", "plugins/driveby/summary.csv")),
+        Study("strain", REPO / "config" / "strain.yaml", ("summary.csv", "plugins/strain/summary.csv")),
         Study("paper", REPO / "config" / "paper.yaml", ("summary.csv", "in_sample/summary.csv")),
         Study(
             "detectability",
@@ -691,6 +692,34 @@ def driveby_study_block(study: Study) -> str:
     return "\n".join([*lines, "", para(text)])
 
 
+def strain_study_block(study: Study) -> str:
+    """Strain gauges beside displacement sensors: each state's rate / AUC and where each family puts it."""
+    rows, gauges = study.rows(), study.rows("plugins/strain/summary.csv")
+    h = healthy(rows)
+    lines = [
+        "| state | deflection: rate / AUC, location | strain: rate / AUC, gauge | ARIMA: rate / AUC |",
+        "| --- | --- | --- | --- |",
+    ]
+    for r, g in zip(rows, gauges, strict=True):
+        found = num(g, "detection_rate") >= 0.5
+        where = f"{num(g, 'location_arima_robust_m'):.1f} m" if found else "-"
+        at = f"{num(r, 'location_deflection_m'):.2f} m" if num(r, "detection_rate_deflection") >= 0.5 else "-"
+        lines.append(
+            f"| {verdict.state_name(r)} | {num(r, 'detection_rate_deflection'):.2f} / "
+            f"{num(r, 'auc_deflection'):.2f}, {at} | {num(g, 'detection_rate'):.2f} / {num(g, 'auc'):.2f}, "
+            f"{where} | {num(r, 'detection_rate'):.2f} / {num(r, 'auc'):.2f} |"
+        )
+    cfg = study.cfg()
+    gauge_x = ", ".join(f"{x:g}" for x in cfg["sensors"])
+    text = (
+        f"`config/strain.yaml`: the default study with a strain gauge at every sensor ({gauge_x} m), "
+        f"{cfg['simulation']['strain_gauge_depth']:g} m below the neutral axis; false alarms: deflection "
+        f"{num(h, 'false_alarm_rate_deflection'):.2f}, strain "
+        f"{num(healthy(gauges), 'false_alarm_rate'):.2f}, ARIMA {num(h, 'false_alarm_rate'):.2f}."
+    )
+    return "\n".join([*lines, "", para(text)])
+
+
 def plugins_block(study: Study) -> str:
     """A plug-in's per-passage cost beyond its function, from ``benchmarks/run.py --only plugins``."""
     stage, contract = benchmark_rows("plugins")
@@ -1030,6 +1059,7 @@ BLOCKS: dict[str, tuple[str, Callable[[Study], str]]] = {
     "continuous": ("continuous", continuous_block),
     "driveby": ("default", driveby_block),
     "driveby_study": ("driveby", driveby_study_block),
+    "strain_study": ("strain", strain_study_block),
     "location": ("default", location_block),
     "zones": ("default", zones_block),
     "paper": ("paper", paper_block),

@@ -174,17 +174,18 @@ def test_the_two_span_study_gives_its_shipped_summary(tmp_path):
         assert all(same_value(x[k], y[k]) for k in x), (x["case"], x["severity"])
 
 
-def test_the_driveby_study_gives_its_shipped_summaries(tmp_path):
-    """config/driveby.yaml (half a minute) run as a user runs it, against docs/findings.md's rows:
-    the bridge's families and the truck's."""
+@pytest.mark.parametrize("study", ["driveby", "strain"])
+def test_the_plugin_studies_give_their_shipped_summaries(tmp_path, study):
+    """config/driveby.yaml and config/strain.yaml (under a minute each) run as a user runs them,
+    against docs/findings.md's rows: the bridge's families beside the truck's, or the gauges'."""
     import yaml
     from helpers.workflow import make_workdir, snakemake
 
-    wd = make_workdir(tmp_path / "study", yaml.safe_load((REPO / "config/driveby.yaml").read_text()))
+    wd = make_workdir(tmp_path / "study", yaml.safe_load((REPO / f"config/{study}.yaml").read_text()))
     snakemake(wd, "-j2", timeout=1200)
-    for file in ("summary.csv", "plugins/driveby/summary.csv"):
-        fresh = findings.read_summary(wd / "results/driveby" / file)
-        shipped = findings.read_summary(findings.SHIPPED / "driveby" / file, sealed=False)
+    for file in findings.STUDIES[study].files:
+        fresh = findings.read_summary(wd / f"results/{study}" / file)
+        shipped = findings.read_summary(findings.SHIPPED / study / file, sealed=False)
         assert [r.keys() for r in fresh] == [r.keys() for r in shipped], file
         for x, y in zip(fresh, shipped, strict=True):
             assert all(same_value(x[k], y[k]) for k in x), (file, x["case"], x["severity"])

@@ -135,8 +135,18 @@ properties:
         minimum: 0
         maximum: 1
         description: the vehicle accelerometers' noise std over each record's RMS (absent, noise_ratio)
-          (noise_ratio is the accelerometers'); 0.02 is about 0.07 mm on the default
-          passage's 3.5 mm RMS, between a laser displacement sensor and a camera
+      strain_gauge_depth:
+        type: [number, "null"]
+        description: >-
+          a strain gauge at every sensor, this far below the neutral axis (m; negative above it);
+          the passage file then stores each sensor's strain (m/m, tension positive); null or absent: no gauges
+      strain_noise_ratio:
+        type: number
+        minimum: 0
+        maximum: 1
+        description: >-
+          the strain gauges' noise std as a fraction of each strain record's RMS (0.02 is about
+          0.5 microstrain on the default passage's midspan peak of 25: a foil gauge's resolution); absent: 0.02
   environment:
     type: object
     additionalProperties: false

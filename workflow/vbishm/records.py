@@ -41,6 +41,10 @@ class Passage:
     vehicle_records : VehicleRecords or None
         The crossing vehicle's own response at the sampling rate: a simulation's where
         ``simulation.vehicle_channels`` instruments it; None otherwise.
+    strain : ndarray (n_sensor, n_time) or None
+        Each sensor's strain gauge (m/m, tension positive, noise included): a simulation's where
+        ``simulation.strain_gauge_depth`` places gauges, a measured record's where it has them;
+        None otherwise.
     """
 
     time: np.ndarray
@@ -56,6 +60,7 @@ class Passage:
     vehicle: PassageVehicle | None = None
     companions: tuple[PassageCompanion, ...] | None = None
     vehicle_records: VehicleRecords | None = None
+    strain: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)

@@ -57,6 +57,11 @@ def write_passage(path: str | os.PathLike, passage: Passage, attrs: Mapping[str,
             variable(ds, "vehicle_acceleration", "f8", ("vehicle_channel", "time"), own.measured, "m s-2",
                      "the crossing vehicle's acceleration at each instrumented DOF (upward positive; "
                      "rad s-2 for a pitch), noise included", channels=" ".join(own.channels))  # fmt: skip
+        if passage.strain is not None:
+            # strain gauges at the sensors (simulation.strain_gauge_depth, or a measured record's)
+            variable(ds, "strain", "f8", ("sensor", "time"), passage.strain, "1",
+                     "bending strain at the sensor's gauge (tension positive), noise included",
+                     coordinates="sensor_x")  # fmt: skip
         set_attrs(ds, flatten(attrs))
         ds.passage_speed = passage.speed
         ds.passage_mass_factor = passage.mass_factor
@@ -103,6 +108,10 @@ MAX_ACCELERATION = 1e3
 """m s-2: no bridge deck under traffic comes near it; a larger stored value is corruption."""
 
 
+MAX_STRAIN = 0.05
+"""m/m: steel yields near 0.002 and concrete crushes near 0.0035; a larger stored value is corruption."""
+
+
 def read_passage(path: str | os.PathLike, variables=("acceleration",)) -> dict[str, Any]:
     """Arrays and global attributes of a passage file, checked.
 
@@ -127,6 +136,9 @@ def read_passage(path: str | os.PathLike, variables=("acceleration",)) -> dict[s
     for name in variables:
         v = out[name]
         require(path, bool(np.all(np.isfinite(v))), f"{name} has non-finite values")
+    if "strain" in out:
+        peak = float(np.abs(out["strain"]).max())
+        require(path, peak < MAX_STRAIN, f"|strain| {peak:.3g} >= {MAX_STRAIN:g}")
     if "vehicle_acceleration" in out:
         peak = float(np.abs(out["vehicle_acceleration"]).max())
         require(path, peak < MAX_ACCELERATION, f"|vehicle_acceleration| {peak:.3g} >= {MAX_ACCELERATION:g}")

@@ -4,6 +4,8 @@ The workflow's ARIMA stage (``workflow/scripts/fit_features.py``) and deflection
 (``workflow/scripts/deflection_features.py``) compute the same features; these are those
 families as a plug-in would declare them, so that the conformance suite checks them as it
 checks a user's, and a test holds their features to the stages' (``tests/test_plugins.py``).
+The strain family is the deflection family's counterpart on strain gauges, shipped on the
+contract only (``features.plugins``, family ``strain_lines``).
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from vbishm.plugins.contract import Features, Records, feature_family
 
 ARIMA_VERSION = "1"
 DEFLECTION_VERSION = "1"
+STRAIN_VERSION = "1"
 
 
 @feature_family("arima", ARIMA_VERSION, channels=("acceleration",))
@@ -89,12 +92,59 @@ def deflection_lines(records: Records, cutoff: float = 1.0, position_step: float
     Features
         ``w@<position>`` (m) per sensor; NaN where the record does not reach or is not finite.
     """
+    return _lines(records, records.displacement, "w", "m", cutoff, position_step)
+
+
+@feature_family("strain_lines", STRAIN_VERSION, channels=("strain",))
+def strain_lines(records: Records, cutoff: float = 1.0, position_step: float = 0.5) -> Features:
+    """Each gauge's quasi-static strain line, by its area and its peak: the moment's influence
+    line under the axles over the section's EI, times the gauge's depth.
+
+    The line is the low-passed strain at every front-axle position from the entrance until the
+    rear axle leaves (as :func:`deflection_lines`); its area over those positions is the
+    vehicle's weight times the moment line's area over EI (whatever the axles' spacing or the
+    speed), its peak the heaviest arrangement's. Two numbers per gauge, so that a baseline of a
+    few tens of passages estimates their covariance; both scale with the vehicle's weight, which
+    varies from passage to passage as the study's mass variation says.
+
+    What they see of a zone of lost stiffness follows from statics. On a statically determinate
+    girder (one simple span) the moment does not depend on the stiffness, so a gauge's line
+    changes only where the gauge stands inside the zone (by 1 / (1 - severity)); a zone between
+    gauges leaves every line as it was. On a continuous girder the zone sheds moment to the
+    rest of the girder, and every gauge's line moves, as the deflection's do.
+
+    Parameters
+    ----------
+    records : Records
+        One passage's strains (m/m), its speed (m/s) and span (m), and the study's vehicle in
+        its attributes (for the wheelbase).
+    cutoff : float
+        Low-pass corner, Hz.
+    position_step : float
+        Spacing of the positions, m.
+
+    Returns
+    -------
+    Features
+        ``area`` (m/m times m of travel) and ``peak`` (m/m) per gauge; NaN where the record does
+        not reach or is not finite.
+    """
+    lines = _lines(records, records.strain, "e", "1", cutoff, position_step).values
+    with np.errstate(invalid="ignore"):
+        area = np.trapezoid(lines, dx=position_step, axis=1)
+        peak = np.max(lines, axis=1)
+    return Features(("area", "peak"), ("m", "1"), np.stack([area, peak], axis=1))
+
+
+def _lines(
+    records: Records, signal: np.ndarray, prefix: str, unit: str, cutoff: float, step: float
+) -> Features:
+    """A record's quasi-static line per sensor at every front-axle position, as features."""
     from vbishm.features.deflection import DeflectionSpec, position_grid, quasi_static
 
-    spec = DeflectionSpec(cutoff=cutoff, position_step=position_step)
-    grid = position_grid(records.span, vehicle_of(records.attrs).system().length, position_step)
-    values = quasi_static(records.displacement, records.time, records.speed, grid, spec)
-    finite = np.all(np.isfinite(records.displacement), axis=1)
-    values[~finite] = np.nan
-    names = tuple(f"w@{x:g}" for x in grid)
-    return Features(names, ("m",) * len(names), values)
+    spec = DeflectionSpec(cutoff=cutoff, position_step=step)
+    grid = position_grid(records.span, vehicle_of(records.attrs).system().length, step)
+    values = quasi_static(signal, records.time, records.speed, grid, spec)
+    values[~np.all(np.isfinite(signal), axis=1)] = np.nan
+    names = tuple(f"{prefix}@{x:g}" for x in grid)
+    return Features(names, (unit,) * len(names), values)

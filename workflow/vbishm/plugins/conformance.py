@@ -41,8 +41,9 @@ def synthetic_records(n: int = 3, seconds: float = 20.0, rate: float = 100.0) ->
         )
         acc = acc + 0.02 * rng.standard_normal(acc.shape)
         disp = -acc / (2 * np.pi * 2.0) ** 2
+        strain = 2e-5 * acc  # a gauge's m/m, of a bending record's shape
         attrs = MappingProxyType({"observations.seed": 1, "role": "test", "seed": i, "bridge.span": 50.0})
-        out.append(Records(t, x, acc, disp, 10.0, 50.0, attrs))
+        out.append(Records(t, x, acc, disp, 10.0, 50.0, attrs, strain=strain))
     return out
 
 
@@ -127,6 +128,7 @@ def _with_channels(rec: Records, channels: Sequence[str]) -> Records:
         acceleration=rec.acceleration if "acceleration" in channels else None,
         displacement=rec.displacement if "displacement" in channels else None,
         vehicle_acceleration=rec.vehicle_acceleration if "vehicle_acceleration" in channels else None,
+        strain=rec.strain if "strain" in channels else None,
     )
 
 

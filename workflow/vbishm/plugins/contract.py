@@ -21,8 +21,9 @@ from typing import Any
 
 import numpy as np
 
-CHANNELS = ("acceleration", "displacement", "vehicle_acceleration")
-"""The channels a family may read: accelerations (m s-2) and displacements (m), per sensor."""
+CHANNELS = ("acceleration", "displacement", "vehicle_acceleration", "strain")
+"""The channels a family may read: accelerations (m s-2), displacements (m) and strains (m/m) per
+sensor, and the crossing vehicle's accelerations (m s-2) per instrumented DOF."""
 
 
 class PluginError(Exception):
@@ -55,6 +56,9 @@ class Records:
         did not declare the channel.
     vehicle_channels : tuple of str
         The DOFs of those rows.
+    strain : ndarray (n_sensor, n_time) or None
+        m/m, tension positive (``simulation.strain_gauge_depth``, or a measured record's gauges);
+        None when the family did not declare the channel.
     """
 
     time: np.ndarray
@@ -66,6 +70,7 @@ class Records:
     attrs: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
     vehicle_acceleration: np.ndarray | None = None
     vehicle_channels: tuple[str, ...] = ()
+    strain: np.ndarray | None = None
 
     @property
     def sampling_rate(self) -> float:

@@ -50,6 +50,7 @@ def records_of(passage: Mapping[str, Any], channels: tuple[str, ...]) -> Records
             np.asarray(passage["vehicle_acceleration"]) if "vehicle_acceleration" in channels else None
         ),
         vehicle_channels=tuple(passage.get("vehicle_channels", ())),
+        strain=np.asarray(passage["strain"]) if "strain" in channels else None,
     )
 
 

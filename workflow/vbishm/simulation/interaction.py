@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vbishm.simulation.bridge.modes import Modes
+from vbishm.simulation.contacts import block_diag, combined, contact_paths
 from vbishm.simulation.roughness import RoadProfile
 from vbishm.simulation.vehicle import VehicleSystem
 
@@ -88,6 +89,8 @@ class Response:
         m and m s^-2 (rad and rad s^-2 for pitch).
     contact_position : ndarray, shape (n_steps, n_contact)
         m along the deck (x), every vehicle's contacts in turn.
+    modal_velocity, vehicle_velocity : ndarray, shape (n_steps, n_modes / n_vehicle_dof)
+        q' and u' (for :func:`contact_forces`).
     """
 
     time: np.ndarray
@@ -96,6 +99,8 @@ class Response:
     vehicle_displacement: np.ndarray
     contact_position: np.ndarray
     vehicle_acceleration: np.ndarray | None = None
+    modal_velocity: np.ndarray | None = None
+    vehicle_velocity: np.ndarray | None = None
 
 
 def integrate(
@@ -156,20 +161,9 @@ def integrate_event(
     nm, nv = modes.frequencies.size, vehicle.n_dof
     n = nm + nv
     dt = time_step
-    steps = np.arange(n_steps)
-    time = (steps - crossings[0].entry_step) * dt
-    pos, rate, r, dr = [], [], [], []
-    for c in crossings:
-        s0 = -c.entry_step * c.speed * dt
-        lane = s0 + c.vehicle.offsets[None, :] + c.speed * dt * steps[:, None]  # (steps, contact)
-        pos.append(lane if c.direction > 0 else modes.span - lane)
-        rate.append(np.full(c.vehicle.offsets.size, c.direction * c.speed, dtype=float))
-        elevation, slope = c.road.along(s0 + c.vehicle.offsets, c.speed * dt, n_steps)
-        r.append(elevation)
-        dr.append(slope)
-    pos = np.concatenate(pos, axis=1)
-    r, dr = np.concatenate(r, axis=1), np.concatenate(dr, axis=1)
-    mass, damp, stiff, force = coupled_matrices(modes, vehicle, pos, r, dr, np.concatenate(rate))
+    time = (np.arange(n_steps) - crossings[0].entry_step) * dt
+    pos, rate, r, dr = contact_paths(modes.span, crossings, dt, n_steps)
+    mass, damp, stiff, force = coupled_matrices(modes, vehicle, pos, r, dr, rate)
     state = initial_state(vehicle, nm, mass, stiff, force, r)
     history = np.empty((n_steps, 3 * n))
     history[0] = state
@@ -188,48 +182,9 @@ def integrate_event(
         vehicle_displacement=history[:, nm:n],
         contact_position=pos,
         vehicle_acceleration=history[:, 2 * n + nm : 3 * n],
+        modal_velocity=history[:, n : n + nm],
+        vehicle_velocity=history[:, n + nm : 2 * n],
     )
-
-
-def combined(vehicles: tuple[VehicleSystem, ...]) -> VehicleSystem:
-    """Several vehicles as one system: their DOFs and contacts in turn, uncoupled but by the deck.
-
-    Parameters
-    ----------
-    vehicles : tuple of VehicleSystem
-        The vehicles on the bridge, in the order of their crossings.
-    """
-    if len(vehicles) == 1:
-        return vehicles[0]
-    first = np.cumsum([0] + [v.n_dof for v in vehicles[:-1]])
-    return VehicleSystem(
-        mass=block_diag(*(v.mass for v in vehicles)),
-        damping=block_diag(*(v.damping for v in vehicles)),
-        stiffness=block_diag(*(v.stiffness for v in vehicles)),
-        offsets=np.concatenate([v.offsets for v in vehicles]),
-        contact_dof=np.concatenate(
-            [
-                np.where(v.contact_dof >= 0, v.contact_dof + f, -1)
-                for v, f in zip(vehicles, first, strict=True)
-            ]
-        ),
-        contact_stiffness=np.concatenate([v.contact_stiffness for v in vehicles]),
-        contact_damping=np.concatenate([v.contact_damping for v in vehicles]),
-        static_loads=np.concatenate([v.static_loads for v in vehicles]),
-        dof_names=tuple(f"{i}.{name}" for i, v in enumerate(vehicles) for name in v.dof_names),
-    )
-
-
-def block_diag(*blocks: np.ndarray) -> np.ndarray:
-    """Square blocks on the diagonal, zeros elsewhere (scipy's, without importing scipy into
-    every simulation job)."""
-    n = sum(b.shape[0] for b in blocks)
-    out = np.zeros((n, n))
-    at = 0
-    for b in blocks:
-        out[at : at + b.shape[0], at : at + b.shape[0]] = b
-        at += b.shape[0]
-    return out
 
 
 def coupled_matrices(

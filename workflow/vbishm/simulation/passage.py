@@ -20,118 +20,25 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from vbishm import streams
-from vbishm.errors import ParameterError, require_nonnegative, require_positive
+from vbishm.errors import ParameterError
 from vbishm.records import Passage, PassageVehicle
-from vbishm.simulation.bridge.girder import Bridge, DamageZone
+from vbishm.simulation.bridge.elements import hermite_basis
+from vbishm.simulation.bridge.girder import Bridge, DamageZone, element_rigidities
 from vbishm.simulation.bridge.modes import modal_analysis
+from vbishm.simulation.bridge.statics import moment_lines
 from vbishm.simulation.bridge.supports import RIGID
+from vbishm.simulation.contacts import contact_forces
 from vbishm.simulation.environment import Environment, passage_weather
 from vbishm.simulation.interaction import Crossing, integrate_event
-from vbishm.simulation.recording import measured_channels, sensor_records, vehicle_records
+from vbishm.simulation.recording import measured_channels, sensor_records, strain_records, vehicle_records
 from vbishm.simulation.roughness import RoadProfile, Roughness, road_profile
-from vbishm.simulation.sampling import decimation_factor, filter_half_length
+from vbishm.simulation.sampling import add_noise, filter_half_length
+from vbishm.simulation.settings import Operation, Simulation
 from vbishm.simulation.traffic import Companion, Traffic, as_recorded, recorded_companion
 from vbishm.simulation.vehicle import HalfCar, VehicleModel
 
 ROAD_GRID = 0.01
 """Spacing of the stored roughness profile, m."""
-
-
-@dataclass(frozen=True)
-class Simulation:
-    """Integration and recording (the contract's ``simulation`` section).
-
-    Parameters
-    ----------
-    time_step : float
-        Newmark step, s.
-    sampling_rate : float
-        Of the stored record, Hz; 1 / time_step must be an integer multiple.
-    free_vibration : float
-        Recorded after the rear contact leaves the bridge, s.
-    noise_ratio : float
-        Accelerometer noise std as a fraction of each acceleration record's RMS.
-    displacement_noise_ratio : float
-        Displacement sensor noise std as a fraction of each displacement record's RMS.
-    vehicle_channels : tuple of str
-        The crossing vehicle's DOFs instrumented with accelerometers (drive-by records, stored
-        in the passage file); empty: none.
-    vehicle_noise_ratio : float or None
-        Their noise std as a fraction of each record's RMS; None: ``noise_ratio``.
-    """
-
-    time_step: float = 0.001
-    sampling_rate: float = 100.0
-    free_vibration: float = 0.0
-    noise_ratio: float = 0.0
-    displacement_noise_ratio: float = 0.02
-    vehicle_channels: tuple[str, ...] = ()
-    vehicle_noise_ratio: float | None = None
-
-    def __post_init__(self) -> None:
-        require_positive("simulation.time_step", self.time_step)
-        require_positive("simulation.sampling_rate", self.sampling_rate)
-        require_nonnegative("simulation.free_vibration", self.free_vibration)
-        require_nonnegative("simulation.noise_ratio", self.noise_ratio)
-        object.__setattr__(self, "vehicle_channels", tuple(str(c) for c in self.vehicle_channels))
-        for key in ("noise_ratio", "displacement_noise_ratio", "vehicle_noise_ratio"):
-            value = getattr(self, key)
-            if value is None:
-                continue
-            require_nonnegative(f"simulation.{key}", value)
-            if not value <= 1:
-                raise ParameterError(
-                    f"simulation.{key}", value, "at most 1 (noise std equal to the record's RMS)"
-                )
-        ratio = 1.0 / (self.time_step * self.sampling_rate)
-        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
-            raise ParameterError(
-                "simulation.sampling_rate",
-                self.sampling_rate,
-                f"1/time_step = {1 / self.time_step:g} Hz divided by an integer",
-            )
-
-    @property
-    def decimation(self) -> int:
-        return decimation_factor(self.time_step, self.sampling_rate)
-
-    @property
-    def vehicle_noise(self) -> float:
-        """The vehicle accelerometers' noise ratio (``noise_ratio`` where none is given)."""
-        return self.noise_ratio if self.vehicle_noise_ratio is None else self.vehicle_noise_ratio
-
-
-@dataclass(frozen=True)
-class Operation:
-    """Vehicle speed and its passage-to-passage variability.
-
-    Parameters
-    ----------
-    speed : float
-        Nominal speed, m/s.
-    speed_variation, mass_variation : float
-        Each passage's speed and body mass are uniform in nominal * (1 +- this).
-    """
-
-    speed: float = 10.0
-    speed_variation: float = 0.0
-    mass_variation: float = 0.0
-
-    def __post_init__(self) -> None:
-        require_positive("vehicle.speed", self.speed)
-        for key in ("speed_variation", "mass_variation"):
-            v = getattr(self, key)
-            require_nonnegative(f"vehicle.{key}", v)
-            if not v < 1:
-                raise ParameterError(f"vehicle.{key}", v, "in [0, 1)")
-
-    @property
-    def max_speed(self) -> float:
-        return self.speed * (1 + self.speed_variation)
-
-    @property
-    def min_speed(self) -> float:
-        return self.speed * (1 - self.speed_variation)
 
 
 @dataclass(frozen=True)
@@ -376,6 +283,14 @@ def simulate_on_road(
     if sim.vehicle_channels:
         own = vehicle_records(vsys, response, start, count, factor)
         own = measured_channels(own, sim.vehicle_channels, sim.vehicle_noise, noise_rng)
+    strain = None
+    if sim.strain_gauge_depth is not None:
+        strain = _strain(setup, damage, modes, crossings, response, start, count)
+        if sim.strain_noise_ratio > 0:
+            if noise_rng is None:
+                raise ValueError("sensor noise needs a noise stream")
+            # the gauges' noise last, so that a study without them draws every other as before
+            strain = add_noise(strain, sim.strain_noise_ratio, noise_rng)
 
     x_start = response.contact_position[0, : vsys.offsets.size].min()
     x_end = response.contact_position[last, 0]
@@ -392,4 +307,16 @@ def simulate_on_road(
         mass_factor=float(mass_factor),
         companions=None if companions is None else tuple(map(recorded_companion, companions)),
         vehicle_records=own,
+        strain=strain,
     )
+
+
+def _strain(setup: PassageSetup, damage, modes, crossings, response, start: int, count: int) -> np.ndarray:
+    """The gauges' noise-free strains (m/m) of an integrated passage (:func:`strain_records`)."""
+    bridge = setup.bridge
+    sensors = np.asarray(setup.sensors, float)
+    element, _ = hermite_basis(sensors, bridge.span, bridge.n_elements)
+    rigidity = element_rigidities(bridge, damage)[element]
+    forces = contact_forces(modes, crossings, response)
+    lines = moment_lines(bridge, sensors, damage)
+    return strain_records(setup, modes, response, forces, lines, rigidity, start, count)

@@ -1,7 +1,20 @@
 """What a passage keeps of its integration: the bridge's sensor records and the vehicle's own.
 
-Both are filtered and decimated from the integration's steps to the sampling rate
-(:mod:`vbishm.simulation.sampling`); the sensors' records get their noise here."""
+All are filtered and decimated from the integration's steps to the sampling rate
+(:mod:`vbishm.simulation.sampling`); the sensors' records get their noise here.
+
+A strain gauge's record is the curvature at its section times its distance from the neutral
+axis. Summed over a few modes, the curvature under a moving load converges slowly (the moment's
+kink under each axle needs every mode: ten modes miss 4 % of a midspan load's moment), so it is
+taken by the mode-acceleration method [1]_: the exact static curvature under the contacts'
+forces at each step (the FE model's moment lines over the section's EI), plus the modes'
+dynamic part, each mode's coordinate less its static share.
+
+References
+----------
+.. [1] R. R. Craig and A. J. Kurdila, *Fundamentals of Structural Dynamics*, 2nd ed., Wiley,
+   2006, sec. 14.6 (the mode-acceleration method).
+"""
 
 from __future__ import annotations
 
@@ -49,6 +62,44 @@ def sensor_records(setup, modes, response, start: int, count: int, noise_rng):
         acceleration = add_noise(acceleration, sim.noise_ratio, noise_rng)
         displacement = add_noise(displacement, sim.displacement_noise_ratio, noise_rng)
     return acceleration, displacement
+
+
+def strain_records(
+    setup, modes, response, forces: np.ndarray, lines, rigidity: np.ndarray, start: int, count: int
+) -> np.ndarray:
+    """The sensors' strains (m/m, tension positive) at the sampling rate, noise-free.
+
+    Parameters
+    ----------
+    setup : PassageSetup
+        The passage's set-up: the sensors (m), the rates and ``simulation.strain_gauge_depth``
+        (m below the neutral axis; negative above it).
+    modes : Modes
+        The bridge's modes in the passage's state.
+    response : Response
+        The event's integration (:func:`vbishm.simulation.interaction.integrate_event`).
+    forces : ndarray (steps, contact)
+        The contacts' downward forces on the deck, N (:func:`~vbishm.simulation.interaction.contact_forces`).
+    lines : MomentLines
+        The sensors' moment influence lines in this state
+        (:func:`~vbishm.simulation.bridge.statics.moment_lines`).
+    rigidity : ndarray (sensor,)
+        EI at each sensor's section in this state, N m^2.
+    start, count : int
+        The step of the record's first sample, and the samples recorded.
+    """
+    sim = setup.simulation
+    factor = sim.decimation
+    half = filter_half_length(factor)
+    pos = response.contact_position
+    moment = np.einsum("ksj,sj->sk", lines(pos), forces)  # sagging, N m: (steps, sensor)
+    # each mode's static share under the same forces, q_s = -phi^T P / omega^2
+    q_static = -np.einsum("sjm,sj->sm", modes.shape(pos), forces) / modes.angular_frequencies**2
+    curvature_shapes = modes.shape(np.asarray(setup.sensors, float), derivative=2)  # (sensor, mode)
+    curvature = moment / rigidity + (response.modal_displacement - q_static) @ curvature_shapes.T
+    lead = max(0, half - start)
+    curvature = np.concatenate([np.zeros((lead, curvature.shape[1])), curvature], axis=0)
+    return sim.strain_gauge_depth * decimate(curvature, start + lead, count, factor).T
 
 
 def vehicle_records(vsys, response, start: int, count: int, factor: int) -> VehicleRecords:

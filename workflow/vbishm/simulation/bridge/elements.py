@@ -137,8 +137,8 @@ def hermite_basis(x: np.ndarray, span: float, n_elements: int, derivative: int =
         Length of the girder, m.
     n_elements : int
         Elements, all of length ``span / n_elements``.
-    derivative : {0, 1}
-        0 for the shape functions, 1 for their slopes (per m).
+    derivative : {0, 1, 2}
+        0 for the shape functions, 1 for their slopes (per m), 2 for their curvatures (per m^2).
 
     Returns
     -------
@@ -171,6 +171,11 @@ def hermite_basis(x: np.ndarray, span: float, n_elements: int, derivative: int =
             ],
             axis=-1,
         )
+    elif derivative == 2:
+        basis = np.stack(
+            [(-6 + 12 * xi) / h**2, (-4 + 6 * xi) / h, (6 - 12 * xi) / h**2, (-2 + 6 * xi) / h],
+            axis=-1,
+        )
     else:
-        raise ValueError("derivative must be 0 or 1")
+        raise ValueError("derivative must be 0, 1 or 2")
     return e, basis

@@ -60,8 +60,9 @@ class Modes:
         ----------
         x : array_like
             Positions, m.
-        derivative : {0, 1}
-            0 for displacement shapes, 1 for slopes (per m).
+        derivative : {0, 1, 2}
+            0 for displacement shapes, 1 for slopes (per m), 2 for curvatures (per m^2: the
+            element's, linear along it).
 
         Returns
         -------

@@ -190,6 +190,81 @@ def support_flexibility(bridge: Bridge) -> tuple[np.ndarray, np.ndarray]:
     return out[0], out[1]
 
 
+@dataclass(frozen=True, eq=False)
+class MomentLines:
+    """The bending moment at fixed sections for a unit downward load anywhere: each section's
+    moment influence line, exact for the FE model (:func:`moment_lines`), cheap to evaluate at
+    many load positions (a moving load's every step).
+
+    Attributes
+    ----------
+    sections : ndarray, shape (section,)
+        m from the first support.
+    weights : ndarray, shape (section, 2 (N + 1))
+        The sagging moment at each section per unit downward nodal force (or clockwise nodal
+        couple) at each DOF, through the supports' reactions to it, m.
+    span : float
+        m.
+    n_elements : int
+    """
+
+    sections: np.ndarray
+    weights: np.ndarray
+    span: float
+    n_elements: int
+
+    def __call__(self, a: np.ndarray) -> np.ndarray:
+        """The moment at each section for a unit downward load at each of ``a``, m per N:
+        shape (section,) + a.shape; 0 for a load off the girder.
+
+        Parameters
+        ----------
+        a : array_like
+            Load positions, m from the first support.
+        """
+        a = np.asarray(a, dtype=float)
+        e, basis = hermite_basis(a, self.span, self.n_elements)
+        dofs = 2 * e[..., None] + np.arange(4)  # a.shape + (4,)
+        # the reactions' part: the load's consistent nodal forces through the weights
+        m = np.einsum("s...k,...k->s...", self.weights[:, dofs], basis)
+        x = self.sections.reshape((-1,) + (1,) * a.ndim)
+        m = m - np.maximum(x - a, 0.0)
+        return np.where((a >= 0) & (a <= self.span), m, 0.0)
+
+
+def moment_lines(bridge: Bridge, sections: Sequence[float], damage: Sequence[DamageZone] = ()) -> MomentLines:
+    """The moment influence lines of ``sections`` on the FE model, in one solve of every DOF.
+
+    The moment at a section is the equilibrium of the girder to its left (:func:`moment_left_of`);
+    its reactions are linear in the load's consistent nodal forces, so a unit force at each
+    DOF gives them all, and a load between nodes is its element's Hermite weights of those.
+
+    Parameters
+    ----------
+    bridge : Bridge
+        The girder: spans (m), supports, EI (N m^2), elements.
+    sections : sequence of float
+        Where the moment is wanted, m from the first support.
+    damage : sequence of DamageZone
+        Zones of lost stiffness and damaged bearings (they move the moments of an indeterminate
+        girder, not of a determinate one).
+    """
+    beam, springs, free, nodes = assemble_full(bridge, damage)
+    ndof = beam.shape[0]
+    flex = np.zeros((ndof, ndof))
+    flex[np.ix_(free, free)] = np.linalg.inv((beam + springs)[np.ix_(free, free)])
+    # a unit downward force at DOF j is f = -e_j; the girder's forces at the supports r = K_beam u - f
+    r = -(beam @ flex) + np.eye(ndof)  # (DOF of reaction, DOF of the unit downward load)
+    x = np.asarray(sections, dtype=float)
+    support_x = nodes * bridge.element_length
+    arm = x[:, None] - support_x[None, :]
+    left = arm > 0
+    weights = np.einsum("sp,pj->sj", np.where(left, arm, 0.0), r[2 * nodes]) - np.einsum(
+        "sp,pj->sj", left.astype(float), r[2 * nodes + 1]
+    )
+    return MomentLines(x, weights, float(bridge.span), int(bridge.n_elements))
+
+
 def _unit_loads(bridge: Bridge, a: np.ndarray, damage: Sequence[DamageZone]):
     """The full nodal solution for a unit downward load at each of ``a``: the elements'
     stiffness, the displacements and the loads (DOF, load), and the support nodes."""

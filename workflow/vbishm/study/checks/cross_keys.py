@@ -216,6 +216,23 @@ def _check_engine(spec: ArimaSpec) -> None:
             )
 
 
+def recorded_channels(simulation: Mapping[str, Any]) -> tuple[str, ...]:
+    """The channels a simulated study's passage files hold (:data:`~vbishm.plugins.contract.CHANNELS`):
+    the bridge's accelerations and displacements, the vehicle's where ``vehicle_channels``
+    instruments it, the gauges' strains where ``strain_gauge_depth`` places them.
+
+    Parameters
+    ----------
+    simulation : Mapping
+        The config's ``simulation`` section.
+    """
+    extra = {
+        "vehicle_acceleration": bool(simulation.get("vehicle_channels")),
+        "strain": simulation.get("strain_gauge_depth") is not None,
+    }
+    return tuple(c for c in CHANNELS if extra.get(c, True))
+
+
 def validate(cfg: Mapping[str, Any]) -> tuple[StudySize, list[str]]:
     """Build every object a study needs, so a bad config fails before any job runs.
 
@@ -244,7 +261,7 @@ def validate(cfg: Mapping[str, Any]) -> tuple[StudySize, list[str]]:
             {},
             "at least one case (a measured study may declare none: its manifest names its states)",
         )
-    recorded = CHANNELS if cfg["simulation"].get("vehicle_channels") else ("acceleration", "displacement")
+    recorded = recorded_channels(cfg["simulation"])
     check_plugins(cfg, recorded)
     spec = ArimaSpec.from_config(cfg["features"]["arima"])
     settings = DetectionSettings.from_config(cfg["detection"])

@@ -1,0 +1,135 @@
+"""Where an event's contacts are on the deck, and what they push on it.
+
+The paths of every vehicle's contacts, several vehicles as one system, and the contacts' forces
+of an integrated event (:mod:`vbishm.simulation.interaction`'s equations)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from vbishm.simulation.bridge.modes import Modes
+from vbishm.simulation.vehicle import VehicleSystem
+
+if TYPE_CHECKING:
+    from vbishm.simulation.interaction import Crossing, Response
+
+
+def contact_paths(
+    span: float, crossings: tuple[Crossing, ...], time_step: float, n_steps: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Where every contact of an event is at each step, how fast it moves, and its road.
+
+    Parameters
+    ----------
+    span : float
+        The deck's length, m.
+    crossings : tuple of Crossing
+        The event's vehicles, their roads (m), speeds (m/s), entry steps and directions.
+    time_step : float
+        s.
+    n_steps : int
+        Steps integrated.
+
+    Returns
+    -------
+    pos : ndarray (steps, contact)
+        x on the deck, m.
+    rate : ndarray (contact,)
+        dx/dt, m/s.
+    r, dr : ndarray (steps, contact)
+        The road's elevation (m) and slope (-) under each contact.
+    """
+    steps = np.arange(n_steps)
+    pos, rate, r, dr = [], [], [], []
+    for c in crossings:
+        s0 = -c.entry_step * c.speed * time_step
+        lane = s0 + c.vehicle.offsets[None, :] + c.speed * time_step * steps[:, None]  # (steps, contact)
+        pos.append(lane if c.direction > 0 else span - lane)
+        rate.append(np.full(c.vehicle.offsets.size, c.direction * c.speed, dtype=float))
+        elevation, slope = c.road.along(s0 + c.vehicle.offsets, c.speed * time_step, n_steps)
+        r.append(elevation)
+        dr.append(slope)
+    return (
+        np.concatenate(pos, axis=1),
+        np.concatenate(rate),
+        np.concatenate(r, axis=1),
+        np.concatenate(dr, axis=1),
+    )
+
+
+def contact_forces(modes: Modes, crossings: tuple[Crossing, ...], response: Response) -> np.ndarray:
+    """The downward force of every contact on the deck at each step of an integrated event, N:
+    P_j = W_j + k_j (w_j - u_d) + c_j (dw_j/dt - du_d/dt) of the module's equations, 0 off the deck.
+
+    Parameters
+    ----------
+    modes : Modes
+        The bridge's modes the event was integrated on.
+    crossings : tuple of Crossing
+        The event's vehicles, as integrated.
+    response : Response
+        Its integration (:func:`integrate_event`).
+
+    Returns
+    -------
+    ndarray (steps, contact)
+    """
+    vehicle = combined(tuple(c.vehicle for c in crossings))
+    n_steps = response.time.size
+    dt = float(response.time[1] - response.time[0])
+    pos, rate, r, dr = contact_paths(modes.span, crossings, dt, n_steps)
+    q, dq = response.modal_displacement, response.modal_velocity
+    phi = modes.shape(pos)  # (steps, contact, modes), zero off the span
+    w = np.einsum("sjm,sm->sj", phi, q)
+    dw = np.einsum("sjm,sm->sj", phi, dq) + rate * np.einsum("sjm,sm->sj", modes.shape(pos, derivative=1), q)
+    k, c = vehicle.contact_stiffness, vehicle.contact_damping
+    force = vehicle.static_loads + k * r + c * np.abs(rate) * dr
+    sprung = vehicle.contact_dof >= 0  # the others are moving forces: no deck or vehicle term
+    d = vehicle.contact_dof[sprung]
+    u, du = response.vehicle_displacement[:, d], response.vehicle_velocity[:, d]
+    force[:, sprung] += k[sprung] * (w[:, sprung] - u) + c[sprung] * (dw[:, sprung] - du)
+    on = (pos >= 0) & (pos <= modes.span)
+    return np.where(on, force, 0.0)
+
+
+def combined(vehicles: tuple[VehicleSystem, ...]) -> VehicleSystem:
+    """Several vehicles as one system: their DOFs and contacts in turn, uncoupled but by the deck.
+
+    Parameters
+    ----------
+    vehicles : tuple of VehicleSystem
+        The vehicles on the bridge, in the order of their crossings.
+    """
+    if len(vehicles) == 1:
+        return vehicles[0]
+    first = np.cumsum([0] + [v.n_dof for v in vehicles[:-1]])
+    return VehicleSystem(
+        mass=block_diag(*(v.mass for v in vehicles)),
+        damping=block_diag(*(v.damping for v in vehicles)),
+        stiffness=block_diag(*(v.stiffness for v in vehicles)),
+        offsets=np.concatenate([v.offsets for v in vehicles]),
+        contact_dof=np.concatenate(
+            [
+                np.where(v.contact_dof >= 0, v.contact_dof + f, -1)
+                for v, f in zip(vehicles, first, strict=True)
+            ]
+        ),
+        contact_stiffness=np.concatenate([v.contact_stiffness for v in vehicles]),
+        contact_damping=np.concatenate([v.contact_damping for v in vehicles]),
+        static_loads=np.concatenate([v.static_loads for v in vehicles]),
+        dof_names=tuple(f"{i}.{name}" for i, v in enumerate(vehicles) for name in v.dof_names),
+    )
+
+
+def block_diag(*blocks: np.ndarray) -> np.ndarray:
+    """Square blocks on the diagonal, zeros elsewhere (scipy's, without importing scipy into
+    every simulation job)."""
+    n = sum(b.shape[0] for b in blocks)
+    out = np.zeros((n, n))
+    at = 0
+    for b in blocks:
+        out[at : at + b.shape[0], at : at + b.shape[0]] = b
+        at += b.shape[0]
+    return out
