@@ -1,0 +1,79 @@
+"""Crossings found in continuous records: simulated records of 20 crossings of a fleet's classes at
+mixed speeds, with gaps and noise, where the true crossings, speeds and axles are known."""
+
+import numpy as np
+import pytest
+from helpers.continuous_record import GAUGES, continuous_record
+
+from vbishm.errors import ParameterError
+from vbishm.measured.events import EventSpec, find_events, identify
+from vbishm.simulation.bridge.modes import modal_analysis
+from vbishm.simulation.bridge.statics import moment_lines
+
+RATE = 100.0
+
+
+@pytest.fixture(scope="module")
+def record():
+    strain, truth, bridge = continuous_record()
+    events = find_events(strain[GAUGES.index(25.0)], RATE)
+    time = np.arange(strain.shape[1]) / RATE
+    modes = modal_analysis(bridge)
+    lines = moment_lines(bridge, GAUGES)
+    shapes = modes.shape(np.array(GAUGES), derivative=2)
+    found = [
+        identify(
+            strain[:, e.first : e.last + 1],
+            time[e.first : e.last + 1],
+            time[e.rise],
+            lines,
+            shapes,
+            modes.frequencies,
+        )
+        for e in events
+    ]
+    return truth, events, found
+
+
+def test_every_crossing_is_found_and_none_invented(record):
+    truth, events, _ = record
+    assert len(events) == len(truth)
+    for (entry, speed, model), e in zip(truth, events, strict=True):
+        leaves = entry + (50.0 + model.system().length) / speed
+        assert e.first / RATE < entry and e.last / RATE > leaves  # the window holds the whole crossing
+
+
+def test_each_crossings_speed_is_within_2_percent(record):
+    truth, _, found = record
+    errors = np.array([c.speed / speed - 1 for (_, speed, _), c in zip(truth, found, strict=True)])
+    assert np.abs(errors).max() < 0.02, np.round(errors, 4)
+
+
+def test_entry_times_are_within_a_tenth_of_a_second(record):
+    """The front axle's arrival: within 0.1 s for 9 in 10 crossings; the others' light front axle
+    blurs with the fit's ghosts of the axles' dynamic loads (docs/measured.md)."""
+    truth, _, found = record
+    errors = np.array([c.entry_time - entry for (entry, _, _), c in zip(truth, found, strict=True)])
+    assert np.mean(np.abs(errors) < 0.1) >= 0.9, np.round(errors, 3)
+    assert np.abs(errors).max() < 0.25, np.round(errors, 3)
+
+
+def test_the_load_is_the_vehicles_weight_over_ei(record):
+    """Moses' algorithm: the fitted load times EI over the gauges' depth (1 m) is the gross weight."""
+    truth, _, found = record
+    ratios = np.array(
+        [c.load * 6.96e10 / m.system().static_loads.sum() for (_, _, m), c in zip(truth, found, strict=True)]
+    )
+    assert np.abs(ratios - 1).max() < 0.1, np.round(ratios, 3)
+
+
+def test_a_record_without_traffic_has_no_event():
+    rng = np.random.default_rng(0)
+    assert find_events(1e-7 * rng.standard_normal(60_000), RATE) == []
+
+
+def test_bad_settings_are_refused_naming_the_key():
+    with pytest.raises(ParameterError, match="events.speeds"):
+        EventSpec(speeds=(20.0, 5.0))
+    with pytest.raises(ParameterError, match="events.threshold"):
+        EventSpec(threshold=0.0)
