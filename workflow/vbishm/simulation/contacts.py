@@ -5,15 +5,38 @@ of an integrated event (:mod:`vbishm.simulation.interaction`'s equations)."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
 
 import numpy as np
 
 from vbishm.simulation.bridge.modes import Modes
+from vbishm.simulation.roughness import RoadProfile
 from vbishm.simulation.vehicle import VehicleSystem
 
-if TYPE_CHECKING:
-    from vbishm.simulation.interaction import Crossing, Response
+
+@dataclass(frozen=True)
+class Crossing:
+    """One vehicle of an event: what it is, its lane's road, and when and which way it drives.
+
+    Parameters
+    ----------
+    vehicle : VehicleSystem
+    road : RoadProfile
+        Its lane's elevation, 0 at the lane's entrance to the bridge.
+    speed : float
+        m/s, constant, > 0.
+    entry_step : float
+        Steps (from the event's first) until its front contact reaches the lane's entrance;
+        it starts there minus ``entry_step * speed * time_step``, at rest in static equilibrium.
+    direction : int
+        +1: enters at x = 0 and drives toward x = span; -1: the other lane, from x = span.
+    """
+
+    vehicle: VehicleSystem
+    road: RoadProfile
+    speed: float
+    entry_step: float
+    direction: int = 1
 
 
 def contact_paths(
@@ -59,7 +82,7 @@ def contact_paths(
     )
 
 
-def contact_forces(modes: Modes, crossings: tuple[Crossing, ...], response: Response) -> np.ndarray:
+def contact_forces(modes: Modes, crossings: tuple[Crossing, ...], response) -> np.ndarray:
     """The downward force of every contact on the deck at each step of an integrated event, N:
     P_j = W_j + k_j (w_j - u_d) + c_j (dw_j/dt - du_d/dt) of the module's equations, 0 off the deck.
 

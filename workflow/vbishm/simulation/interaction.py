@@ -41,38 +41,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from vbishm.simulation.bridge.modes import Modes
-from vbishm.simulation.contacts import block_diag, combined, contact_paths
+from vbishm.simulation.contacts import Crossing, block_diag, combined, contact_paths
 from vbishm.simulation.roughness import RoadProfile
 from vbishm.simulation.vehicle import VehicleSystem
 
 GAMMA, BETA = 0.5, 0.25
 CHUNK_STEPS = 256
 """Steps whose operators are formed together (:func:`integrate`); any size gives the same bits."""
-
-
-@dataclass(frozen=True)
-class Crossing:
-    """One vehicle of an event: what it is, its lane's road, and when and which way it drives.
-
-    Parameters
-    ----------
-    vehicle : VehicleSystem
-    road : RoadProfile
-        Its lane's elevation, 0 at the lane's entrance to the bridge.
-    speed : float
-        m/s, constant, > 0.
-    entry_step : float
-        Steps (from the event's first) until its front contact reaches the lane's entrance;
-        it starts there minus ``entry_step * speed * time_step``, at rest in static equilibrium.
-    direction : int
-        +1: enters at x = 0 and drives toward x = span; -1: the other lane, from x = span.
-    """
-
-    vehicle: VehicleSystem
-    road: RoadProfile
-    speed: float
-    entry_step: float
-    direction: int = 1
 
 
 @dataclass(frozen=True, eq=False)
