@@ -167,3 +167,47 @@ def test_a_tdms_logger_file_reads_into_the_plain_csvs_passage_to_the_bit(tmp_pat
     assert p.acceleration.tobytes() == plain.acceleration.tobytes()
     assert p.time.tobytes() == plain.time.tobytes()
     assert attrs["measured"]["start"].startswith("2022-11-04T08:36:24.897")
+
+
+def test_strain_force_and_inclination_are_declared_converted_and_carried(tmp_path):
+    """The issue's logger: strain in µm/m at a sensor, a load cell in kN and an inclinometer in
+    degrees, their units from the header; the strain reaches the passage in m/m at its sensor (NaN
+    at the others), the others are carried in N and rad, to the bit of the numbers times their factors."""
+    from vbishm.files.passage_file import read_passage, write_passage
+
+    rng = np.random.default_rng(6)
+    values = ar_record(rng, 0.3)
+    extra = np.stack([40 + rng.standard_normal(values.shape[1]), 120 + rng.standard_normal(values.shape[1]),
+                      0.01 * rng.standard_normal(values.shape[1])])  # fmt: skip
+    names = [f"{c['column']} [m s-2]" for c in CHANNELS] + ["SG1 [µm/m]", "LC1 [kN]", "INC1 [deg]"]
+    write_csv(tmp_path / "logger.csv", np.vstack([values, extra]), names=names)
+    channels = [_without_units(c) for c in CHANNELS] + [
+        {"column": "SG1", "x": 25.0, "quantity": "strain"},
+        {"column": "LC1", "x": 0.0, "quantity": "force"},
+        {"column": "INC1", "x": 50.0, "quantity": "inclination"},
+    ]
+    s = declaration.spec(section(tmp_path, channels=channels))
+    p, attrs = ingest.passage(str(tmp_path / "logger.csv"), s, RECORD, 50)
+    assert p.strain[1].tobytes() == (extra[0] * 1e-6).tobytes()
+    assert np.isnan(p.strain[[0, 2]]).all()
+    assert p.carried.names == ("force@0", "inclination@50") and p.carried.units == ("N", "rad")
+    assert p.carried.values[0].tobytes() == (extra[1] * 1e3).tobytes()
+    np.testing.assert_allclose(p.carried.values[1], np.deg2rad(extra[2]), rtol=1e-15)
+    write_passage(tmp_path / "p.nc", p, {"case": "healthy", "severity": 0.0, "role": "test", "seed": 0,
+                                         "bridge.span": 50.0})  # fmt: skip
+    back = read_passage(
+        tmp_path / "p.nc", ("acceleration", "strain")
+    )  # a row of NaN is no gauge, not corruption
+    assert back["strain"][1].tobytes() == p.strain[1].tobytes()
+
+
+def test_a_strain_gauge_away_from_every_accelerometer_is_refused_naming_the_key(tmp_path):
+    channels = [*CHANNELS, {"column": "SG1", "x": 20.0, "quantity": "strain", "units": "µm/m"}]
+    with pytest.raises(Exception, match="measured.channels.*strain at"):
+        declaration.spec(section(tmp_path, channels=channels))
+
+
+def test_a_strain_unit_that_is_not_one_is_refused_naming_the_unit(tmp_path):
+    channels = [*CHANNELS, {"column": "SG1", "x": 25.0, "quantity": "strain", "units": "kN"}]
+    with pytest.raises(Exception, match="units.*a unit of strain"):
+        declaration.spec(section(tmp_path, channels=channels))

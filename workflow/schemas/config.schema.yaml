@@ -514,7 +514,7 @@ properties:
           properties:
             column: {type: string}
             x: {type: number, exclusiveMinimum: 0}
-            quantity: {type: string, enum: [acceleration, displacement], default: acceleration}
+            quantity: {type: string, enum: [acceleration, displacement, strain, force, inclination], default: acceleration}
             units: {type: string}
       select:
         type: object

@@ -45,6 +45,8 @@ class Passage:
         Each sensor's strain gauge (m/m, tension positive, noise included): a simulation's where
         ``simulation.strain_gauge_depth`` places gauges, a measured record's where it has them;
         None otherwise.
+    carried : CarriedChannels or None
+        A measured record's force and inclination channels; None where it has none.
     """
 
     time: np.ndarray
@@ -61,6 +63,30 @@ class Passage:
     companions: tuple[PassageCompanion, ...] | None = None
     vehicle_records: VehicleRecords | None = None
     strain: np.ndarray | None = None
+    carried: CarriedChannels | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class CarriedChannels:
+    """A measured record's channels that no family reads yet (force, inclination), kept.
+
+    Attributes
+    ----------
+    names : tuple of str
+        Each channel's alias (``force@0``).
+    quantities, units : tuple of str
+        Its quantity and SI unit (N, rad).
+    x : ndarray (channel,)
+        Its position from the left support, m.
+    values : ndarray (channel, n_time)
+        In its SI unit.
+    """
+
+    names: tuple[str, ...]
+    quantities: tuple[str, ...]
+    units: tuple[str, ...]
+    x: np.ndarray
+    values: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)

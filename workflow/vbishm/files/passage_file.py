@@ -62,6 +62,15 @@ def write_passage(path: str | os.PathLike, passage: Passage, attrs: Mapping[str,
             variable(ds, "strain", "f8", ("sensor", "time"), passage.strain, "1",
                      "bending strain at the sensor's gauge (tension positive), noise included",
                      coordinates="sensor_x")  # fmt: skip
+        carried = passage.carried
+        if carried is not None:
+            # a measured record's force and inclination channels, which no family reads yet
+            ds.createDimension("carried_channel", len(carried.names))
+            variable(ds, "carried", "f8", ("carried_channel", "time"), carried.values, None,
+                     "a measured channel no family reads (force N, inclination rad)",
+                     channels=" ".join(carried.names), quantities=" ".join(carried.quantities),
+                     channel_units=" ".join(carried.units),
+                     positions=np.asarray(carried.x, float))  # fmt: skip
         set_attrs(ds, flatten(attrs))
         ds.passage_speed = passage.speed
         ds.passage_mass_factor = passage.mass_factor
@@ -135,9 +144,11 @@ def read_passage(path: str | os.PathLike, variables=("acceleration",)) -> dict[s
     require(path, t.size > 1 and bool(np.all(np.diff(t) > 0)), "time is not increasing")
     for name in variables:
         v = out[name]
+        if name == "strain":  # a measured record's sensor without a gauge: its whole row NaN
+            v = v[~np.all(np.isnan(v), axis=-1)]
         require(path, bool(np.all(np.isfinite(v))), f"{name} has non-finite values")
     if "strain" in out:
-        peak = float(np.abs(out["strain"]).max())
+        peak = float(np.nanmax(np.abs(out["strain"]), initial=0.0))
         require(path, peak < MAX_STRAIN, f"|strain| {peak:.3g} >= {MAX_STRAIN:g}")
     if "vehicle_acceleration" in out:
         peak = float(np.abs(out["vehicle_acceleration"]).max())

@@ -198,9 +198,13 @@ def _check_ranges(
     logger's overflow, a unit that is not the column's): refused here, where it can be named
     by its column and sample, instead of failing every later run with a passage that ingest
     makes again the same."""
-    from vbishm.files.passage_file import MAX_ACCELERATION
+    from vbishm.files.passage_file import MAX_ACCELERATION, MAX_STRAIN
 
-    limits = {"acceleration": (MAX_ACCELERATION, "m s-2"), "displacement": (span, "m (the span)")}
+    limits = {
+        "acceleration": (MAX_ACCELERATION, "m s-2"),
+        "displacement": (span, "m (the span)"),
+        "strain": (MAX_STRAIN, "m/m"),
+    }
     for c, v in values.items():
         if c.quantity not in limits:
             continue

@@ -23,7 +23,8 @@ class Channel:
     x : float
         Sensor position from the left support, m.
     quantity : str
-        ``acceleration`` or ``displacement``.
+        ``acceleration``, ``displacement`` or ``strain`` (at an accelerometer's position: a passage
+        file's sensors carry each), or ``force`` or ``inclination`` (anywhere: carried, not read).
     units : str or None
         The unit of the stored values (:data:`vbishm.measured.units.FACTORS`); None: the unit each
         file's header states for the column (``name [unit]``), required there.
@@ -82,6 +83,15 @@ class MeasuredSpec:
     def has_displacement(self) -> bool:
         return any(c.quantity == "displacement" for c in self.channels)
 
+    @property
+    def has_strain(self) -> bool:
+        return any(c.quantity == "strain" for c in self.channels)
+
+    @property
+    def carried(self) -> tuple[Channel, ...]:
+        """The force and inclination channels: carried into the passage file, read by no family."""
+        return tuple(c for c in self.channels if c.quantity in units.CARRIED)
+
     def channel(self, quantity: str, x: float) -> Channel | None:
         return next((c for c in self.channels if c.quantity == quantity and c.x == x), None)
 
@@ -136,6 +146,14 @@ def spec(section: Mapping[str, Any]) -> MeasuredSpec:
             f"displacement at {disp}, acceleration at {acc}",
             "displacement channels at the acceleration channels' positions (a passage file's sensors "
             "carry both), or none",
+        )
+    strain = sorted(c.x for c in channels if c.quantity == "strain")
+    if not set(strain) <= set(acc):
+        raise ParameterError(
+            "measured.channels",
+            f"strain at {strain}, acceleration at {acc}",
+            "strain gauges at acceleration channels' positions (a passage file's sensors carry each "
+            "quantity; NaN where a sensor has no gauge), or none",
         )
     select = {}
     for key, bounds in (section.get("select") or {}).items():

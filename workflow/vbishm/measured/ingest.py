@@ -1,6 +1,6 @@
 """One measured record -> the arrays and attributes of a passage file (the contract's schema).
 
-Values are converted to the passage file's units (m s-2, m); a factor of 1 leaves
+Values are converted to the passage file's units (m s-2, m, m/m, N, rad); a factor of 1 leaves
 every bit as read. A record keeps its own time axis when it has one (so a record
 that starts when the front axle reaches the bridge, as an axle-detector trigger
 gives it, maps time to position as the deflection family assumes); otherwise
@@ -18,10 +18,11 @@ from typing import Any
 
 import numpy as np
 
+from vbishm.measured import units
 from vbishm.measured.checks import check_record, file_sha256, unit_of
 from vbishm.measured.declaration import MeasuredSpec
 from vbishm.measured.readers import read
-from vbishm.records import Passage, PassageVehicle, PassageWeather
+from vbishm.records import CarriedChannels, Passage, PassageVehicle, PassageWeather
 
 
 def passage(
@@ -65,6 +66,8 @@ def passage(
         mass_factor=math.nan,
         weather=_weather(record),
         vehicle=_vehicle(record),
+        strain=_stack(values, s, "strain", checked.samples) if s.has_strain else None,
+        carried=_carried(values, s),
     )
     attrs = {
         "source_file": str(path),
@@ -94,6 +97,19 @@ def _stack(values: Mapping, s: MeasuredSpec, quantity: str, n: int) -> np.ndarra
         if c is not None:
             out[i] = values[c]
     return out
+
+
+def _carried(values: Mapping, s: MeasuredSpec) -> CarriedChannels | None:
+    """The record's force and inclination channels in SI units, as the passage file carries them."""
+    if not s.carried:
+        return None
+    return CarriedChannels(
+        names=tuple(c.alias for c in s.carried),
+        quantities=tuple(c.quantity for c in s.carried),
+        units=tuple(units.SI[c.quantity] for c in s.carried),
+        x=np.array([c.x for c in s.carried]),
+        values=np.stack([values[c] for c in s.carried]),
+    )
 
 
 def _vehicle(record: Mapping) -> PassageVehicle | None:

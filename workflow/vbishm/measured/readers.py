@@ -228,7 +228,7 @@ def read_netcdf(path: str | Path, time_column: str | None, encoding: str = "auto
             raise FormatError("no sensor_x variable: not in the passage schema (see the contract)")
         x = np.asarray(ds["sensor_x"][:], dtype=float)
         columns, units = {}, {}
-        for quantity in ("acceleration", "displacement"):
+        for quantity in ("acceleration", "displacement", "strain"):
             if quantity not in ds.variables:
                 continue
             var = ds[quantity]

@@ -116,7 +116,8 @@ def validate(cfg: Mapping[str, Any]):
     _check_sensors(cfg, s, p, deflection)
     from vbishm.study.checks.plugins import check_plugins
 
-    check_plugins(cfg, ("acceleration", "displacement") if s.has_displacement else ("acceleration",))
+    recorded = ("acceleration",) + ("displacement",) * s.has_displacement + ("strain",) * s.has_strain
+    check_plugins(cfg, recorded)
     _check_cases(cfg, states)
     span = passage_setup(cfg).bridge.span
     for st in states:

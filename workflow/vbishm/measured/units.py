@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from math import pi
+
 from vbishm.constants import GRAVITY as G
 
 FACTORS: dict[str, dict[str, float]] = {
@@ -14,10 +16,19 @@ FACTORS: dict[str, dict[str, float]] = {
     "displacement": {
         "m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "micron": 1e-6,
     },
+    "strain": {
+        "1": 1.0, "m/m": 1.0, "strain": 1.0, "mm/m": 1e-3, "‰": 1e-3,
+        "µm/m": 1e-6, "um/m": 1e-6, "microstrain": 1e-6, "µε": 1e-6, "ue": 1e-6, "ppm": 1e-6,
+    },
+    "force": {"N": 1.0, "kN": 1e3, "MN": 1e6},
+    "inclination": {"rad": 1.0, "mrad": 1e-3, "urad": 1e-6, "µrad": 1e-6, "deg": pi / 180, "°": pi / 180},
 }  # fmt: skip
-"""Quantity -> unit -> factor to the passage file's unit (m s-2, m)."""
+"""Quantity -> unit -> factor to the passage file's unit (m s-2, m, m/m, N, rad)."""
 
-SI = {"acceleration": "m s-2", "displacement": "m"}
+SI = {"acceleration": "m s-2", "displacement": "m", "strain": "1", "force": "N", "inclination": "rad"}
+
+CARRIED = ("force", "inclination")
+"""Quantities a record may declare and the passage file carries (``auxiliary``), which no family reads yet."""
 
 
 def factor(quantity: str, unit: str) -> float | None:
