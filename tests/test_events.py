@@ -15,7 +15,7 @@ RATE = 100.0
 
 @pytest.fixture(scope="module")
 def record():
-    strain, truth, bridge = continuous_record()
+    strain, truth, bridge, _ = continuous_record()
     events = find_events(strain[GAUGES.index(25.0)], RATE)
     time = np.arange(strain.shape[1]) / RATE
     modes = modal_analysis(bridge)

@@ -480,6 +480,30 @@ properties:
     default: {}
     description: records of a measured study (source measured); see config/README.md
     properties:
+      events:
+        type: object
+        additionalProperties: false
+        description: >-
+          how python -m vbishm.split finds crossings in continuous records (vbishm.measured.events);
+          absent keys take EventSpec's defaults
+        properties:
+          cutoff: {type: number, exclusiveMinimum: 0, description: the trigger's low-pass corner, Hz}
+          threshold: {type: number, exclusiveMinimum: 0, description: noise std the quasi-static part must exceed}
+          pre: {type: number, minimum: 0, description: s kept before the trigger rises}
+          post: {type: number, minimum: 0, description: s kept after it falls (and after the rear axle's exit)}
+          merge: {type: number, minimum: 0, description: triggers closer than this (s) are one event}
+          speeds:
+            type: array
+            items: {type: number, exclusiveMinimum: 0}
+            minItems: 2
+            maxItems: 2
+            description: the speeds searched, m/s
+          offset_step: {type: number, exclusiveMinimum: 0, description: trial axles' spacing, m}
+          max_length: {type: number, exclusiveMinimum: 0, description: the longest vehicle, m}
+          axle_merge: {type: number, exclusiveMinimum: 0, description: trial loads closer than this (m) are one axle}
+          axle_share: {type: number, minimum: 0, maximum: 1, description: an axle's least share of the load}
+          modes: {type: integer, minimum: 0, description: the bridge's modes projected out of the fit}
+          envelope: {type: number, exclusiveMinimum: 0, description: their envelopes' knot spacing, s}
       manifest:
         type: string
         description: CSV or YAML, one row per record (file, state, role, order, speed, weight)

@@ -18,7 +18,7 @@ FLOORS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("the detection dataset over every family", ("detection.dataset",)),
     ("methods of a user's own: the plug-in contracts", ("plugins",)),
     ("outputs", ("outputs",)),
-    ("the study, before any job", ("study", "measured.study", "measured.export")),
+    ("the study, before any job", ("study", "measured.study", "measured.export", "measured.split")),
     ("the pipeline, while Snakemake runs", ("pipeline",)),
     ("commands", ("verify", "design")),
 )

@@ -1,0 +1,83 @@
+"""``python -m vbishm.measured.split`` as a user runs it: a logger's continuous export (timestamps, units in
+brackets, an extra channel, Windows-1252) cut into crossings and a manifest the study reads."""
+
+import csv
+import subprocess
+import sys
+from datetime import datetime, timedelta
+
+import numpy as np
+import yaml
+from helpers.continuous_record import GAUGES, continuous_record
+
+from vbishm.measured import declaration, ingest
+
+START = datetime(2022, 11, 4, 8, 36, 24, 897000)
+
+
+def _logger_export(path, strain, acceleration, rate=100.0):
+    """The record as a logger writes it: ISO timestamps, accelerations in g and strains in µm/m
+    (units in brackets), a temperature channel, semicolons, Windows-1252, CRLF."""
+    head = ["Time (-)"] + [f"A{x:g} [g]" for x in GAUGES] + [f"SG{x:g} [µm/m]" for x in GAUGES] + ["T1 [°C]"]
+    lines = [";".join(head)]
+    for k in range(strain.shape[1]):
+        t = (START + timedelta(microseconds=round(1e6 * k / rate))).isoformat(
+            sep=" ", timespec="milliseconds"
+        )
+        cells = [f"{a / 9.80665:.8g}" for a in acceleration[:, k]] + [f"{1e6 * e:.6g}" for e in strain[:, k]]
+        lines.append(";".join([t, *cells, "12.5"]))
+    path.write_bytes(("\r\n".join(lines) + "\r\n").encode("cp1252"))
+
+
+def _config(folder):
+    channels = [{"column": f"A{x:g}", "x": x, "quantity": "acceleration"} for x in GAUGES]
+    channels += [{"column": f"SG{x:g}", "x": x, "quantity": "strain"} for x in GAUGES]
+    cfg = {
+        "study": "logger",
+        "source": "measured",
+        "bridge": {"span": 50.0, "flexural_rigidity": 6.96e10, "mass_per_length": 6818.5, "n_modes": 4},
+        "measured": {"manifest": str(folder / "crossings" / "manifest.csv"), "channels": channels,
+                     "time_column": "Time (-)", "ignore": ["T1 [°C]"]},
+    }  # fmt: skip
+    path = folder / "logger.yaml"
+    path.write_text(yaml.safe_dump(cfg, allow_unicode=True))
+    return path, cfg
+
+
+def test_a_continuous_logger_export_becomes_one_record_per_crossing(tmp_path):
+    strain, truth, _, acceleration = continuous_record(n=6, seed=11)
+    _logger_export(tmp_path / "day.csv", strain, acceleration)
+    config, cfg = _config(tmp_path)
+    run = subprocess.run(
+        [sys.executable, "-m", "vbishm.measured.split", str(config), str(tmp_path / "day.csv"),
+         "--out", str(tmp_path / "crossings")],
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert run.returncode == 0, run.stderr
+    rows = list(csv.DictReader(open(tmp_path / "crossings" / "manifest.csv")))
+    assert len(rows) == len(truth), run.stdout
+    s = declaration.spec(cfg["measured"])
+    for row, (entry, speed, _) in zip(rows, truth, strict=True):
+        assert abs(float(row["speed"]) / speed - 1) < 0.02
+        when = datetime.fromisoformat(row["order"])
+        assert abs((when - START).total_seconds() - entry) < 0.25
+        p, _ = ingest.passage(
+            str(tmp_path / "crossings" / row["file"]), s, {**row, "speed": float(row["speed"])}, 50
+        )
+        assert 0 <= p.time[0] < 0.01 and np.isfinite(p.strain).all()  # time 0: the front axle at the bridge
+
+
+def test_a_record_without_crossings_is_named_and_left_out(tmp_path):
+    rng = np.random.default_rng(2)
+    quiet = 0.1e-6 * rng.standard_normal((len(GAUGES), 3000))
+    _logger_export(tmp_path / "night.csv", quiet, 1e-3 * rng.standard_normal(quiet.shape))
+    config, _ = _config(tmp_path)
+    run = subprocess.run(
+        [sys.executable, "-m", "vbishm.measured.split", str(config), str(tmp_path / "night.csv"),
+         "--out", str(tmp_path / "crossings")],
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert run.returncode == 0, run.stderr
+    assert "night.csv: no crossing found, left out" in run.stdout
+    assert list(csv.DictReader(open(tmp_path / "crossings" / "manifest.csv"))) == []
+    assert sorted(p.name for p in (tmp_path / "crossings").iterdir()) == ["manifest.csv"]

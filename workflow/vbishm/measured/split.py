@@ -1,0 +1,160 @@
+"""``python -m vbishm.measured.split``: continuous logger records cut into one record per vehicle crossing.
+
+    python -m vbishm.measured.split config/bridge.yaml logger/2022-11-04.csv --out records/
+
+Reads each record as the study's ``measured`` section declares it (its channels, units, time
+column and encoding), finds the vehicle crossings in it (:mod:`vbishm.measured.events`: a
+trigger on the strain gauges' quasi-static part, each crossing's speed, entry time and axles
+by Moses' algorithm through the study's bridge), and writes each crossing as a record from the
+front axle's arrival at the bridge (time 0, seconds, under the declared time column) until
+``measured.events.post`` seconds after the rear axle's exit, its columns as the declaration
+names them (the ignored ones too), and a manifest (``manifest.csv`` in ``--out``)
+with one row per crossing: its file, ``state``/``role`` as given, its start as ``order`` (ISO
+8601 where the record's time column has timestamps) and its speed; the study then runs on
+that manifest. A record with no crossing is named and left out; a vehicle from the far end is
+named and left out too (a passage's time 0 is its front axle at the first support).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+from collections.abc import Sequence
+from datetime import datetime, timedelta
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vbishm.errors import ParameterError, StudyError
+
+
+def split(
+    cfg: dict[str, Any], record: Path, out: Path, state: str = "unknown", role: str = "test"
+) -> list[dict]:
+    """The manifest rows of one record's crossings, their records written to ``out``.
+
+    Parameters
+    ----------
+    cfg : dict
+        The study's config (its schema's defaults filled in): ``measured`` and ``bridge``.
+    record : Path
+        A continuous record.
+    out : Path
+        Where the crossings' records go.
+    state, role : str
+        Their manifest's ``state`` and ``role``.
+    """
+    from vbishm.measured import declaration, units
+    from vbishm.measured.events import EventSpec, find_events, identify
+    from vbishm.measured.readers import header_unit, read
+    from vbishm.simulation.bridge.modes import modal_analysis
+    from vbishm.simulation.bridge.statics import moment_lines
+    from vbishm.simulation.from_config import bridge as bridge_of
+
+    s = declaration.spec(cfg["measured"])
+    gauges = sorted((c for c in s.channels if c.quantity == "strain"), key=lambda c: c.x)
+    if len({c.x for c in gauges}) < 2:
+        raise ParameterError(
+            "measured.channels",
+            [c.column for c in gauges],
+            "strain gauges at two positions at least (a speed)",
+        )
+    raw = read(record, s.time_column, s.encoding)
+    rate = raw.sampling_rate or s.sampling_rate or (raw.time.size - 1) / (raw.time[-1] - raw.time[0])
+    time = raw.time if raw.time is not None else np.arange(next(iter(raw.columns.values())).size) / rate
+    unit = {c: c.units or raw.units.get(c.column) for c in s.channels}
+    strain = np.stack([raw.columns[c.column] * units.factor("strain", unit[c]) for c in gauges])
+    spec = EventSpec(**(cfg["measured"].get("events") or {}))
+    bridge = bridge_of(cfg)
+    modes = modal_analysis(bridge)
+    x = np.array([c.x for c in gauges])
+    lines, shapes = moment_lines(bridge, x), modes.shape(x, derivative=2)
+    trigger = int(np.argmax(np.std(strain, axis=1)))
+    rows = []
+    for k, e in enumerate(find_events(strain[trigger], rate, spec)):
+        window = slice(e.first, e.last + 1)
+        c = identify(strain[:, window], time[window], time[e.rise], lines, shapes, modes.frequencies, spec)
+        at = f"{record.name} at {time[e.rise]:.2f} s"
+        if c.speed < 0:
+            print(f"{at}: a vehicle from the far end, left out (a passage starts at the first support)")
+            continue
+        exit_time = c.entry_time + (bridge.span + c.axle_offsets[-1]) / c.speed + spec.post
+        keep = (time >= c.entry_time) & (time <= exit_time)
+        name = f"{record.stem}_{k:04d}.csv"
+        # every declared column, and the ignored ones (the declaration reads the crossing as it read the day)
+        columns = {ch.column: raw.columns[ch.column][keep] for ch in s.channels}
+        ignored = [header_unit(n)[0] for n in s.ignore]
+        columns |= {n: raw.columns[n][keep] for n in ignored if n in raw.columns}
+        units_of = {ch.column: unit[ch] for ch in s.channels} | {n: raw.units.get(n) for n in ignored}
+        _write(out / name, s.time_column, time[keep] - c.entry_time, columns, units_of)
+        order = _order(raw.start, time, c.entry_time)
+        rows.append({"file": name, "state": state, "role": role, "order": order, "speed": f"{c.speed:.4g}"})
+        print(
+            f"{at}: {name}, {c.speed:.2f} m/s, {c.axles} axle group(s) at "
+            f"{np.round(c.axle_offsets, 2).tolist()} m"
+        )
+    if not rows:
+        print(f"{record.name}: no crossing found, left out")
+    return rows
+
+
+def _order(start: str | None, time: np.ndarray, entry: float) -> str:
+    """A crossing's ``order``: the ISO 8601 time of its entry where the record has timestamps."""
+    if start is None:
+        return f"{entry:.3f}"
+    return (datetime.fromisoformat(start) + timedelta(seconds=float(entry - time[0]))).isoformat(
+        timespec="milliseconds"
+    )
+
+
+def _write(path: Path, time_column: str | None, time: np.ndarray, columns: dict, unit: dict) -> None:
+    """A crossing's record: its time in seconds under the declaration's time column (none where it
+    declares none) and each declared column with its unit in the header."""
+    head = [f"{c} [{unit[c]}]" if unit.get(c) else c for c in columns]
+    body = np.column_stack([*columns.values()])
+    if time_column is not None:
+        head, body = [time_column, *head], np.column_stack([time, body])
+    with open(path, "w", newline="", encoding="utf-8") as f:
+        w = csv.writer(f)
+        w.writerow(head)
+        w.writerows([repr(float(v)) for v in row] for row in body)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m vbishm.measured.split", description=__doc__.split("\n\n")[0]
+    )
+    parser.add_argument("config", help="the study's config file (its measured section declares the channels)")
+    parser.add_argument("records", nargs="+", type=Path, help="continuous records")
+    parser.add_argument(
+        "--out", type=Path, required=True, help="the folder of the crossings and their manifest"
+    )
+    parser.add_argument("--state", default="unknown", help="the crossings' state (manifest)")
+    parser.add_argument("--role", default="test", help="their role (manifest)")
+    args = parser.parse_args(argv)
+    import yaml
+
+    from vbishm.study.checks.config_file import check_schema, prepare_config
+    from vbishm.study.plan import SCHEMA
+
+    try:
+        cfg = yaml.safe_load(Path(args.config).read_text())
+        prepare_config(cfg)
+        check_schema(cfg, str(SCHEMA))
+        args.out.mkdir(parents=True, exist_ok=True)
+        rows = [row for r in args.records for row in split(cfg, r, args.out, args.state, args.role)]
+    except (ParameterError, StudyError, OSError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    with open(args.out / "manifest.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, ["file", "state", "role", "order", "speed"])
+        w.writeheader()
+        w.writerows(rows)
+    print(f"{len(rows)} crossing(s) of {len(args.records)} record(s): {args.out / 'manifest.csv'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
