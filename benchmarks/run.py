@@ -34,6 +34,8 @@ Prints a table and writes benchmarks/results/latest.json. Sections:
              interior positions of either span, located within 1.5 m (benchmarks/continuous.py)
 19. driveby  the bridge's first frequency from the crossing truck over speeds and road classes
              (benchmarks/driveby.py)
+20. events   crossings found in a day's continuous record, 24 h at 100 Hz on 9 gauges, and each
+             one's speed and axles (benchmarks/events.py)
 
 Timings are medians; the machine is shared, so read ratios measured in the same run.
 """
@@ -472,6 +474,13 @@ def bench_driveby() -> list[dict]:
     return driveby.run()
 
 
+def bench_events() -> list[dict]:
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    import events
+
+    return events.run()
+
+
 def bench_continuous() -> list[dict]:
     sys.path.insert(0, str(REPO / "benchmarks"))
     import continuous
@@ -562,6 +571,7 @@ def print_table(rows: list[dict]) -> None:
 SECTIONS = [
     "passage", "arima", "jobs", "study", "scaling", "location", "zones", "bundling", "cluster", "measured",
     "startup", "seasons", "traffic", "false_alarms", "coverage", "digest", "plugins", "continuous", "driveby",
+    "events",
 ]  # fmt: skip
 
 
@@ -599,6 +609,7 @@ def main() -> None:
             "plugins": bench_plugins,
             "continuous": bench_continuous,
             "driveby": bench_driveby,
+            "events": bench_events,
         }[name]()
         print_table(section)
         print(f"           ({name}: {time.perf_counter() - t:.0f} s)", flush=True)

@@ -67,8 +67,10 @@ def test_the_load_is_the_vehicles_weight_over_ei(record):
     assert np.abs(ratios - 1).max() < 0.1, np.round(ratios, 3)
 
 
-def test_a_record_without_traffic_has_no_event():
-    rng = np.random.default_rng(0)
+@pytest.mark.parametrize("seed", range(10))
+def test_a_record_without_traffic_has_no_event(seed):
+    """Noise alone, its ends included (where a filter's padding can lift a stretch)."""
+    rng = np.random.default_rng(seed)
     assert find_events(1e-7 * rng.standard_normal(60_000), RATE) == []
 
 

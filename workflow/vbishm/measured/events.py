@@ -127,10 +127,12 @@ class Crossing:
 
 
 def quasi_static(signal: np.ndarray, rate: float, cutoff: float) -> np.ndarray:
-    """A record's quasi-static part: zero-phase 4th-order Butterworth low-pass at ``cutoff`` Hz."""
+    """A record's quasi-static part: zero-phase 4th-order Butterworth low-pass at ``cutoff`` Hz,
+    the record's ends extended by their mirror images (an odd extension would lift a whole
+    stretch by the first sample's noise, which the trigger takes for a crossing)."""
     from scipy.signal import butter, sosfiltfilt
 
-    return sosfiltfilt(butter(4, cutoff, fs=rate, output="sos"), signal, axis=-1)
+    return sosfiltfilt(butter(4, cutoff, fs=rate, output="sos"), signal, axis=-1, padtype="even")
 
 
 @dataclass(frozen=True)
