@@ -76,7 +76,8 @@ def run() -> list[dict]:
     rows = [
         {
             "section": "events",
-            "case": f"events in {HOURS:g} h at {RATE:g} Hz on {len(GAUGES)} gauges ({strain.size / 1e6:.0f} M samples)",
+            "case": f"events in {HOURS:g} h at {RATE:g} Hz on {len(GAUGES)} gauges "
+            f"({strain.size / 1e6:.0f} M samples)",
             "wall_s": detect,
             "reference_median_s": reference,
             "ratio": detect / reference,
