@@ -38,7 +38,7 @@ def _bank(n: int = 12, seed: int = 3):
     for _ in range(n):
         model, speed = models[rng.integers(3)], float(rng.uniform(8.0, 20.0))
         p = simulate_on_road(setup, (), road_profile(roughness, 200.0, rng), speed, vehicle=model)
-        bank.append((p.strain, speed))
+        bank.append((p.strain, speed, model.system().offsets.size))
     return bank, bridge
 
 
@@ -48,11 +48,11 @@ def _day(bank, seed: int = 4):
     strain = 0.1e-6 * rng.standard_normal((len(GAUGES), n))
     at, placed = int(10 * RATE), []
     while True:
-        piece, speed = bank[rng.integers(len(bank))]
+        piece, speed, axles = bank[rng.integers(len(bank))]
         if at + piece.shape[1] >= n - int(10 * RATE):
             break
         strain[:, at : at + piece.shape[1]] += piece
-        placed.append((at / RATE, speed))
+        placed.append((at / RATE, speed, axles))
         at += piece.shape[1] + int(rng.exponential(60.0) * RATE) + int(4 * RATE)
     return strain, placed
 
@@ -72,7 +72,7 @@ def run() -> list[dict]:
     detect = time.perf_counter() - t
     starts = np.array([e.first for e in events]) / RATE
     ends = np.array([e.last for e in events]) / RATE
-    held = sum(bool(np.any((starts <= entry) & (ends > entry))) for entry, _ in placed)
+    held = sum(bool(np.any((starts <= entry) & (ends > entry))) for entry, _, _ in placed)
     rows = [
         {
             "section": "events",
@@ -81,6 +81,10 @@ def run() -> list[dict]:
             "wall_s": detect,
             "reference_median_s": reference,
             "ratio": detect / reference,
+            "hours": HOURS,
+            "rate_hz": RATE,
+            "gauges": len(GAUGES),
+            "samples": int(strain.size),
             "crossings": len(placed),
             "events": len(events),
             "crossings_found": held,
@@ -92,19 +96,35 @@ def run() -> list[dict]:
     x = np.array(GAUGES)
     lines, shapes = moment_lines(bridge, x), modes.shape(x, derivative=2)
     clock = np.arange(strain.shape[1]) / RATE
-    sample = events[:: max(1, len(events) // 20)][:20]
+    chosen = range(0, len(events), max(1, len(events) // 40))[:40]
+    entries = np.array([p[0] for p in placed])
     t = time.perf_counter()
-    for e in sample:
+    errors = []
+    for k in chosen:
+        e = events[k]
         w = slice(e.first, e.last + 1)
-        identify(strain[:, w], clock[w], clock[e.rise], lines, shapes, modes.frequencies)
-    per = (time.perf_counter() - t) / len(sample)
+        c = identify(strain[:, w], clock[w], clock[e.rise], lines, shapes, modes.frequencies)
+        entry, speed, axles = placed[int(np.argmin(np.abs(entries - clock[e.rise])))]
+        errors.append((c.speed / speed - 1, c.entry_time - entry, c.axles == axles))
+    per = (time.perf_counter() - t) / len(chosen)
+    errors = np.array(errors, dtype=float)
     rows.append(
         {
             "section": "events",
-            "case": "each crossing's speed, entry and axles (Moses' algorithm, 9 gauges)",
+            "case": f"each crossing's speed, entry and axles (Moses' algorithm, 9 gauges, "
+            f"{len(chosen)} crossings)",
+            "identified": len(chosen),
             "ms_per_crossing": 1e3 * per,
             "day_s": per * len(events),
             "reference_median_s": reference,
+            "speed_error_max": float(np.abs(errors[:, 0]).max()),
+            "entry_within_0_1_s": float(np.mean(np.abs(errors[:, 1]) < 0.1)),
+            "entry_error_max_s": float(np.abs(errors[:, 1]).max()),
+            "axles_right": float(errors[:, 2].mean()),
+            "target": "speeds within 2 %, entries within 0.1 s, axle counts right",
+            "status": "met"
+            if np.abs(errors[:, 0]).max() < 0.02 and np.all(np.abs(errors[:, 1]) < 0.1) and errors[:, 2].all()
+            else "missed",
         }
     )
     return rows

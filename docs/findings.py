@@ -84,6 +84,13 @@ STUDIES = {
         Study("continuous", REPO / "config" / "continuous.yaml", ("summary.csv",)),
         Study("driveby", REPO / "config" / "driveby.yaml", ("summary.csv", "plugins/driveby/summary.csv")),
         Study("strain", REPO / "config" / "strain.yaml", ("summary.csv", "plugins/strain/summary.csv")),
+        # config/strain.yaml's passages as a logger's continuous files, split into crossings
+        # (docs/measured.md's commands): its config is written by the export, its source is strain's
+        Study(
+            "strain-logger",
+            REPO / "config" / "strain.yaml",
+            ("summary.csv", "plugins/strain/summary.csv", "monitoring.csv"),
+        ),
         Study("paper", REPO / "config" / "paper.yaml", ("summary.csv", "in_sample/summary.csv")),
         Study(
             "detectability",
@@ -720,6 +727,77 @@ def strain_study_block(study: Study) -> str:
     return "\n".join([*lines, "", para(text)])
 
 
+LOGGER_DAYS = (
+    ("healthy_baseline", "healthy", "baseline"),
+    ("healthy_test", "healthy", "test"),
+    ("D1-0.4_test", "D1/0.4", "test"),
+    ("D1-0.6_test", "unknown", "test"),
+)
+"""docs/measured.md's logger files and how each is split: file, state, role."""
+
+
+def logger_commands() -> list[str]:
+    """The worked example's commands, as docs/measured.md gives them (tests/test_readme.py runs them)."""
+    states = ("healthy", "D1/0.4", "D1/0.6")  # the unknown file's state, as the export names it
+    out = [
+        "snakemake -j2 --configfile config/strain.yaml",
+        "python -m vbishm.measured.logger_export results/strain data/logger --config config/strain.yaml "
+        f"--states {' '.join(states)}",
+    ]
+    for name, state, role in LOGGER_DAYS:
+        out.append(
+            f"python -m vbishm.measured.split data/logger/config.yaml data/logger/logger/{name}.csv "
+            f"--state {state} --role {role} --out data/logger/crossings"
+        )
+    return [*out, "snakemake -j2 --configfile data/logger/config.yaml"]
+
+
+def logger_block(study: Study) -> str:
+    """A logger's continuous files split into crossings and monitored (docs/measured.md)."""
+    rows, gauges, chart = study.rows(), study.rows("plugins/strain/summary.csv"), study.rows("monitoring.csv")
+    lines = ["```bash", *logger_commands(), "```", ""]
+    lines += [
+        "| state (test crossings) | ARIMA rate / AUC | strain: rate / AUC, gauge |",
+        "| --- | --- | --- |",
+    ]
+    for r, g in zip(rows, gauges, strict=True):
+        where = f"{num(g, 'location_arima_robust_m'):.1f} m" if num(g, "detection_rate") >= 0.5 else "-"
+        lines.append(
+            f"| {verdict.state_name(r)} ({int(num(r, 'n_valid'))}) | {num(r, 'detection_rate'):.2f} / "
+            f"{num(r, 'auc'):.2f} | {num(g, 'detection_rate'):.2f} / {num(g, 'auc'):.2f}, {where} |"
+        )
+    lines += [
+        "",
+        "| chart (ARIMA D^2, unknown crossings) | exceedances (noise) | verdict |",
+        "| --- | --- | --- |",
+    ]
+    for c in chart:
+        lines.append(
+            f"| {num(c, 'sensor_x'):g} m ({int(num(c, 'records'))}) | {int(num(c, 'exceedances'))} "
+            f"({num(c, 'expected_by_noise'):.2f}) | {c['verdict']} |"
+        )
+    return "\n".join(lines)
+
+
+def events_block(study: Study) -> str:
+    """Crossings in a day's record, from ``benchmarks/run.py --only events``."""
+    day, each = benchmark_rows("events")
+    text = (
+        f"A day's record ({day['hours']:g} h at {day['rate_hz']:g} Hz on {day['gauges']} gauges, "
+        f"{day['samples'] / 1e6:.0f} M samples): {day['crossings']} simulated crossings "
+        f"of three classes at 8-20 m/s, {day['crossings_found']} found in {day['events']} events, in "
+        f"{day['wall_s']:.2f} s beside numpy's median of the same channels' "
+        f"{day['reference_median_s']:.2f} s "
+        f"(target {day['target']}: {day['status']}). Each crossing's speed, entry and axles: "
+        f"{each['ms_per_crossing'] / 1e3:.2f} s a crossing ({each['day_s'] / 60:.0f} min for the day); over "
+        f"{each['identified']} of them: speeds within {100 * each['speed_error_max']:.1f} %, "
+        f"entries within 0.1 s for {100 * each['entry_within_0_1_s']:.0f} % "
+        f"({each['entry_error_max_s']:.2f} s "
+        f"at worst), axle counts right for {100 * each['axles_right']:.0f} % (target: {each['status']})."
+    )
+    return para(text)
+
+
 def plugins_block(study: Study) -> str:
     """A plug-in's per-passage cost beyond its function, from ``benchmarks/run.py --only plugins``."""
     stage, contract = benchmark_rows("plugins")
@@ -1060,6 +1138,8 @@ BLOCKS: dict[str, tuple[str, Callable[[Study], str]]] = {
     "driveby": ("default", driveby_block),
     "driveby_study": ("driveby", driveby_study_block),
     "strain_study": ("strain", strain_study_block),
+    "logger": ("strain-logger", logger_block),
+    "events": ("default", events_block),
     "location": ("default", location_block),
     "zones": ("default", zones_block),
     "paper": ("paper", paper_block),
@@ -1081,7 +1161,9 @@ def block(name: str) -> str:
     return write(STUDIES[study])
 
 
-BENCHMARK_BLOCKS = ("location", "zones", "false_alarms", "coverage", "plugins", "continuous", "driveby")
+BENCHMARK_BLOCKS = (
+    "location", "zones", "false_alarms", "coverage", "plugins", "continuous", "driveby", "events",
+)  # fmt: skip
 """The blocks written from a benchmark's kept rows rather than a study's summaries."""
 
 

@@ -189,3 +189,28 @@ def test_the_plugin_studies_give_their_shipped_summaries(tmp_path, study):
         assert [r.keys() for r in fresh] == [r.keys() for r in shipped], file
         for x, y in zip(fresh, shipped, strict=True):
             assert all(same_value(x[k], y[k]) for k in x), (file, x["case"], x["severity"])
+
+
+def test_the_logger_example_gives_its_shipped_summaries(tmp_path):
+    """docs/measured.md's logger commands run as a user types them (config/strain.yaml simulated,
+    written as a logger's continuous files, split into crossings, the measured study run), against
+    the page's rows: what the split found and what the families said of it."""
+    import shlex
+    import shutil
+
+    import yaml
+    from helpers.workflow import SNAKEMAKE, make_workdir, run_bounded
+
+    wd = make_workdir(tmp_path / "study", yaml.safe_load((REPO / "config/strain.yaml").read_text()))
+    shutil.copy2(REPO / "config/strain.yaml", wd / "config/strain.yaml")
+    for command in findings.logger_commands():
+        argv = shlex.split(command)
+        argv[0] = {"snakemake": SNAKEMAKE, "python": sys.executable}[argv[0]]
+        run = run_bounded(argv, command, timeout=1200, cwd=wd)
+        assert run.returncode == 0, f"{command}:\n{run.stderr[-3000:]}"
+    for file in findings.STUDIES["strain-logger"].files:
+        fresh = findings.read_summary(wd / "results/strain-logger" / file)
+        shipped = findings.read_summary(findings.SHIPPED / "strain-logger" / file, sealed=False)
+        assert [r.keys() for r in fresh] == [r.keys() for r in shipped], file
+        for x, y in zip(fresh, shipped, strict=True):
+            assert all(same_value(x[k], y[k]) for k in x), (file, x)

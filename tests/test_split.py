@@ -64,7 +64,8 @@ def test_a_continuous_logger_export_becomes_one_record_per_crossing(tmp_path):
         p, _ = ingest.passage(
             str(tmp_path / "crossings" / row["file"]), s, {**row, "speed": float(row["speed"])}, 50
         )
-        assert 0 <= p.time[0] < 0.01 and np.isfinite(p.strain).all()  # time 0: the front axle at the bridge
+        # time 0, the front axle's entry, inside the record
+        assert -0.01 < p.time[0] <= 0 and np.isfinite(p.strain).all()
 
 
 def test_a_record_without_crossings_is_named_and_left_out(tmp_path):

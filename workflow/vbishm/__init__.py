@@ -18,7 +18,10 @@ FLOORS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("the detection dataset over every family", ("detection.dataset",)),
     ("methods of a user's own: the plug-in contracts", ("plugins",)),
     ("outputs", ("outputs",)),
-    ("the study, before any job", ("study", "measured.study", "measured.export", "measured.split")),
+    (
+        "the study, before any job",
+        ("study", "measured.study", "measured.export", "measured.split", "measured.logger_export"),
+    ),
     ("the pipeline, while Snakemake runs", ("pipeline",)),
     ("commands", ("verify", "design")),
 )

@@ -11,8 +11,10 @@ front axle's arrival at the bridge (time 0, seconds, under the declared time col
 names them (the ignored ones too), and a manifest (``manifest.csv`` in ``--out``)
 with one row per crossing: its file, ``state``/``role`` as given, its start as ``order`` (ISO
 8601 where the record's time column has timestamps) and its speed; the study then runs on
-that manifest. A record with no crossing is named and left out; a vehicle from the far end is
-named and left out too (a passage's time 0 is its front axle at the first support).
+that manifest. A manifest already in ``--out`` keeps its rows (a day of baseline, then the
+monitored days), but those of the crossings written again. A record with no crossing is named
+and left out; a vehicle from the far end is named and left out too (a passage's time 0 is its
+front axle at the first support).
 """
 
 from __future__ import annotations
@@ -81,7 +83,8 @@ def split(
             print(f"{at}: a vehicle from the far end, left out (a passage starts at the first support)")
             continue
         exit_time = c.entry_time + (bridge.span + c.axle_offsets[-1]) / c.speed + spec.post
-        keep = (time >= c.entry_time) & (time <= exit_time)
+        # from the last sample before the entry, so that time 0 lies inside the record
+        keep = (time > c.entry_time - 1.0 / rate) & (time <= exit_time)
         name = f"{record.stem}_{k:04d}.csv"
         # every declared column, and the ignored ones (the declaration reads the crossing as it read the day)
         columns = {ch.column: raw.columns[ch.column][keep] for ch in s.channels}
@@ -148,10 +151,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ParameterError, StudyError, OSError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    with open(args.out / "manifest.csv", "w", newline="") as f:
+    manifest = args.out / "manifest.csv"
+    # a manifest already there keeps its rows but those of the crossings written again
+    fresh = {r["file"] for r in rows}
+    kept = [r for r in csv.DictReader(open(manifest))] if manifest.is_file() else []
+    with open(manifest, "w", newline="") as f:
         w = csv.DictWriter(f, ["file", "state", "role", "order", "speed"])
         w.writeheader()
-        w.writerows(rows)
+        w.writerows([r for r in kept if r["file"] not in fresh] + rows)
     print(f"{len(rows)} crossing(s) of {len(args.records)} record(s): {args.out / 'manifest.csv'}")
     return 0
 
