@@ -534,11 +534,20 @@ properties:
         items:
           type: object
           additionalProperties: false
-          required: [column, x]
+          required: [column]
           properties:
             column: {type: string}
-            x: {type: number, exclusiveMinimum: 0}
-            quantity: {type: string, enum: [acceleration, displacement, strain, force, inclination], default: acceleration}
+            x:
+              type: number
+              minimum: 0
+              description: m from the first support (every quantity but vehicle_acceleration)
+            quantity:
+              type: string
+              enum: [acceleration, displacement, strain, force, inclination, vehicle_acceleration]
+              default: acceleration
+            dof:
+              type: string
+              description: the vehicle's degree of freedom a vehicle_acceleration channel records
             units: {type: string}
       select:
         type: object

@@ -24,7 +24,8 @@ class Channel:
         Sensor position from the left support, m.
     quantity : str
         ``acceleration``, ``displacement`` or ``strain`` (at an accelerometer's position: a passage
-        file's sensors carry each), or ``force`` or ``inclination`` (anywhere: carried, not read).
+        file's sensors carry each), ``force`` or ``inclination`` (anywhere: carried, not read),
+        or ``vehicle_acceleration`` (the crossing vehicle's accelerometer on DOF ``dof``).
     units : str or None
         The unit of the stored values (:data:`vbishm.measured.units.FACTORS`); None: the unit each
         file's header states for the column (``name [unit]``), required there.
@@ -34,6 +35,8 @@ class Channel:
     x: float
     quantity: str
     units: str | None
+    dof: str | None = None
+    """The vehicle's degree of freedom of a ``vehicle_acceleration`` channel (its ``x`` is NaN)."""
 
     @property
     def factor(self) -> float:
@@ -41,7 +44,7 @@ class Channel:
 
     @property
     def alias(self) -> str:
-        return channel_name(self.quantity, self.x)
+        return f"{self.quantity}@{self.dof}" if self.dof else channel_name(self.quantity, self.x)
 
 
 @dataclass(frozen=True)
@@ -92,6 +95,11 @@ class MeasuredSpec:
         """The force and inclination channels: carried into the passage file, read by no family."""
         return tuple(c for c in self.channels if c.quantity in units.CARRIED)
 
+    @property
+    def vehicle_channels(self) -> tuple[Channel, ...]:
+        """The crossing vehicle's accelerometers (drive-by records), in the declaration's order."""
+        return tuple(c for c in self.channels if c.quantity == "vehicle_acceleration")
+
     def channel(self, quantity: str, x: float) -> Channel | None:
         return next((c for c in self.channels if c.quantity == quantity and c.x == x), None)
 
@@ -109,9 +117,17 @@ def _channels(section: list) -> list[Channel]:
             raise ParameterError(
                 f"{key}.units", unit, f"a unit of {quantity}: one of {units.known(quantity)}"
             )
-        channels.append(
-            Channel(str(c["column"]), float(c["x"]), quantity, None if unit is None else str(unit).strip())
-        )
+        unit = None if unit is None else str(unit).strip()
+        if quantity == "vehicle_acceleration":
+            if not c.get("dof"):
+                raise ParameterError(
+                    f"{key}.dof", c.get("dof"), "the vehicle's DOF it records (front_axle ...)"
+                )
+            channels.append(Channel(str(c["column"]), float("nan"), quantity, unit, str(c["dof"])))
+            continue
+        if "x" not in c:
+            raise ParameterError(f"{key}.x", None, "the sensor's position, m from the first support")
+        channels.append(Channel(str(c["column"]), float(c["x"]), quantity, unit))
     return channels
 
 
@@ -130,7 +146,8 @@ def spec(section: Mapping[str, Any]) -> MeasuredSpec:
         )
     seen: dict[tuple, int] = {}
     for i, c in enumerate(channels):
-        for key, what in (((c.quantity, c.x), "quantity and position"), (("column", c.column), "column")):
+        place = c.dof if c.dof else c.x
+        for key, what in (((c.quantity, place), "quantity and position"), (("column", c.column), "column")):
             if key in seen:
                 raise ParameterError(
                     f"measured.channels[{i}]",

@@ -22,7 +22,7 @@ from vbishm.measured import units
 from vbishm.measured.checks import check_record, file_sha256, unit_of
 from vbishm.measured.declaration import MeasuredSpec
 from vbishm.measured.readers import read
-from vbishm.records import CarriedChannels, Passage, PassageVehicle, PassageWeather
+from vbishm.records import CarriedChannels, Passage, PassageVehicle, PassageWeather, VehicleRecords
 
 
 def passage(
@@ -68,6 +68,7 @@ def passage(
         vehicle=_vehicle(record),
         strain=_stack(values, s, "strain", checked.samples) if s.has_strain else None,
         carried=_carried(values, s),
+        vehicle_records=_vehicle_records(values, s),
     )
     attrs = {
         "source_file": str(path),
@@ -110,6 +111,17 @@ def _carried(values: Mapping, s: MeasuredSpec) -> CarriedChannels | None:
         x=np.array([c.x for c in s.carried]),
         values=np.stack([values[c] for c in s.carried]),
     )
+
+
+def _vehicle_records(values: Mapping, s: MeasuredSpec) -> VehicleRecords | None:
+    """A measured drive-by record's vehicle channels (m s-2), as the passage file stores a
+    simulation's: only the instrumented DOFs, no noise-free states, no contact positions."""
+    if not s.vehicle_channels:
+        return None
+    measured = np.stack([values[c] for c in s.vehicle_channels])
+    dofs = tuple(c.dof for c in s.vehicle_channels)
+    empty = np.zeros((0, measured.shape[1]))
+    return VehicleRecords(dofs, empty, empty, empty, channels=dofs, measured=measured)
 
 
 def _vehicle(record: Mapping) -> PassageVehicle | None:

@@ -114,9 +114,15 @@ def validate(cfg: Mapping[str, Any]):
     compensation.check(len(p.of(HEALTHY, "0", "baseline")), len(spec.terms), temperatures=measured)
     deflection = DeflectionSpec.from_config(cfg["features"]["deflection"])
     _check_sensors(cfg, s, p, deflection)
+    _check_driveby(s, p)
     from vbishm.study.checks.plugins import check_plugins
 
-    recorded = ("acceleration",) + ("displacement",) * s.has_displacement + ("strain",) * s.has_strain
+    recorded = (
+        ("acceleration",)
+        + ("displacement",) * s.has_displacement
+        + ("strain",) * s.has_strain
+        + ("vehicle_acceleration",) * bool(s.vehicle_channels)
+    )
     check_plugins(cfg, recorded)
     _check_cases(cfg, states)
     span = passage_setup(cfg).bridge.span
@@ -200,6 +206,19 @@ def _check_counts(cfg: Mapping[str, Any], p: RecordPlan, n_coef: int, reference:
             records,
             f"at most the {len(baseline)} healthy baseline records",
         )
+
+
+def _check_driveby(s, p: RecordPlan) -> None:
+    """A drive-by record needs its vehicle's speed: the crossing's time maps to the deck with it."""
+    if not s.vehicle_channels:
+        return
+    for r in p.records:
+        if r.speed is None:
+            raise manifest.ManifestError(
+                f"{p.manifest} row {r.row} ({r.file})",
+                "no speed in column speed: a drive-by record (measured.channels has vehicle_acceleration "
+                "channels) needs its vehicle's speed, which maps the crossing to the deck",
+            )
 
 
 def _check_sensors(cfg: Mapping[str, Any], s, p: RecordPlan, deflection) -> None:

@@ -21,11 +21,18 @@ FACTORS: dict[str, dict[str, float]] = {
         "µm/m": 1e-6, "um/m": 1e-6, "microstrain": 1e-6, "µε": 1e-6, "ue": 1e-6, "ppm": 1e-6,
     },
     "force": {"N": 1.0, "kN": 1e3, "MN": 1e6},
+    "vehicle_acceleration": {
+        "m s-2": 1.0, "m/s2": 1.0, "m/s^2": 1.0, "m s^-2": 1.0, "g": G, "mg": 1e-3 * G,
+        "rad s-2": 1.0, "rad/s2": 1.0,
+    },
     "inclination": {"rad": 1.0, "mrad": 1e-3, "urad": 1e-6, "µrad": 1e-6, "deg": pi / 180, "°": pi / 180},
 }  # fmt: skip
 """Quantity -> unit -> factor to the passage file's unit (m s-2, m, m/m, N, rad)."""
 
-SI = {"acceleration": "m s-2", "displacement": "m", "strain": "1", "force": "N", "inclination": "rad"}
+SI = {
+    "acceleration": "m s-2", "displacement": "m", "strain": "1", "force": "N", "inclination": "rad",
+    "vehicle_acceleration": "m s-2",
+}  # fmt: skip
 
 CARRIED = ("force", "inclination")
 """Quantities a record may declare and the passage file carries (``auxiliary``), which no family reads yet."""

@@ -1,0 +1,73 @@
+"""Measured drive-by records: the crossing vehicle's accelerometers through the measured-records
+path, into the passage file's vehicle_acceleration, and a record without its speed refused."""
+
+import csv
+
+import numpy as np
+import pytest
+from helpers.measured import CHANNELS, ar_record, measured_config, section, write_campaign, write_csv
+
+from vbishm.constants import GRAVITY
+from vbishm.measured import declaration, ingest
+
+VEHICLE = [
+    {"column": "front", "quantity": "vehicle_acceleration", "dof": "front_axle", "units": "g"},
+    {"column": "body", "quantity": "vehicle_acceleration", "dof": "body_bounce", "units": "m s-2"},
+]
+RECORD = {"file": "r", "order": "0", "speed": 10.0, "weight": None}
+
+
+def test_a_vehicles_channels_reach_the_passage_file_in_si_units(tmp_path):
+    from vbishm.files.passage_file import read_passage, write_passage
+    from vbishm.plugins.run import records_of
+
+    rng = np.random.default_rng(1)
+    bridge, truck = ar_record(rng, 0.3), ar_record(rng, 0.5)[:2]
+    names = [c["column"] for c in CHANNELS] + ["front", "body"]
+    write_csv(tmp_path / "r.csv", np.vstack([bridge, truck]), names=names)
+    s = declaration.spec(section(tmp_path, channels=[*CHANNELS, *VEHICLE]))
+    p, _ = ingest.passage(str(tmp_path / "r.csv"), s, RECORD, 50)
+    assert p.vehicle_records.channels == ("front_axle", "body_bounce")
+    assert p.vehicle_records.measured[0].tobytes() == (truck[0] * GRAVITY).tobytes()
+    assert p.vehicle_records.measured[1].tobytes() == truck[1].tobytes()
+    write_passage(tmp_path / "p.nc", p, {"case": "healthy", "severity": 0.0, "role": "test", "seed": 0})
+    back = read_passage(tmp_path / "p.nc", ("acceleration", "vehicle_acceleration"))
+    rec = records_of(back, ("vehicle_acceleration",))
+    assert rec.vehicle_channels == ("front_axle", "body_bounce")
+    np.testing.assert_array_equal(rec.vehicle_acceleration, p.vehicle_records.measured)
+
+
+def test_a_vehicle_channel_needs_its_dof_named_by_key(tmp_path):
+    bad = [*CHANNELS, {"column": "front", "quantity": "vehicle_acceleration", "units": "g"}]
+    with pytest.raises(Exception, match=r"measured.channels\[3\].dof"):
+        declaration.spec(section(tmp_path, channels=bad))
+
+
+def test_a_drive_by_record_without_its_speed_is_refused_naming_the_record_and_the_column(tmp_path):
+    """Before any job: the row and file named, and the column the speed belongs in."""
+    from helpers.workflow import make_workdir, snakemake
+
+    cfg = measured_config()
+    cfg["measured"]["channels"] = [*CHANNELS, VEHICLE[1]]
+    cfg["measured"].pop("select")
+    wd = make_workdir(tmp_path / "study", cfg)
+    manifest = write_campaign(wd / "data")
+    rows = list(csv.DictReader(open(manifest)))
+    rng = np.random.default_rng(2)
+    for r in rows:  # every record with the truck's body accelerometer beside the bridge's
+        n = 300
+        names = [c["column"] for c in CHANNELS] + ["body"]
+        write_csv(
+            wd / "data" / r["file"],
+            np.vstack([ar_record(rng, 0.3, n), ar_record(rng, 0.4, n)[:1]]),
+            names=names,
+        )
+    rows[4]["speed"] = ""
+    with open(manifest, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    out = snakemake(wd, "-n", check=False, timeout=120)
+    text = out.stdout + out.stderr
+    assert out.returncode != 0, text[-1500:]
+    assert "row 6" in text and rows[4]["file"] in text and "column speed" in text, text[-1500:]
