@@ -125,6 +125,9 @@ class FamilyInfo:
     """Whether the same records always give the same features (else it draws from ``records.rng``)."""
     per: str = "sensor"
     """``sensor``: a row of features per sensor; ``passage``: one row for the passage."""
+    check: Callable[..., None] | None = None
+    """``check(sampling_rate, **params)``, called before any job: raises ValueError where the
+    parameters ask what records at that rate cannot give (a band above the Nyquist frequency)."""
 
 
 def feature_family(
@@ -133,6 +136,7 @@ def feature_family(
     channels: tuple[str, ...] = ("acceleration",),
     deterministic: bool = True,
     per: str = "sensor",
+    check: Callable[..., None] | None = None,
 ) -> Callable[[Callable[..., Features]], Callable[..., Features]]:
     """Declare a function a feature family: ``@feature_family("modal", "1.0", ("acceleration",))``.
 
@@ -148,8 +152,11 @@ def feature_family(
         Whether it draws no random numbers (otherwise only from ``records.rng()``).
     per : str
         ``sensor`` or ``passage``.
+    check : callable, optional
+        ``check(sampling_rate, **params)``: the parameters' check against the records' rate
+        before any job (:attr:`FamilyInfo.check`).
     """
-    info = FamilyInfo(name, version, tuple(channels), deterministic, per)
+    info = FamilyInfo(name, version, tuple(channels), deterministic, per, check)
 
     def declare(func: Callable[..., Features]) -> Callable[..., Features]:
         func.vbishm_family = info

@@ -34,7 +34,30 @@ from vbishm.plugins.contract import Features, Records, feature_family
 DRIVEBY_VERSION = "1"
 
 
-@feature_family("driveby_frequency", DRIVEBY_VERSION, channels=("vehicle_acceleration",), per="passage")
+def _within_nyquist(
+    sampling_rate: float, band: Sequence[float] = (1.0, 4.0), cutoff: float = 20.0, **_
+) -> None:
+    """The band and the contact response's roll-off below the records' Nyquist frequency."""
+    nyquist = sampling_rate / 2
+    lo, hi = (float(b) for b in band)
+    if not 0 < lo < hi < nyquist:
+        raise ValueError(
+            f"band [{lo:g}, {hi:g}] Hz below {nyquist:g} Hz, the Nyquist frequency of records at "
+            f"{sampling_rate:g} Hz (above 0, low end first)"
+        )
+    if not 0 < cutoff < nyquist:
+        raise ValueError(
+            f"cutoff {cutoff:g} Hz below the Nyquist frequency {nyquist:g} Hz of {sampling_rate:g} Hz"
+        )
+
+
+@feature_family(
+    "driveby_frequency",
+    DRIVEBY_VERSION,
+    channels=("vehicle_acceleration",),
+    per="passage",
+    check=_within_nyquist,
+)
 def bridge_frequency(
     records: Records,
     band: Sequence[float] = (1.0, 4.0),

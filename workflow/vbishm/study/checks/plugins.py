@@ -77,6 +77,15 @@ def check_plugins(cfg: Mapping[str, Any], channels: tuple[str, ...], folder: Pat
                 entry.get("params"),
                 f"parameters {info.name!r} takes ({exc})",
             ) from None
+        rate = (cfg.get("simulation") or {}).get("sampling_rate") if cfg.get("source") != "measured" else None
+        rate = rate or (cfg.get("measured") or {}).get("sampling_rate")
+        if info.check is not None and rate:
+            try:
+                info.check(float(rate), **(entry.get("params") or {}))
+            except ValueError as exc:
+                raise ParameterError(
+                    f"features.plugins.{name}.params", entry.get("params"), str(exc)
+                ) from None
 
 
 def load_detector(cfg: Mapping[str, Any], name: str, folder: Path = Path(".")) -> type | None:
