@@ -82,7 +82,11 @@ STUDIES = {
         Study("default", REPO / "config" / "config.yaml", ("summary.csv",)),
         Study("multiple", REPO / "config" / "multiple.yaml", ("summary.csv",)),
         Study("continuous", REPO / "config" / "continuous.yaml", ("summary.csv",)),
-        Study("driveby", REPO / "config" / "driveby.yaml", ("summary.csv", "plugins/driveby/summary.csv")),
+        Study(
+            "driveby",
+            REPO / "config" / "driveby.yaml",
+            ("summary.csv", "plugins/driveby/summary.csv", "plugins/truck_arima/summary.csv"),
+        ),
         Study("strain", REPO / "config" / "strain.yaml", ("summary.csv", "plugins/strain/summary.csv")),
         # config/strain.yaml's passages as a logger's continuous files, split into crossings
         # (docs/measured.md's commands): its config is written by the export, its source is strain's
@@ -676,17 +680,19 @@ def modal_block(study: Study) -> str:
 def driveby_study_block(study: Study) -> str:
     """Direct against indirect: each state's rate / AUC for the bridge's two families and the truck's."""
     rows, truck = study.rows(), study.rows("plugins/driveby/summary.csv")
+    seed = study.rows("plugins/truck_arima/summary.csv")
     h = healthy(rows)
     lines = [
         f"| state | deflection: rate / AUC | ARIMA at {num(h, 'sensor_x'):g} m: rate / AUC "
-        "| drive-by first frequency: rate / AUC |",
-        "| --- | --- | --- | --- |",
+        "| drive-by first frequency: rate / AUC | ARIMA on the truck's contact: rate / AUC |",
+        "| --- | --- | --- | --- | --- |",
     ]
-    for r, t in zip(rows, truck, strict=True):
+    for r, t, a in zip(rows, truck, seed, strict=True):
         lines.append(
             f"| {verdict.state_name(r)} | {num(r, 'detection_rate_deflection'):.2f} / "
             f"{num(r, 'auc_deflection'):.2f} | {num(r, 'detection_rate'):.2f} / {num(r, 'auc'):.2f} | "
-            f"{num(t, 'detection_rate'):.2f} / {num(t, 'auc'):.2f} |"
+            f"{num(t, 'detection_rate'):.2f} / {num(t, 'auc'):.2f} | "
+            f"{num(a, 'detection_rate'):.2f} / {num(a, 'auc'):.2f} |"
         )
     cfg = study.cfg()
     text = (
@@ -694,7 +700,8 @@ def driveby_study_block(study: Study) -> str:
         f"test passages a state) at {cfg['vehicle']['speed']:g} m/s over class "
         f"{cfg['roughness']['iso_class']} roads, a road each; false alarms: deflection "
         f"{num(h, 'false_alarm_rate_deflection'):.2f}, ARIMA {num(h, 'false_alarm_rate'):.2f}, drive-by "
-        f"{num(healthy(truck), 'false_alarm_rate'):.2f}."
+        f"{num(healthy(truck), 'false_alarm_rate'):.2f}, ARIMA on the truck "
+        f"{num(healthy(seed), 'false_alarm_rate'):.2f}."
     )
     return "\n".join([*lines, "", para(text)])
 

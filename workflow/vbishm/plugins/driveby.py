@@ -91,34 +91,82 @@ def bridge_frequency(
     Features
         ``first_frequency`` (Hz), one row for the passage; its ``resolution_hz`` as a note.
     """
-    from vbishm.features.driveby import axle_residual, contact_acceleration, first_frequency
+    from vbishm.features.driveby import first_frequency
 
     rate = records.sampling_rate
     on = records.time <= records.span / records.speed
-    if response == "contact":
-        system = vehicle_of(records.attrs).system()
-        if tuple(records.vehicle_channels) != tuple(system.dof_names):
-            raise ValueError(
-                f"the contact-point response needs every DOF of the vehicle {list(system.dof_names)} "
-                f"in simulation.vehicle_channels, not {list(records.vehicle_channels)}"
-            )
-        contacts = contact_acceleration(system, records.vehicle_acceleration, rate, cutoff)
-        signal = contacts[0]
-        if roughness == "axles":
-            if contacts.shape[0] < 2:
-                raise ValueError("roughness: axles needs two contacts on the wheel path; the vehicle has one")
-            spacing = float(system.offsets[0] - system.offsets[-1])
-            signal = axle_residual(contacts[0], contacts[-1], spacing, records.speed, rate)
-        elif roughness != "none":
-            raise ValueError(f"roughness {roughness!r}: 'axles' or 'none'")
-    elif response == "channel":
-        name = channel or records.vehicle_channels[0]
-        signal = records.vehicle_acceleration[list(records.vehicle_channels).index(name)]
-    else:
-        raise ValueError(f"response {response!r}: 'contact' or 'channel'")
+    signal = _truck_signal(records, response, channel, cutoff, roughness)
     if not np.all(np.isfinite(signal[on])):
         return Features(("first_frequency",), ("Hz",), np.full((1, 1), np.nan))
     est = first_frequency(signal[on], rate, (float(band[0]), float(band[1])))
     return Features(
         ("first_frequency",), ("Hz",), np.array([[est.frequency_hz]]), {"resolution_hz": est.resolution_hz}
     )
+
+
+def _truck_signal(records: Records, response: str, channel: str, cutoff: float, roughness: str) -> np.ndarray:
+    """The truck's record a drive-by family reads: its front contact's response (the road
+    cancelled by the axles' residual where asked) or one instrumented DOF's as it is."""
+    from vbishm.features.driveby import axle_residual, contact_acceleration
+
+    rate = records.sampling_rate
+    if response == "channel":
+        name = channel or records.vehicle_channels[0]
+        return records.vehicle_acceleration[list(records.vehicle_channels).index(name)]
+    if response != "contact":
+        raise ValueError(f"response {response!r}: 'contact' or 'channel'")
+    system = vehicle_of(records.attrs).system()
+    if tuple(records.vehicle_channels) != tuple(system.dof_names):
+        raise ValueError(
+            f"the contact-point response needs every DOF of the vehicle {list(system.dof_names)} "
+            f"in simulation.vehicle_channels, not {list(records.vehicle_channels)}"
+        )
+    contacts = contact_acceleration(system, records.vehicle_acceleration, rate, cutoff)
+    if roughness == "none":
+        return contacts[0]
+    if roughness != "axles":
+        raise ValueError(f"roughness {roughness!r}: 'axles' or 'none'")
+    if contacts.shape[0] < 2:
+        raise ValueError("roughness: axles needs two contacts on the wheel path; the vehicle has one")
+    spacing = float(system.offsets[0] - system.offsets[-1])
+    return axle_residual(contacts[0], contacts[-1], spacing, records.speed, rate)
+
+
+@feature_family("driveby_arima", DRIVEBY_VERSION, channels=("vehicle_acceleration",), per="passage")
+def truck_arima(
+    records: Records,
+    order: Sequence[int] = (3, 0, 2),
+    response: str = "contact",
+    channel: str = "",
+    cutoff: float = 20.0,
+    roughness: str = "none",
+) -> Features:
+    """The seed paper's ARIMA coefficients on the truck's side: fitted to the crossing vehicle's
+    record while it is on the bridge (its contact-point response, or one DOF's record).
+
+    Parameters
+    ----------
+    records : Records
+        One passage: the vehicle's instrumented DOFs' accelerations, its speed, the span.
+    order : (int, int, int)
+        (p, d, q) of the ARIMA model.
+    response, channel, cutoff, roughness
+        The truck's record, as :func:`bridge_frequency` reads it.
+
+    Returns
+    -------
+    Features
+        One coefficient per AR and MA term (dimensionless), one row for the passage; NaN where
+        the fit did not converge or the record is not finite.
+    """
+    from vbishm.features.arima import ArimaSpec, fit
+
+    spec = ArimaSpec(order=tuple(int(k) for k in order))
+    on = records.time <= records.span / records.speed
+    signal = _truck_signal(records, response, channel, cutoff, roughness)[on]
+    values = np.full((1, len(spec.terms)), np.nan)
+    if np.all(np.isfinite(signal)):
+        result = fit(signal, spec)
+        if result.converged:
+            values[0] = result.coefficients
+    return Features(tuple(spec.terms), ("1",) * len(spec.terms), values)
