@@ -7,6 +7,11 @@ estimate (the passages' median), and the resolution one crossing allows (v / L).
 weighs the bridge's line by 2 |sin(pi f d / v)| (d the axle spacing), blind at f = k v / d: where
 f_b d / v lies near a whole number the estimate is pulled away from the bridge's frequency,
 whatever the number of passages; at f_b d / v = k + 1/2 the line sits at the weight's peak.
+
+The detectability map over the same speeds and roads: the same passages (same roads, speeds,
+masses and noise) over the bridge with a 1 m zone at midspan at 60 %, the largest change of the
+default study, and the AUC of their estimates against the healthy ones' (a damaged estimate
+below a healthy one counts), the one-crossing detectability of the drive-by frequency.
 """
 
 from __future__ import annotations
@@ -23,6 +28,8 @@ CLASSES = ("A", "B")
 PASSAGES = 20
 TARGET = 0.02
 """The pooled estimate's target at 10 m/s on class A: within 2 % of the FE model's."""
+ZONE = (25.0, 1.0, 0.6)
+"""The map's damaged state: centre (m), length (m), severity."""
 
 
 def _setup(speed: float, iso_class: str):
@@ -39,12 +46,18 @@ def _setup(speed: float, iso_class: str):
     return from_config.passage_setup(cfg)
 
 
+def _estimate(p, span: float, system, d: float, rate: float) -> float:
+    """A passage's first frequency from its contact points' axle residual, Hz."""
+    from vbishm.features.driveby import axle_residual, contact_acceleration, first_frequency
+
+    on = p.time <= span / p.speed
+    c = contact_acceleration(system, p.vehicle_records.measured, rate, 20.0)
+    r = axle_residual(c[0], c[-1], d, p.speed, rate)
+    return first_frequency(r[on], rate, (1.2, 3.0)).frequency_hz
+
+
 def run(passages: int = PASSAGES) -> list[dict]:
-    from vbishm.features.driveby import (
-        axle_residual,
-        contact_acceleration,
-        first_frequency,
-    )
+    from vbishm.simulation.bridge.girder import DamageZone
     from vbishm.simulation.passage import simulate
 
     rows = []
@@ -54,14 +67,19 @@ def run(passages: int = PASSAGES) -> list[dict]:
             system = setup.vehicle.system()
             d = float(system.offsets[0] - system.offsets[-1])
             rate = setup.simulation.sampling_rate
-            found = []
+
+            found, damaged = [], []
+            zone = [DamageZone(*ZONE)]
             for i in range(passages):
                 p = simulate(setup, study_seed=48, role="baseline", index=i)
-                on = p.time <= setup.bridge.span / p.speed
-                c = contact_acceleration(system, p.vehicle_records.measured, rate, 20.0)
-                r = axle_residual(c[0], c[-1], d, p.speed, rate)
-                found.append(first_frequency(r[on], rate, (1.2, 3.0)).frequency_hz)
-            f_b = float(p.natural_frequency[0])
+                found.append(_estimate(p, setup.bridge.span, system, d, rate))
+                q = simulate(setup, zone, study_seed=48, role="baseline", index=i)
+                damaged.append(_estimate(q, setup.bridge.span, system, d, rate))
+            f_b, f_d = float(p.natural_frequency[0]), float(q.natural_frequency[0])
+            healthy_est, damaged_est = np.array(found), np.array(damaged)
+            below = (damaged_est[:, None] < healthy_est[None, :]) + 0.5 * (
+                damaged_est[:, None] == healthy_est[None, :]
+            )
             pooled = float(np.median(found))
             phase = f_b * d / speed
             row = {
@@ -74,6 +92,9 @@ def run(passages: int = PASSAGES) -> list[dict]:
                 "resolution_hz": speed / setup.bridge.span,
                 "f_d_over_v": phase,
                 "residual_weight": float(2 * abs(np.sin(np.pi * phase))),
+                "damaged_fe_hz": f_d,
+                "damaged_pooled_hz": float(np.median(damaged_est)),
+                "auc_zone": float(below.mean()),
             }
             if iso_class == "A" and speed == 10.0:
                 ok = abs(pooled / f_b - 1) <= TARGET

@@ -294,23 +294,29 @@ def continuous_block(study: Study) -> str:
 
 
 def driveby_block(study: Study) -> str:
-    """The first frequency from the truck over speeds and road classes (``--only driveby``)."""
+    """The first frequency from the truck over speeds and road classes (``--only driveby``), and
+    the detectability map of benchmarks/driveby.py's zone."""
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    from driveby import ZONE as zone
+
     rows = benchmark_rows("driveby")
     lines = [
         "| road, speed | pooled estimate (error) | passages' RMS error | one crossing's resolution "
-        "| f_b d / v | residual's weight |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| f_b d / v | residual's weight | the zone: pooled (FE) | AUC, one crossing |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in rows:
         where = r["case"].split(":")[0]
         lines.append(
             f"| {where} | {r['pooled_hz']:.3f} Hz ({r['pooled_error']:+.1%}) "
             f"| {r['passage_rms_hz']:.2f} Hz | "
-            f"{r['resolution_hz']:.1f} Hz | {r['f_d_over_v']:.2f} | {r['residual_weight']:.2f} |"
+            f"{r['resolution_hz']:.1f} Hz | {r['f_d_over_v']:.2f} | {r['residual_weight']:.2f} | "
+            f"{r['damaged_pooled_hz']:.3f} Hz ({r['damaged_fe_hz']:.3f} Hz) | {r['auc_zone']:.2f} |"
         )
     target = next(r for r in rows if "target" in r)
     text = (
-        f"The bridge's first frequency is {rows[0]['fe_hz']:.3f} Hz (the FE model's). "
+        f"The bridge's first frequency is {rows[0]['fe_hz']:.3f} Hz (the FE model's); with the "
+        f"map's zone ({pct(zone[2])} over {zone[1]:g} m at {zone[0]:g} m) {rows[0]['damaged_fe_hz']:.3f} Hz. "
         f"Target: {target['target']} "
         f"at 10 m/s on class A: {target['status']}" + (f"; {target['why']}." if "why" in target else ".")
     )
