@@ -44,15 +44,17 @@ def _config(folder):
     return path, cfg
 
 
+def _split(config, record, out):
+    """``python -m vbishm.measured.split CONFIG RECORD --out OUT``, as a user types it."""
+    argv = [sys.executable, "-m", "vbishm.measured.split", str(config), str(record), "--out", str(out)]
+    return subprocess.run(argv, capture_output=True, text=True, timeout=600)
+
+
 def test_a_continuous_logger_export_becomes_one_record_per_crossing(tmp_path):
     strain, truth, _, acceleration = continuous_record(n=6, seed=11)
     _logger_export(tmp_path / "day.csv", strain, acceleration)
     config, cfg = _config(tmp_path)
-    run = subprocess.run(
-        [sys.executable, "-m", "vbishm.measured.split", str(config), str(tmp_path / "day.csv"),
-         "--out", str(tmp_path / "crossings")],
-        capture_output=True, text=True, timeout=600,
-    )  # fmt: skip
+    run = _split(config, tmp_path / "day.csv", tmp_path / "crossings")
     assert run.returncode == 0, run.stderr
     rows = list(csv.DictReader(open(tmp_path / "crossings" / "manifest.csv")))
     assert len(rows) == len(truth), run.stdout
@@ -73,11 +75,7 @@ def test_a_record_without_crossings_is_named_and_left_out(tmp_path):
     quiet = 0.1e-6 * rng.standard_normal((len(GAUGES), 3000))
     _logger_export(tmp_path / "night.csv", quiet, 1e-3 * rng.standard_normal(quiet.shape))
     config, _ = _config(tmp_path)
-    run = subprocess.run(
-        [sys.executable, "-m", "vbishm.measured.split", str(config), str(tmp_path / "night.csv"),
-         "--out", str(tmp_path / "crossings")],
-        capture_output=True, text=True, timeout=600,
-    )  # fmt: skip
+    run = _split(config, tmp_path / "night.csv", tmp_path / "crossings")
     assert run.returncode == 0, run.stderr
     assert "night.csv: no crossing found, left out" in run.stdout
     assert list(csv.DictReader(open(tmp_path / "crossings" / "manifest.csv"))) == []

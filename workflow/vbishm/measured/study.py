@@ -210,14 +210,20 @@ def _check_counts(cfg: Mapping[str, Any], p: RecordPlan, n_coef: int, reference:
 
 def _check_driveby(s, p: RecordPlan) -> None:
     """A drive-by record needs its vehicle's speed: the crossing's time maps to the deck with it."""
-    if not s.vehicle_channels:
-        return
+    if s.vehicle_channels:
+        _require_speeds(
+            p,
+            "a drive-by record (measured.channels has vehicle_acceleration channels) needs its "
+            "vehicle's speed, which maps the crossing to the deck",
+        )
+
+
+def _require_speeds(p: RecordPlan, why: str) -> None:
+    """Every record has its speed in the manifest, or the first without is refused, by row and file."""
     for r in p.records:
         if r.speed is None:
             raise manifest.ManifestError(
-                f"{p.manifest} row {r.row} ({r.file})",
-                "no speed in column speed: a drive-by record (measured.channels has vehicle_acceleration "
-                "channels) needs its vehicle's speed, which maps the crossing to the deck",
+                f"{p.manifest} row {r.row} ({r.file})", f"no speed in column speed: {why}"
             )
 
 
@@ -247,10 +253,6 @@ def _check_sensors(cfg: Mapping[str, Any], s, p: RecordPlan, deflection) -> None
         raise ParameterError(
             "measured.channels", list(s.sensor_x), "at least 3 positions for features.deflection"
         )
-    for r in p.records:
-        if r.speed is None:
-            raise manifest.ManifestError(
-                f"{p.manifest} row {r.row} ({r.file})",
-                "no speed: the deflection family maps time to position with it "
-                "(or features.deflection.enabled: false)",
-            )
+    _require_speeds(
+        p, "the deflection family maps time to position with it (or features.deflection.enabled: false)"
+    )
