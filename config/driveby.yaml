@@ -1,8 +1,8 @@
 # Drive-by beside bridge-mounted sensors: the default study's bridge, damage, road and passages,
 # with the crossing truck instrumented (every DOF of its half car) and the drive-by family
 # driveby_frequency (the bridge's first frequency from the truck's contact points, the road
-# cancelled by the axle residual) and driveby_arima (the seed's ARIMA(3,0,2) on the front
-# contact's response) beside ARIMA and the deflection family. The speed puts the bridge's line at
+# cancelled by the axle residual) and driveby_arima (the seed's ARIMA(3,0,2) on the truck body's
+# accelerometer) beside ARIMA and the deflection family. The speed puts the bridge's line at
 # the residual's peak (docs/findings.md, drive-by). Every key: config/README.md.
 study: driveby
 bridge:
@@ -51,7 +51,9 @@ features:
   deflection: {enabled: true, source: displacement, cutoff: 1.0, position_step: 0.5, speed_error: 0.0}
   plugins:
     driveby: {family: driveby_frequency, params: {band: [1.2, 3.0]}}  # the truck's view
-    truck_arima: {family: driveby_arima, params: {order: [3, 0, 2], response: contact}}  # the seed's method from the truck
+    # the seed's method from the truck: ARIMA(3,0,2) of its body's accelerometer (of the contact
+    # point's response the fit lands at other optima on other CPUs: docs/findings.md)
+    truck_arima: {family: driveby_arima, params: {order: [3, 0, 2], response: channel, channel: body_bounce}}
 detection:
   existence_sensor: 25.0
   reference: baseline

@@ -690,7 +690,7 @@ def driveby_study_block(study: Study) -> str:
     h = healthy(rows)
     lines = [
         f"| state | deflection: rate / AUC | ARIMA at {num(h, 'sensor_x'):g} m: rate / AUC "
-        "| drive-by first frequency: rate / AUC | ARIMA on the truck's contact: rate / AUC |",
+        "| drive-by first frequency: rate / AUC | ARIMA on the truck's body: rate / AUC |",
         "| --- | --- | --- | --- | --- |",
     ]
     for r, t, a in zip(rows, truck, seed, strict=True):

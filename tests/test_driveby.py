@@ -1,8 +1,6 @@
 """The vehicle's own records against Yang, Lin & Yau's closed form, its contact-point response
 (Yang et al. 2018), and the bridge frequency one crossing gives with its resolution v / L."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -11,8 +9,6 @@ from vbishm.simulation.bridge.girder import Bridge
 from vbishm.simulation.passage import Operation, PassageSetup, Simulation, simulate_on_road
 from vbishm.simulation.roughness import RoadProfile, Roughness
 from vbishm.simulation.vehicle import SprungMass
-
-REPO = Path(__file__).resolve().parents[1]
 
 # Yang, Lin & Yau (2004), J. Sound Vib. 272: their beam and vehicle
 L, EI, MASS = 25.0, 27.5e9 * 0.12, 4800.0
@@ -389,18 +385,3 @@ def test_a_crossing_too_short_to_part_the_bridge_from_the_vehicle_is_said_before
     out = snakemake(wd, "-n", timeout=120)
     text = out.stdout + out.stderr
     assert "simulation.vehicle_channels: one crossing at" in text and "resolves 0.5" in text, text[-1500:]
-
-
-def test_a_drive_by_band_above_the_nyquist_frequency_is_refused_before_any_job(tmp_path):
-    """config/driveby.yaml asking its first frequency up to 60 Hz of 100 Hz records: refused by
-    key, with the numbers, before any job (the family would otherwise fail inside its jobs)."""
-    import yaml
-    from helpers.workflow import make_workdir, snakemake
-
-    cfg = yaml.safe_load((REPO / "config/driveby.yaml").read_text())
-    cfg["features"]["plugins"]["driveby"]["params"]["band"] = [1.2, 60.0]
-    wd = make_workdir(tmp_path / "study", cfg)
-    out = snakemake(wd, "-n", check=False, timeout=120)
-    text = out.stdout + out.stderr
-    assert out.returncode != 0, text[-1500:]
-    assert "features.plugins.driveby.params" in text and "50 Hz" in text and "100 Hz" in text, text[-1500:]

@@ -1,7 +1,9 @@
-"""Measured drive-by records: the crossing vehicle's accelerometers through the measured-records
-path, into the passage file's vehicle_acceleration, and a record without its speed refused."""
+"""Drive-by records before any job: the crossing vehicle's measured accelerometers through the
+measured-records path into the passage file's vehicle_acceleration, a record without its speed
+refused, and a drive-by band the records' rate cannot give refused."""
 
 import csv
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,6 +17,7 @@ VEHICLE = [
     {"column": "body", "quantity": "vehicle_acceleration", "dof": "body_bounce", "units": "m s-2"},
 ]
 RECORD = {"file": "r", "order": "0", "speed": 10.0, "weight": None}
+REPO = Path(__file__).resolve().parents[1]
 
 
 def test_a_vehicles_channels_reach_the_passage_file_in_si_units(tmp_path):
@@ -71,3 +74,18 @@ def test_a_drive_by_record_without_its_speed_is_refused_naming_the_record_and_th
     text = out.stdout + out.stderr
     assert out.returncode != 0, text[-1500:]
     assert "row 6" in text and rows[4]["file"] in text and "column speed" in text, text[-1500:]
+
+
+def test_a_drive_by_band_above_the_nyquist_frequency_is_refused_before_any_job(tmp_path):
+    """config/driveby.yaml asking its first frequency up to 60 Hz of 100 Hz records: refused by
+    key, with the numbers, before any job (the family would otherwise fail inside its jobs)."""
+    import yaml
+    from helpers.workflow import make_workdir, snakemake
+
+    cfg = yaml.safe_load((REPO / "config/driveby.yaml").read_text())
+    cfg["features"]["plugins"]["driveby"]["params"]["band"] = [1.2, 60.0]
+    wd = make_workdir(tmp_path / "study", cfg)
+    out = snakemake(wd, "-n", check=False, timeout=120)
+    text = out.stdout + out.stderr
+    assert out.returncode != 0, text[-1500:]
+    assert "features.plugins.driveby.params" in text and "50 Hz" in text and "100 Hz" in text, text[-1500:]

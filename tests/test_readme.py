@@ -188,7 +188,8 @@ def test_the_plugin_studies_give_their_shipped_summaries(tmp_path, study):
         shipped = findings.read_summary(findings.SHIPPED / study / file, sealed=False)
         assert [r.keys() for r in fresh] == [r.keys() for r in shipped], file
         for x, y in zip(fresh, shipped, strict=True):
-            assert all(same_value(x[k], y[k]) for k in x), (file, x["case"], x["severity"])
+            differ = {k: (x[k], y[k]) for k in x if not same_value(x[k], y[k])}
+            assert not differ, (file, x["case"], x["severity"], "fresh, shipped:", differ)
 
 
 def test_the_logger_example_gives_its_shipped_summaries(tmp_path):
