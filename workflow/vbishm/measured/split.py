@@ -48,7 +48,8 @@ def split(
     state, role : str
         Their manifest's ``state`` and ``role``.
     """
-    from vbishm.measured import declaration, units
+    from vbishm.measured import declaration
+    from vbishm.measured.checks import check_record, unit_of
     from vbishm.measured.events import EventSpec, find_events, identify
     from vbishm.measured.readers import header_unit, read
     from vbishm.simulation.bridge.modes import modal_analysis
@@ -63,13 +64,15 @@ def split(
             [c.column for c in gauges],
             "strain gauges at two positions at least (a speed)",
         )
-    raw = read(record, s.time_column, s.encoding)
-    rate = raw.sampling_rate or s.sampling_rate or (raw.time.size - 1) / (raw.time[-1] - raw.time[0])
-    time = raw.time if raw.time is not None else np.arange(next(iter(raw.columns.values())).size) / rate
-    unit = {c: c.units or raw.units.get(c.column) for c in s.channels}
-    strain = np.stack([raw.columns[c.column] * units.factor("strain", unit[c]) for c in gauges])
-    spec = EventSpec(**(cfg["measured"].get("events") or {}))
     bridge = bridge_of(cfg)
+    raw = read(record, s.time_column, s.encoding)
+    # the ingest's checks: declared and ignored columns, units, finite values in range, the rate
+    si, checked = check_record(raw, s, 2, bridge.span)
+    rate = checked.sampling_rate
+    time = raw.time if raw.time is not None else np.arange(checked.samples) / rate
+    unit = {c: unit_of(c, raw) for c in s.channels}
+    strain = np.stack([si[c] for c in gauges])
+    spec = EventSpec(**(cfg["measured"].get("events") or {}))
     modes = modal_analysis(bridge)
     x = np.array([c.x for c in gauges])
     lines, shapes = moment_lines(bridge, x), modes.shape(x, derivative=2)

@@ -200,16 +200,20 @@ class MomentLines:
     ----------
     sections : ndarray, shape (section,)
         m from the first support.
-    weights : ndarray, shape (section, 2 (N + 1))
-        The sagging moment at each section per unit downward nodal force (or clockwise nodal
-        couple) at each DOF, through the supports' reactions to it, m.
+    force, couple : ndarray, shape (support, 2 (N + 1))
+        Each support's upward reaction (N) and counter-clockwise couple (N m) per unit downward
+        nodal force (or clockwise nodal couple) at each DOF.
+    support_x : ndarray, shape (support,)
+        m.
     span : float
         m.
     n_elements : int
     """
 
     sections: np.ndarray
-    weights: np.ndarray
+    force: np.ndarray
+    couple: np.ndarray
+    support_x: np.ndarray
     span: float
     n_elements: int
 
@@ -225,10 +229,11 @@ class MomentLines:
         a = np.asarray(a, dtype=float)
         e, basis = hermite_basis(a, self.span, self.n_elements)
         dofs = 2 * e[..., None] + np.arange(4)  # a.shape + (4,)
-        # the reactions' part: the load's consistent nodal forces through the weights
-        m = np.einsum("s...k,...k->s...", self.weights[:, dofs], basis)
+        # the supports' reactions to the load's consistent nodal forces, a.shape + (support,)
+        force = np.einsum("p...k,...k->...p", self.force[:, dofs], basis)
+        couple = np.einsum("p...k,...k->...p", self.couple[:, dofs], basis)
         x = self.sections.reshape((-1,) + (1,) * a.ndim)
-        m = m - np.maximum(x - a, 0.0)
+        m = moment_left_of(x, a, force, couple, self.support_x)
         return np.where((a >= 0) & (a <= self.span), m, 0.0)
 
 
@@ -255,14 +260,14 @@ def moment_lines(bridge: Bridge, sections: Sequence[float], damage: Sequence[Dam
     flex[np.ix_(free, free)] = np.linalg.inv((beam + springs)[np.ix_(free, free)])
     # a unit downward force at DOF j is f = -e_j; the girder's forces at the supports r = K_beam u - f
     r = -(beam @ flex) + np.eye(ndof)  # (DOF of reaction, DOF of the unit downward load)
-    x = np.asarray(sections, dtype=float)
-    support_x = nodes * bridge.element_length
-    arm = x[:, None] - support_x[None, :]
-    left = arm > 0
-    weights = np.einsum("sp,pj->sj", np.where(left, arm, 0.0), r[2 * nodes]) - np.einsum(
-        "sp,pj->sj", left.astype(float), r[2 * nodes + 1]
+    return MomentLines(
+        sections=np.asarray(sections, dtype=float),
+        force=r[2 * nodes],
+        couple=r[2 * nodes + 1],
+        support_x=nodes * bridge.element_length,
+        span=float(bridge.span),
+        n_elements=int(bridge.n_elements),
     )
-    return MomentLines(x, weights, float(bridge.span), int(bridge.n_elements))
 
 
 def _unit_loads(bridge: Bridge, a: np.ndarray, damage: Sequence[DamageZone]):
