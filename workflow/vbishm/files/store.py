@@ -193,15 +193,22 @@ def content_digest(ds) -> str:
 
 
 def seal(path: Path) -> None:
-    """Store the content digest, computed from the file as written (read back), after giving
-    every numeric variable that has none its values digest (an xarray-written file's)."""
+    """Store the content digest of a closed file, computed from it as written (read back)
+    (:func:`seal_open`)."""
     import netCDF4
 
     with netCDF4.Dataset(path, "a") as ds:
-        for var in ds.variables.values():
-            if VALUES_ATTR not in var.ncattrs():
-                _stamp(var)
-        ds.setncattr(CHECKSUM_ATTR, content_digest(ds))
+        seal_open(ds)
+
+
+def seal_open(ds) -> None:
+    """Store the content digest in a file open for writing, computed through the netCDF library
+    from what it holds, after giving every numeric variable that has none its values digest
+    (an xarray-written file's)."""
+    for var in ds.variables.values():
+        if VALUES_ATTR not in var.ncattrs():
+            _stamp(var)
+    ds.setncattr(CHECKSUM_ATTR, content_digest(ds))
 
 
 class CheckedVariable:
@@ -296,7 +303,7 @@ def writing(path: str | os.PathLike):
     with atomic_path(path) as tmp:
         with netCDF4.Dataset(tmp, "w", format=FORMAT) as ds:
             yield ds
-        seal(tmp)
+            seal_open(ds)
 
 
 def require(path, ok: bool, what: str) -> None:
