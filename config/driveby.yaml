@@ -2,7 +2,8 @@
 # with the crossing truck instrumented (every DOF of its half car) and the drive-by family
 # driveby_frequency (the bridge's first frequency from the truck's contact points, the road
 # cancelled by the axle residual) and driveby_arima (the seed's ARIMA(3,0,2) on the truck body's
-# accelerometer) beside ARIMA and the deflection family. The speed puts the bridge's line at
+# accelerometer) and driveby_deflection (the deck's flexibility under its front wheel, read at the
+# sensors' stations) beside ARIMA and the deflection family. The speed puts the bridge's line at
 # the residual's peak (docs/findings.md, drive-by). Every key: config/README.md.
 study: driveby
 bridge:
@@ -37,6 +38,8 @@ simulation:
   displacement_noise_ratio: 0.02  # 0.07 mm on a 3.5 mm RMS deflection: between a laser sensor and a camera
   vehicle_channels: [body_bounce, body_pitch, front_axle, rear_axle]  # the instrumented truck
   vehicle_noise_ratio: 0.01    # its accelerometers: 1 % of each record's RMS
+  wheel_deflection: true       # and a deflectometer at its front wheel (a TSD's or laser vibrometer's record)
+  wheel_deflection_noise_ratio: 0.02  # 0.07 mm on its 3.5 mm deflection, as the bridge's displacement sensors
 sensors: [5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0]
 damage:
   length: 1.0
@@ -54,6 +57,10 @@ features:
     # the seed's method from the truck: ARIMA(3,0,2) of its body's accelerometer (of the contact
     # point's response the fit lands at other optima on other CPUs: docs/findings.md)
     truck_arima: {family: driveby_arima, params: {order: [3, 0, 2], response: channel, channel: body_bounce}}
+    # the deck's flexibility under the truck's wheel, at the sensors' stations: the line's
+    # quasi-static part (rolled off to zero at 0.9 Hz, below the truck's body bounce at 1.24 Hz)
+    # over the truck's weight, weighed within 0.5 % before each run
+    wheel: {family: driveby_deflection, params: {cutoff: 0.6, weight_error: 0.005}}
 detection:
   existence_sensor: 25.0
   reference: baseline

@@ -85,7 +85,12 @@ STUDIES = {
         Study(
             "driveby",
             REPO / "config" / "driveby.yaml",
-            ("summary.csv", "plugins/driveby/summary.csv", "plugins/truck_arima/summary.csv"),
+            (
+                "summary.csv",
+                "plugins/driveby/summary.csv",
+                "plugins/truck_arima/summary.csv",
+                "plugins/wheel/summary.csv",
+            ),
         ),
         Study("strain", REPO / "config" / "strain.yaml", ("summary.csv", "plugins/strain/summary.csv")),
         # config/strain.yaml's passages as a logger's continuous files, split into crossings
@@ -684,21 +689,21 @@ def modal_block(study: Study) -> str:
 
 
 def driveby_study_block(study: Study) -> str:
-    """Direct against indirect: each state's rate / AUC for the bridge's two families and the truck's."""
+    """Direct against indirect: each state's rate / AUC, the bridge's two families and the truck's three."""
     rows, truck = study.rows(), study.rows("plugins/driveby/summary.csv")
-    seed = study.rows("plugins/truck_arima/summary.csv")
+    seed, wheel = study.rows("plugins/truck_arima/summary.csv"), study.rows("plugins/wheel/summary.csv")
     h = healthy(rows)
     lines = [
-        f"| state | deflection: rate / AUC | ARIMA at {num(h, 'sensor_x'):g} m: rate / AUC "
-        "| drive-by first frequency: rate / AUC | ARIMA on the truck's body: rate / AUC |",
-        "| --- | --- | --- | --- | --- |",
+        f"| state | deflection: rate / AUC, location | ARIMA at {num(h, 'sensor_x'):g} m: rate / AUC "
+        "| drive-by first frequency: rate / AUC | ARIMA on the truck's body: rate / AUC "
+        "| under the truck's wheel: rate / AUC, station |",
+        "| --- | --- | --- | --- | --- | --- |",
     ]
-    for r, t, a in zip(rows, truck, seed, strict=True):
+    for r, t, a, w in zip(rows, truck, seed, wheel, strict=True):
         lines.append(
-            f"| {verdict.state_name(r)} | {num(r, 'detection_rate_deflection'):.2f} / "
-            f"{num(r, 'auc_deflection'):.2f} | {num(r, 'detection_rate'):.2f} / {num(r, 'auc'):.2f} | "
-            f"{num(t, 'detection_rate'):.2f} / {num(t, 'auc'):.2f} | "
-            f"{num(a, 'detection_rate'):.2f} / {num(a, 'auc'):.2f} |"
+            f"| {verdict.state_name(r)} | {rate_auc(r, '_deflection')}, "
+            f"{placed(r, 'location_deflection_m', '_deflection', 2)} | {rate_auc(r)} | {rate_auc(t)} "
+            f"| {rate_auc(a)} | {rate_auc(w)}, {placed(w, 'location_arima_robust_m', '', 1)} |"
         )
     cfg = study.cfg()
     text = (
@@ -707,9 +712,20 @@ def driveby_study_block(study: Study) -> str:
         f"{cfg['roughness']['iso_class']} roads, a road each; false alarms: deflection "
         f"{num(h, 'false_alarm_rate_deflection'):.2f}, ARIMA {num(h, 'false_alarm_rate'):.2f}, drive-by "
         f"{num(healthy(truck), 'false_alarm_rate'):.2f}, ARIMA on the truck "
-        f"{num(healthy(seed), 'false_alarm_rate'):.2f}."
+        f"{num(healthy(seed), 'false_alarm_rate'):.2f}, under the wheel "
+        f"{num(healthy(wheel), 'false_alarm_rate'):.2f}."
     )
     return "\n".join([*lines, "", para(text)])
+
+
+def rate_auc(row: dict, family: str = "") -> str:
+    """A state's detection rate and AUC, ``0.70 / 1.00`` (a family's columns by their suffix)."""
+    return f"{num(row, 'detection_rate' + family):.2f} / {num(row, 'auc' + family):.2f}"
+
+
+def placed(row: dict, column: str, family: str, digits: int) -> str:
+    """Where a family puts a state it detects (rate at least 0.5), in m; ``-`` where it does not."""
+    return f"{num(row, column):.{digits}f} m" if num(row, "detection_rate" + family) >= 0.5 else "-"
 
 
 def strain_study_block(study: Study) -> str:
@@ -721,13 +737,10 @@ def strain_study_block(study: Study) -> str:
         "| --- | --- | --- | --- |",
     ]
     for r, g in zip(rows, gauges, strict=True):
-        found = num(g, "detection_rate") >= 0.5
-        where = f"{num(g, 'location_arima_robust_m'):.1f} m" if found else "-"
-        at = f"{num(r, 'location_deflection_m'):.2f} m" if num(r, "detection_rate_deflection") >= 0.5 else "-"
         lines.append(
-            f"| {verdict.state_name(r)} | {num(r, 'detection_rate_deflection'):.2f} / "
-            f"{num(r, 'auc_deflection'):.2f}, {at} | {num(g, 'detection_rate'):.2f} / {num(g, 'auc'):.2f}, "
-            f"{where} | {num(r, 'detection_rate'):.2f} / {num(r, 'auc'):.2f} |"
+            f"| {verdict.state_name(r)} | {rate_auc(r, '_deflection')}, "
+            f"{placed(r, 'location_deflection_m', '_deflection', 2)} | {rate_auc(g)}, "
+            f"{placed(g, 'location_arima_robust_m', '', 1)} | {rate_auc(r)} |"
         )
     cfg = study.cfg()
     gauge_x = ", ".join(f"{x:g}" for x in cfg["sensors"])

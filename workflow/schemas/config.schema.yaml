@@ -147,6 +147,18 @@ properties:
         description: >-
           the strain gauges' noise std as a fraction of each strain record's RMS (0.02 is about
           0.5 microstrain on the default passage's midspan peak of 25: a foil gauge's resolution); absent: 0.02
+      wheel_deflection:
+        type: boolean
+        description: >-
+          the crossing vehicle carries a deflectometer at its front wheel (a traffic speed
+          deflectometer's or laser vibrometer's record, the road's profile differenced out); the
+          passage file then stores the deck's deflection under that wheel (m); absent: false
+      wheel_deflection_noise_ratio:
+        type: number
+        minimum: 0
+        maximum: 1
+        description: >-
+          the deflectometer's noise std as a fraction of its record's RMS; absent: 0.02
   environment:
     type: object
     additionalProperties: false

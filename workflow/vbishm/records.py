@@ -47,6 +47,10 @@ class Passage:
         None otherwise.
     carried : CarriedChannels or None
         A measured record's force and inclination channels; None where it has none.
+    wheel_deflection : ndarray (n_time,) or None
+        The deck's deflection under the crossing vehicle's front wheel (m, upward positive, noise
+        included; 0 off the deck): a simulation's where ``simulation.wheel_deflection``
+        instruments it; None otherwise.
     """
 
     time: np.ndarray
@@ -64,6 +68,7 @@ class Passage:
     vehicle_records: VehicleRecords | None = None
     strain: np.ndarray | None = None
     carried: CarriedChannels | None = None
+    wheel_deflection: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)

@@ -50,27 +50,7 @@ def write_passage(path: str | os.PathLike, passage: Passage, attrs: Mapping[str,
         variable(ds, "mode", "i4", ("mode",), modes, None, "mode number")
         for name, dims, units, long_name, extra in PASSAGE_VARIABLES:
             variable(ds, name, "f8", dims, getattr(passage, name), units, long_name, **extra)
-        own = passage.vehicle_records
-        if own is not None and own.channels:
-            # drive-by records: the crossing vehicle's instrumented DOFs (simulation.vehicle_channels)
-            ds.createDimension("vehicle_channel", len(own.channels))
-            variable(ds, "vehicle_acceleration", "f8", ("vehicle_channel", "time"), own.measured, "m s-2",
-                     "the crossing vehicle's acceleration at each instrumented DOF (upward positive; "
-                     "rad s-2 for a pitch), noise included", channels=" ".join(own.channels))  # fmt: skip
-        if passage.strain is not None:
-            # strain gauges at the sensors (simulation.strain_gauge_depth, or a measured record's)
-            variable(ds, "strain", "f8", ("sensor", "time"), passage.strain, "1",
-                     "bending strain at the sensor's gauge (tension positive), noise included",
-                     coordinates="sensor_x")  # fmt: skip
-        carried = passage.carried
-        if carried is not None:
-            # a measured record's force and inclination channels, which no family reads yet
-            ds.createDimension("carried_channel", len(carried.names))
-            variable(ds, "carried", "f8", ("carried_channel", "time"), carried.values, None,
-                     "a measured channel no family reads (force N, inclination rad)",
-                     channels=" ".join(carried.names), quantities=" ".join(carried.quantities),
-                     channel_units=" ".join(carried.units),
-                     positions=np.asarray(carried.x, float))  # fmt: skip
+        _optional_records(ds, passage)
         set_attrs(ds, flatten(attrs))
         ds.passage_speed = passage.speed
         ds.passage_mass_factor = passage.mass_factor
@@ -99,6 +79,37 @@ def write_passage(path: str | os.PathLike, passage: Passage, attrs: Mapping[str,
         ds.Conventions = "CF-1.8"
         label = " ".join(f"{k} {attrs.get(k)}" for k in ("case", "severity", "role", "seed"))
         ds.title = f"vbishm passage: {label}"
+
+
+def _optional_records(ds, passage: Passage) -> None:
+    """The records a passage has only where its study asks: the vehicle's, the gauges', the
+    wheel's deflectometer's, a measured record's carried channels."""
+    own = passage.vehicle_records
+    if own is not None and own.channels:
+        # drive-by records: the crossing vehicle's instrumented DOFs (simulation.vehicle_channels)
+        ds.createDimension("vehicle_channel", len(own.channels))
+        variable(ds, "vehicle_acceleration", "f8", ("vehicle_channel", "time"), own.measured, "m s-2",
+                 "the crossing vehicle's acceleration at each instrumented DOF (upward positive; "
+                 "rad s-2 for a pitch), noise included", channels=" ".join(own.channels))  # fmt: skip
+    if passage.strain is not None:
+        # strain gauges at the sensors (simulation.strain_gauge_depth, or a measured record's)
+        variable(ds, "strain", "f8", ("sensor", "time"), passage.strain, "1",
+                 "bending strain at the sensor's gauge (tension positive), noise included",
+                 coordinates="sensor_x")  # fmt: skip
+    if passage.wheel_deflection is not None:
+        # the crossing vehicle's deflectometer at its front wheel (simulation.wheel_deflection)
+        variable(ds, "wheel_deflection", "f8", ("time",), passage.wheel_deflection, "m",
+                 "the deck's deflection under the crossing vehicle's front wheel (upward positive; "
+                 "0 off the deck), noise included")  # fmt: skip
+    carried = passage.carried
+    if carried is not None:
+        # a measured record's force and inclination channels, which no family reads yet
+        ds.createDimension("carried_channel", len(carried.names))
+        variable(ds, "carried", "f8", ("carried_channel", "time"), carried.values, None,
+                 "a measured channel no family reads (force N, inclination rad)",
+                 channels=" ".join(carried.names), quantities=" ".join(carried.quantities),
+                 channel_units=" ".join(carried.units),
+                 positions=np.asarray(carried.x, float))  # fmt: skip
 
 
 def companion_attrs(c) -> dict[str, Any]:
@@ -156,9 +167,10 @@ def read_passage(path: str | os.PathLike, variables=("acceleration",)) -> dict[s
     if "acceleration" in out:
         peak = float(np.abs(out["acceleration"]).max())
         require(path, peak < MAX_ACCELERATION, f"|acceleration| {peak:.3g} m s-2 >= {MAX_ACCELERATION:g}")
-    if "displacement" in out:
-        peak = float(np.abs(out["displacement"]).max())
-        require(path, peak < span, f"|displacement| {peak:.3g} m exceeds the span")
+    for name in ("displacement", "wheel_deflection"):
+        if name in out:
+            peak = float(np.abs(out[name]).max())
+            require(path, peak < span, f"|{name}| {peak:.3g} m exceeds the span")
     out["attrs"] = attrs
     return out
 

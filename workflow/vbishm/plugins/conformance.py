@@ -42,8 +42,13 @@ def synthetic_records(n: int = 3, seconds: float = 20.0, rate: float = 100.0) ->
         acc = acc + 0.02 * rng.standard_normal(acc.shape)
         disp = -acc / (2 * np.pi * 2.0) ** 2
         strain = 2e-5 * acc  # a gauge's m/m, of a bending record's shape
+        # under the front wheel at 10 m/s: a point load's quasi-static line, x^2 (L - x)^2 in shape
+        a = np.clip(10.0 * t, 0.0, 50.0)
+        wheel = -1e-8 * a**2 * (50.0 - a) ** 2 + 1e-5 * np.random.default_rng([8608, i]).standard_normal(
+            t.size
+        )
         attrs = MappingProxyType({"observations.seed": 1, "role": "test", "seed": i, "bridge.span": 50.0})
-        out.append(Records(t, x, acc, disp, 10.0, 50.0, attrs, strain=strain))
+        out.append(Records(t, x, acc, disp, 10.0, 50.0, attrs, strain=strain, wheel_deflection=wheel))
     return out
 
 
@@ -129,21 +134,25 @@ def _with_channels(rec: Records, channels: Sequence[str]) -> Records:
         displacement=rec.displacement if "displacement" in channels else None,
         vehicle_acceleration=rec.vehicle_acceleration if "vehicle_acceleration" in channels else None,
         strain=rec.strain if "strain" in channels else None,
+        wheel_deflection=rec.wheel_deflection if "wheel_deflection" in channels else None,
     )
 
 
 def _check_nan(family, info, rec: Records, params, clean: Features, name: str) -> str:
     """A sensor whose record is NaN: the family neither raises nor returns inf, and gives the
-    other sensors what it gave them before (a passage's sensors are independent records)."""
+    other sensors what it gave them before (a passage's sensors are independent records). A
+    channel of one record per passage (the wheel's deflection) is NaN where its first sensor's
+    would be: the whole record."""
     broken = {c: getattr(rec, c).copy() for c in info.channels}
     for values in broken.values():
-        values[0, :] = np.nan
+        values[0 if values.ndim == 2 else ...] = np.nan
     try:
         out = family(replace(_with_channels(rec, info.channels), **broken), **params)
         out = check_features(out, info, len(rec.sensor_x), "a passage with one NaN record")
     except Exception as exc:
         _fail(name, "NaN handling", f"one sensor's NaN record: {exc}")
-    if info.per == "sensor" and not np.array_equal(out.values[1:], clean.values[1:], equal_nan=True):
+    per_sensor = info.per == "sensor" and all(getattr(rec, c).ndim == 2 for c in info.channels)
+    if per_sensor and not np.array_equal(out.values[1:], clean.values[1:], equal_nan=True):
         _fail(name, "NaN handling", "one sensor's NaN record changed the other sensors' features")
     return "NaN handling"
 

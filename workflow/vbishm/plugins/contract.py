@@ -21,9 +21,10 @@ from typing import Any
 
 import numpy as np
 
-CHANNELS = ("acceleration", "displacement", "vehicle_acceleration", "strain")
+CHANNELS = ("acceleration", "displacement", "vehicle_acceleration", "strain", "wheel_deflection")
 """The channels a family may read: accelerations (m s-2), displacements (m) and strains (m/m) per
-sensor, and the crossing vehicle's accelerations (m s-2) per instrumented DOF."""
+sensor, the crossing vehicle's accelerations (m s-2) per instrumented DOF, and the deck's
+deflection under its front wheel (m)."""
 
 
 class PluginError(Exception):
@@ -59,6 +60,9 @@ class Records:
     strain : ndarray (n_sensor, n_time) or None
         m/m, tension positive (``simulation.strain_gauge_depth``, or a measured record's gauges);
         None when the family did not declare the channel.
+    wheel_deflection : ndarray (n_time,) or None
+        The deck's deflection under the crossing vehicle's front wheel (m, upward positive; 0 off
+        the deck; ``simulation.wheel_deflection``); None when the family did not declare the channel.
     """
 
     time: np.ndarray
@@ -71,6 +75,7 @@ class Records:
     vehicle_acceleration: np.ndarray | None = None
     vehicle_channels: tuple[str, ...] = ()
     strain: np.ndarray | None = None
+    wheel_deflection: np.ndarray | None = None
 
     @property
     def sampling_rate(self) -> float:

@@ -170,3 +170,78 @@ def truck_arima(
         if result.converged:
             values[0] = result.coefficients
     return Features(tuple(spec.terms), ("1",) * len(spec.terms), values)
+
+
+@feature_family("driveby_deflection", DRIVEBY_VERSION, channels=("wheel_deflection",), deterministic=False)
+def wheel_flexibility(
+    records: Records, cutoff: float = 0.5, position_step: float = 0.5, weight_error: float = 0.005
+) -> Features:
+    """The deck's flexibility under the truck's front wheel, read at each sensor's station: the
+    quasi-static part of its deflectometer's record (``simulation.wheel_deflection``) [2]_ over
+    the truck's weighed weight.
+
+    The wheel's deflection at each position of the front wheel is the static deflection there
+    under the truck's axles, so its quasi-static line over the truck's weight is the girder's
+    flexibility where the truck stands (m per N), and a zone of lost stiffness raises it most
+    where the wheel is over the zone. The line is low-passed (as the deflection family's) and
+    taken at every ``position_step`` while the wheel is on the deck; each sensor's features are
+    its mean and its slope (least squares) over the sensor's station, the stretch of deck nearer
+    to that sensor than to any other, so the detection's location is a station's (a truck-only
+    study keeps its sensors as stations). The slope is there for the location: with the mean
+    alone, one number per station, each station's healthy median D^2 over ten passages is too
+    uncertain for the detection's robust location (on config/driveby.yaml it put D1 at 35 m).
+    Each sample stays where the front wheel is: at the axles' load centroid instead (3.4 m
+    behind on the half car), every zone of config/driveby.yaml landed a station short.
+
+    The truck is weighed before it drives (its fuel and driver vary its weight from passage to
+    passage): its weight is the nominal vehicle's times the passage's mass factor, with a
+    weighing error of ``weight_error`` (the std, a fraction) drawn from ``records.rng()``.
+    Dividing by the line's own mean instead needs no scale, but takes the zone's rise out of the
+    rest of the deck: every station away from the zone then falls, and the detection's largest
+    change can be a fall far from the zone. Records without a mass factor (measured ones) take
+    the nominal weight.
+
+    Parameters
+    ----------
+    records : Records
+        One passage: the deflection under the front wheel (m), its speed (m/s), the span (m),
+        the study's vehicle and the passage's mass factor in its attributes.
+    cutoff : float
+        Low-pass corner, Hz: below the truck's body bounce and the bridge's first frequency.
+    position_step : float
+        Spacing of the wheel positions, m.
+    weight_error : float
+        The weighing's std as a fraction of the weight.
+
+    Returns
+    -------
+    Features
+        ``flexibility`` (m N-1) and ``slope`` (N-1) per sensor's station; NaN where the record
+        is not finite or the station holds fewer than two positions.
+
+    References
+    ----------
+    .. [2] E. J. OBrien and J. Keenahan, "Drive-by damage detection in bridges using the
+       apparent profile", *Struct. Control Health Monit.* 22, 813-825, 2015.
+    """
+    from vbishm.features.deflection import DeflectionSpec, quasi_static
+
+    names, units = ("flexibility", "slope"), ("m N-1", "N-1")
+    x = np.asarray(records.sensor_x, float)
+    values = np.full((x.size, 2), np.nan)
+    signal = np.asarray(records.wheel_deflection, float)
+    weighed = 1.0 + weight_error * records.rng().standard_normal()
+    if not np.all(np.isfinite(signal)):
+        return Features(names, units, values)
+    weight = float(vehicle_of(records.attrs).system().static_loads.sum())
+    weight *= float(records.attrs.get("passage_mass_factor", 1.0)) * weighed
+    grid = np.arange(position_step / 2, records.span, position_step)
+    spec = DeflectionSpec(cutoff=cutoff, position_step=position_step)
+    line = quasi_static(signal[None, :], records.time, records.speed, grid, spec)[0] / weight
+    edges = np.concatenate([[0.0], (x[1:] + x[:-1]) / 2, [records.span]])
+    station = np.clip(np.searchsorted(edges, grid, side="right") - 1, 0, x.size - 1)
+    for i in range(x.size):
+        at, here = grid[station == i], line[station == i]
+        if at.size > 1:
+            values[i] = here.mean(), np.polyfit(at - at.mean(), here, 1)[0]
+    return Features(names, units, values)

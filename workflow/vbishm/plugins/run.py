@@ -51,6 +51,7 @@ def records_of(passage: Mapping[str, Any], channels: tuple[str, ...]) -> Records
         ),
         vehicle_channels=tuple(passage.get("vehicle_channels", ())),
         strain=np.asarray(passage["strain"]) if "strain" in channels else None,
+        wheel_deflection=np.asarray(passage["wheel_deflection"]) if "wheel_deflection" in channels else None,
     )
 
 

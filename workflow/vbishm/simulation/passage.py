@@ -25,12 +25,18 @@ from vbishm.records import Passage, PassageVehicle
 from vbishm.simulation.bridge.elements import hermite_basis
 from vbishm.simulation.bridge.girder import Bridge, DamageZone, element_rigidities
 from vbishm.simulation.bridge.modes import modal_analysis
-from vbishm.simulation.bridge.statics import moment_lines
+from vbishm.simulation.bridge.statics import flexibility, moment_lines
 from vbishm.simulation.bridge.supports import RIGID
 from vbishm.simulation.contacts import contact_forces
 from vbishm.simulation.environment import Environment, passage_weather
 from vbishm.simulation.interaction import Crossing, integrate_event
-from vbishm.simulation.recording import measured_channels, sensor_records, strain_records, vehicle_records
+from vbishm.simulation.recording import (
+    measured_channels,
+    sensor_records,
+    strain_records,
+    vehicle_records,
+    wheel_deflection_record,
+)
 from vbishm.simulation.roughness import RoadProfile, Roughness, road_profile
 from vbishm.simulation.sampling import add_noise, filter_half_length
 from vbishm.simulation.settings import Operation, Simulation
@@ -283,15 +289,7 @@ def simulate_on_road(
     if sim.vehicle_channels:
         own = vehicle_records(vsys, response, start, count, factor)
         own = measured_channels(own, sim.vehicle_channels, sim.vehicle_noise, noise_rng)
-    strain = None
-    if sim.strain_gauge_depth is not None:
-        strain = _strain(setup, damage, modes, crossings, response, start, count)
-        if sim.strain_noise_ratio > 0:
-            if noise_rng is None:
-                raise ValueError("sensor noise needs a noise stream")
-            # the gauges' noise last, so that a study without them draws every other as before
-            strain = add_noise(strain, sim.strain_noise_ratio, noise_rng)
-
+    strain, wheel = _gauges_and_wheel(setup, damage, modes, crossings, response, start, count, noise_rng)
     x_start = response.contact_position[0, : vsys.offsets.size].min()
     x_end = response.contact_position[last, 0]
     n_road = int(np.floor((x_end - x_start) / ROAD_GRID)) + 2
@@ -308,15 +306,47 @@ def simulate_on_road(
         companions=None if companions is None else tuple(map(recorded_companion, companions)),
         vehicle_records=own,
         strain=strain,
+        wheel_deflection=wheel,
     )
 
 
-def _strain(setup: PassageSetup, damage, modes, crossings, response, start: int, count: int) -> np.ndarray:
+def _noisy(record: np.ndarray, ratio: float, noise_rng) -> np.ndarray:
+    """A record with its sensor's noise (:func:`add_noise`), from the passage's noise stream."""
+    if ratio == 0:
+        return record
+    if noise_rng is None:
+        raise ValueError("sensor noise needs a noise stream")
+    return add_noise(record, ratio, noise_rng)
+
+
+def _gauges_and_wheel(
+    setup: PassageSetup, damage, modes, crossings, response, start: int, count: int, noise_rng
+):
+    """The gauges' strains and the wheel's deflection where the study asks for them (else None),
+    from the contacts' exact forces, their noise after every other record's (:func:`_noisy`)."""
+    sim = setup.simulation
+    strain, wheel = None, None
+    forces = (
+        contact_forces(modes, crossings, response)
+        if sim.strain_gauge_depth is not None or sim.wheel_deflection
+        else None
+    )
+    if sim.strain_gauge_depth is not None:
+        strain = _strain(setup, damage, modes, forces, response, start, count)
+        # the gauges' noise after every other, so that a study without them draws those as before
+        strain = _noisy(strain, sim.strain_noise_ratio, noise_rng)
+    if sim.wheel_deflection:
+        flex = flexibility(setup.bridge, damage)
+        wheel = wheel_deflection_record(setup, modes, response, forces, flex, start, count)
+        wheel = _noisy(wheel, sim.wheel_deflection_noise_ratio, noise_rng)  # the last draws
+    return strain, wheel
+
+
+def _strain(setup: PassageSetup, damage, modes, forces, response, start: int, count: int) -> np.ndarray:
     """The gauges' noise-free strains (m/m) of an integrated passage (:func:`strain_records`)."""
     bridge = setup.bridge
     sensors = np.asarray(setup.sensors, float)
     element, _ = hermite_basis(sensors, bridge.span, bridge.n_elements)
     rigidity = element_rigidities(bridge, damage)[element]
-    forces = contact_forces(modes, crossings, response)
     lines = moment_lines(bridge, sensors, damage)
     return strain_records(setup, modes, response, forces, lines, rigidity, start, count)

@@ -8,12 +8,18 @@ axis. Summed over a few modes, the curvature under a moving load converges slowl
 kink under each axle needs every mode: ten modes miss 4 % of a midspan load's moment), so it is
 taken by the mode-acceleration method [1]_: the exact static curvature under the contacts'
 forces at each step (the FE model's moment lines over the section's EI), plus the modes'
-dynamic part, each mode's coordinate less its static share.
+dynamic part, each mode's coordinate less its static share. The deflection under the crossing
+vehicle's front wheel (a traffic-speed-deflectometer-like record [2]_ [3]_) is taken the same way.
 
 References
 ----------
 .. [1] R. R. Craig and A. J. Kurdila, *Fundamentals of Structural Dynamics*, 2nd ed., Wiley,
    2006, sec. 14.6 (the mode-acceleration method).
+.. [2] E. J. OBrien and J. Keenahan, "Drive-by damage detection in bridges using the
+   apparent profile", *Struct. Control Health Monit.* 22, 813-825, 2015.
+.. [3] A. Malekjafarian, D. Martinez and E. J. OBrien, "The feasibility of using laser
+   Doppler vibrometer measurements from a passing vehicle for bridge damage detection",
+   *Shock Vib.* 2018, 9385171.
 """
 
 from __future__ import annotations
@@ -93,13 +99,66 @@ def strain_records(
     half = filter_half_length(factor)
     pos = response.contact_position
     moment = np.einsum("ksj,sj->sk", lines(pos), forces)  # sagging, N m: (steps, sensor)
-    # each mode's static share under the same forces, q_s = -phi^T P / omega^2
-    q_static = -np.einsum("sjm,sj->sm", modes.shape(pos), forces) / modes.angular_frequencies**2
+    q_static = static_share(modes, pos, forces)
     curvature_shapes = modes.shape(np.asarray(setup.sensors, float), derivative=2)  # (sensor, mode)
     curvature = moment / rigidity + (response.modal_displacement - q_static) @ curvature_shapes.T
     lead = max(0, half - start)
     curvature = np.concatenate([np.zeros((lead, curvature.shape[1])), curvature], axis=0)
     return sim.strain_gauge_depth * decimate(curvature, start + lead, count, factor).T
+
+
+def static_share(modes, pos: np.ndarray, forces: np.ndarray) -> np.ndarray:
+    """Each mode's static share under the contacts' forces, q_s = -phi^T P / omega^2, at each
+    step: what the mode-acceleration method takes out of the modal coordinates (steps, mode).
+
+    Parameters
+    ----------
+    modes : Modes
+        The bridge's modes.
+    pos : ndarray (steps, contact)
+        The contacts' positions, m.
+    forces : ndarray (steps, contact)
+        Their downward forces on the deck, N.
+    """
+    return -np.einsum("sjm,sj->sm", modes.shape(pos), forces) / modes.angular_frequencies**2
+
+
+def wheel_deflection_record(
+    setup, modes, response, forces: np.ndarray, flex, start: int, count: int
+) -> np.ndarray:
+    """The deck's deflection under the crossing vehicle's front contact (m, upward positive) at
+    the sampling rate, noise-free: what a traffic speed deflectometer's lasers give once the
+    road's profile is differenced out [2]_, or a laser vibrometer's integrated velocity [3]_.
+
+    By the mode-acceleration method as the strains: the static deflection there under every
+    contact's force (the FE model's flexibility, exact), plus the modes' dynamic part. 0 while
+    the contact is off the deck.
+
+    Parameters
+    ----------
+    setup : PassageSetup
+        The passage's set-up (its rates).
+    modes : Modes
+        The bridge's modes in the passage's state.
+    response : Response
+        The event's integration (:func:`vbishm.simulation.interaction.integrate_event`); its
+        contact 0 is the crossing vehicle's front contact.
+    forces : ndarray (steps, contact)
+        The contacts' downward forces on the deck, N.
+    flex : Flexibility
+        The FE model's flexibility in this state (:func:`~vbishm.simulation.bridge.statics.flexibility`).
+    start, count : int
+        The step of the record's first sample, and the samples recorded.
+    """
+    factor = setup.simulation.decimation
+    pos = response.contact_position
+    front = pos[:, 0]
+    static = np.einsum("sj,sj->s", flex(front[:, None], pos), forces)
+    dynamic = response.modal_displacement - static_share(modes, pos, forces)
+    w = static + np.einsum("sm,sm->s", modes.shape(front), dynamic)
+    lead = max(0, filter_half_length(factor) - start)
+    w = np.concatenate([np.zeros(lead), w])[:, None]
+    return decimate(w, start + lead, count, factor)[:, 0]
 
 
 def vehicle_records(vsys, response, start: int, count: int, factor: int) -> VehicleRecords:

@@ -38,6 +38,11 @@ class Simulation:
         the passage stores each sensor's strain (m/m, tension positive); None: no gauges.
     strain_noise_ratio : float
         The gauges' noise std as a fraction of each strain record's RMS.
+    wheel_deflection : bool
+        The crossing vehicle carries a deflectometer at its front wheel: the passage stores the
+        deck's deflection under it (m, upward positive).
+    wheel_deflection_noise_ratio : float
+        Its noise std as a fraction of the record's RMS.
     """
 
     time_step: float = 0.001
@@ -49,6 +54,8 @@ class Simulation:
     vehicle_noise_ratio: float | None = None
     strain_gauge_depth: float | None = None
     strain_noise_ratio: float = 0.02
+    wheel_deflection: bool = False
+    wheel_deflection_noise_ratio: float = 0.02
 
     def __post_init__(self) -> None:
         require_positive("simulation.time_step", self.time_step)
@@ -64,7 +71,10 @@ class Simulation:
                 self.strain_gauge_depth,
                 "a gauge's distance below the neutral axis, m (non-zero; negative above it), or null",
             )
-        for key in ("noise_ratio", "displacement_noise_ratio", "vehicle_noise_ratio", "strain_noise_ratio"):
+        if not isinstance(self.wheel_deflection, bool):
+            raise ParameterError("simulation.wheel_deflection", self.wheel_deflection, "true or false")
+        noise_keys = ("displacement_noise_ratio", "vehicle_noise_ratio", "strain_noise_ratio")
+        for key in ("noise_ratio", *noise_keys, "wheel_deflection_noise_ratio"):
             value = getattr(self, key)
             if value is None:
                 continue

@@ -219,7 +219,8 @@ def _check_engine(spec: ArimaSpec) -> None:
 def recorded_channels(simulation: Mapping[str, Any]) -> tuple[str, ...]:
     """The channels a simulated study's passage files hold (:data:`~vbishm.plugins.contract.CHANNELS`):
     the bridge's accelerations and displacements, the vehicle's where ``vehicle_channels``
-    instruments it, the gauges' strains where ``strain_gauge_depth`` places them.
+    instruments it, the gauges' strains where ``strain_gauge_depth`` places them, the deflection
+    under its front wheel where ``wheel_deflection`` asks.
 
     Parameters
     ----------
@@ -229,6 +230,7 @@ def recorded_channels(simulation: Mapping[str, Any]) -> tuple[str, ...]:
     extra = {
         "vehicle_acceleration": bool(simulation.get("vehicle_channels")),
         "strain": simulation.get("strain_gauge_depth") is not None,
+        "wheel_deflection": bool(simulation.get("wheel_deflection")),
     }
     return tuple(c for c in CHANNELS if extra.get(c, True))
 

@@ -230,6 +230,8 @@ def check_vehicle_channels(setup: PassageSetup) -> None:
         The study's passage set-up.
     """
     channels = setup.simulation.vehicle_channels
+    if setup.simulation.wheel_deflection and setup.traffic is not None:
+        raise ParameterError("simulation.wheel_deflection", True, "false in a study with a fleet (traffic)")
     if not channels:
         return
     if setup.traffic is not None:
