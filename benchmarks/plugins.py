@@ -4,8 +4,9 @@ The modal example (examples/vbishm-modal) on a default passage with 10 s of free
 its function called directly on the records; the same call through the contract's checks
 (``vbishm.plugins.run.compute``); and the plug-in stage's whole per-passage work (the passage
 file read and checked, the records made, the call checked, the feature file written). The
-overhead is the stage's work less the direct call; the ARIMA stage's fit of the same passage is
-the reference measured beside it.
+overhead is the stage's work less the direct call. Measured beside it: the ARIMA stage's fit of
+the same passage, and that stage's own file work (the same passage read, its feature file
+written), which every family's stage pays, built-in or not.
 """
 
 from __future__ import annotations
@@ -30,7 +31,8 @@ def run(repeat: int = 21) -> list[dict]:
     from vbishm_modal.family import modal_frequencies
 
     from vbishm.features.arima import ArimaSpec, fit
-    from vbishm.files.passage_file import read_passage, write_passage
+    from vbishm.files.feature_file import write_features
+    from vbishm.files.passage_file import read_acceleration, read_passage, write_passage
     from vbishm.files.plugin_file import write_plugin_features
     from vbishm.plugins.run import compute, identity, records_of
     from vbishm.simulation import from_config
@@ -77,7 +79,14 @@ def run(repeat: int = 21) -> list[dict]:
         written = _median_ms(write, repeat)
         whole = _median_ms(stage, repeat)
         spec = ArimaSpec.from_config(cfg["features"]["arima"])
+        fits = [fit(a, spec) for a in stored["acceleration"]]
         arima = _median_ms(lambda: [fit(a, spec) for a in stored["acceleration"]], max(3, repeat // 5))
+
+        def arima_files(fits=fits):
+            x, _, _ = read_acceleration(source)
+            write_features(Path(tmp) / "arima.nc", x, fits, [0.01] * len(fits), spec, attrs)
+
+        arima_io = _median_ms(arima_files, repeat)
     overhead, contract = whole - direct, checked - direct
     target = f"<= {OVERHEAD_TARGET_MS:g} ms"
     return [
@@ -90,6 +99,8 @@ def run(repeat: int = 21) -> list[dict]:
             "passage_read_ms": read,
             "feature_write_ms": written,
             "arima_fit_ms": arima,
+            "arima_stage_files_ms": arima_io,
+            "overhead_less_builtin_files_ms": overhead - arima_io,
             "target": target,
             "status": "met" if overhead <= OVERHEAD_TARGET_MS else "missed",
         },

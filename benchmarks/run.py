@@ -110,7 +110,7 @@ def bench_passage(repeat: int) -> list[dict]:
         "vs_single_span": ratio,
     }
     rows.append(judged(row, "<= 1.3x one span of the same length", ratio <= 1.3))
-    rows.append(_vehicle_records_cost(repeat))
+    rows.extend(_vehicle_records_cost(repeat))
     code = "from vbishm.simulation.passage import PassageSetup, simulate; simulate(PassageSetup())"
     empty = fresh_process("pass", max(3, repeat // 2))
     fresh = fresh_process(code, max(3, repeat // 2))
@@ -131,23 +131,30 @@ def in_turns(reference, measured, repeat: int) -> tuple[float, float]:
     return statistics.median(t / r for r, t in pairs), statistics.median(t for _, t in pairs)
 
 
-def _vehicle_records_cost(repeat: int) -> dict:
+def _vehicle_records_cost(repeat: int) -> list[dict]:
     """Issue 48: a passage keeping the vehicle's own records (every DOF of the half car
-    instrumented: filtered, decimated and noised as the bridge's) against one without, in turns."""
+    instrumented: filtered, decimated and noised as the bridge's), and one with its front
+    wheel's deflectometer too, each against one without, in turns."""
     from vbishm.simulation.passage import PassageSetup, Simulation, simulate
 
     plain = PassageSetup()
     channels = ("body_bounce", "body_pitch", "front_axle", "rear_axle")
-    kept = PassageSetup(simulation=Simulation(vehicle_channels=channels))
-    simulate(plain), simulate(kept)
-    ratio, warm = in_turns(lambda: simulate(plain), lambda: simulate(kept), repeat)
-    row = {
-        "section": "passage",
-        "case": "default, the vehicle's own records kept, against none, in turns",
-        "warm_s": warm,
-        "vs_without": ratio,
-    }
-    return judged(row, "<= 1.2x a passage without them", ratio <= 1.2)
+    rows = []
+    for what, sim in (
+        ("the vehicle's own records kept", Simulation(vehicle_channels=channels)),
+        ("those and its wheel's deflectometer", Simulation(vehicle_channels=channels, wheel_deflection=True)),
+    ):
+        kept = PassageSetup(simulation=sim)
+        simulate(plain), simulate(kept)
+        ratio, warm = in_turns(lambda: simulate(plain), lambda kept=kept: simulate(kept), repeat)
+        row = {
+            "section": "passage",
+            "case": f"default, {what}, against none, in turns",
+            "warm_s": warm,
+            "vs_without": ratio,
+        }
+        rows.append(judged(row, "<= 1.2x a passage without them", ratio <= 1.2))
+    return rows
 
 
 def arima_records() -> list:

@@ -65,26 +65,68 @@ def contact_paths(
         The road's elevation (m) and slope (-) under each contact.
     """
     steps = np.arange(n_steps)
-    pos, rate, r, dr = [], [], [], []
+    pos, r, dr = [], [], []
     for c in crossings:
         s0 = -c.entry_step * c.speed * time_step
         lane = s0 + c.vehicle.offsets[None, :] + c.speed * time_step * steps[:, None]  # (steps, contact)
         pos.append(lane if c.direction > 0 else span - lane)
-        rate.append(np.full(c.vehicle.offsets.size, c.direction * c.speed, dtype=float))
         elevation, slope = c.road.along(s0 + c.vehicle.offsets, c.speed * time_step, n_steps)
         r.append(elevation)
         dr.append(slope)
     return (
         np.concatenate(pos, axis=1),
-        np.concatenate(rate),
+        contact_rates(crossings),
         np.concatenate(r, axis=1),
         np.concatenate(dr, axis=1),
     )
 
 
-def contact_forces(modes: Modes, crossings: tuple[Crossing, ...], response) -> np.ndarray:
+def contact_rates(crossings: tuple[Crossing, ...]) -> np.ndarray:
+    """dx/dt of every contact of an event, m/s: its vehicle's speed, signed by its direction."""
+    return np.concatenate(
+        [np.full(c.vehicle.offsets.size, c.direction * c.speed, dtype=float) for c in crossings]
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class ContactLoads:
+    """What the contacts of an integrated event do to the deck from a step on.
+
+    Attributes
+    ----------
+    forces : ndarray (steps, contact)
+        Downward forces, N; 0 off the deck and before ``from_step``.
+    shapes : ndarray (steps - from_step, contact, mode)
+        The modes' shapes under the contacts from ``from_step`` on.
+    from_step : int
+    """
+
+    forces: np.ndarray
+    shapes: np.ndarray
+    from_step: int
+
+    def static_share(self, modes: Modes) -> np.ndarray:
+        """Each mode's static share under the forces, q_s = -phi^T P / omega^2 (steps, mode):
+        what the mode-acceleration method takes out of the modal coordinates; 0 before
+        ``from_step``."""
+        out = np.zeros((self.forces.shape[0], modes.frequencies.size))
+        share = np.einsum("sjm,sj->sm", self.shapes, self.forces[self.from_step :])
+        out[self.from_step :] = -share / modes.angular_frequencies**2
+        return out
+
+
+def contact_forces(modes: Modes, crossings: tuple[Crossing, ...], response, from_step: int = 0) -> np.ndarray:
+    """The downward force of every contact on the deck at each step of an integrated event, N
+    (:func:`contact_loads`' forces)."""
+    return contact_loads(modes, crossings, response, from_step).forces
+
+
+def contact_loads(
+    modes: Modes, crossings: tuple[Crossing, ...], response, from_step: int = 0
+) -> ContactLoads:
     """The downward force of every contact on the deck at each step of an integrated event, N:
-    P_j = W_j + k_j (w_j - u_d) + c_j (dw_j/dt - du_d/dt) of the module's equations, 0 off the deck.
+    P_j = W_j + k_j (w_j - u_d) + c_j (dw_j/dt - du_d/dt) of the module's equations, 0 off the
+    deck; with the modes' shapes under them.
 
     Parameters
     ----------
@@ -94,16 +136,21 @@ def contact_forces(modes: Modes, crossings: tuple[Crossing, ...], response) -> n
         The event's vehicles, as integrated.
     response : Response
         Its integration (:func:`integrate_event`).
+    from_step : int
+        The first step wanted: the rows before it are left 0, not computed (a record that
+        starts later needs none of them).
 
     Returns
     -------
-    ndarray (steps, contact)
+    ContactLoads
     """
     vehicle = combined(tuple(c.vehicle for c in crossings))
     n_steps = response.time.size
-    dt = float(response.time[1] - response.time[0])
-    pos, rate, r, dr = contact_paths(modes.span, crossings, dt, n_steps)
-    q, dq = response.modal_displacement, response.modal_velocity
+    rate = contact_rates(crossings)
+    # where the contacts were and the road under them, as integrated
+    pos = response.contact_position[from_step:]
+    r, dr = response.road[from_step:], response.road_slope[from_step:]
+    q, dq = response.modal_displacement[from_step:], response.modal_velocity[from_step:]
     phi = modes.shape(pos)  # (steps, contact, modes), zero off the span
     w = np.einsum("sjm,sm->sj", phi, q)
     dw = np.einsum("sjm,sm->sj", phi, dq) + rate * np.einsum("sjm,sm->sj", modes.shape(pos, derivative=1), q)
@@ -111,10 +158,12 @@ def contact_forces(modes: Modes, crossings: tuple[Crossing, ...], response) -> n
     force = vehicle.static_loads + k * r + c * np.abs(rate) * dr
     sprung = vehicle.contact_dof >= 0  # the others are moving forces: no deck or vehicle term
     d = vehicle.contact_dof[sprung]
-    u, du = response.vehicle_displacement[:, d], response.vehicle_velocity[:, d]
+    u, du = response.vehicle_displacement[from_step:, d], response.vehicle_velocity[from_step:, d]
     force[:, sprung] += k[sprung] * (w[:, sprung] - u) + c[sprung] * (dw[:, sprung] - du)
     on = (pos >= 0) & (pos <= modes.span)
-    return np.where(on, force, 0.0)
+    out = np.zeros((n_steps, force.shape[1]))
+    out[from_step:] = np.where(on, force, 0.0)
+    return ContactLoads(out, phi, int(from_step))
 
 
 def combined(vehicles: tuple[VehicleSystem, ...]) -> VehicleSystem:

@@ -66,6 +66,9 @@ class Response:
         m along the deck (x), every vehicle's contacts in turn.
     modal_velocity, vehicle_velocity : ndarray, shape (n_steps, n_modes / n_vehicle_dof)
         q' and u' (for :func:`contact_forces`).
+    road, road_slope : ndarray, shape (n_steps, n_contact)
+        The road's elevation (m) and slope under each contact, as integrated (for
+        :func:`contact_forces`).
     """
 
     time: np.ndarray
@@ -76,6 +79,8 @@ class Response:
     vehicle_acceleration: np.ndarray | None = None
     modal_velocity: np.ndarray | None = None
     vehicle_velocity: np.ndarray | None = None
+    road: np.ndarray | None = None
+    road_slope: np.ndarray | None = None
 
 
 def integrate(
@@ -159,6 +164,8 @@ def integrate_event(
         vehicle_acceleration=history[:, 2 * n + nm : 3 * n],
         modal_velocity=history[:, n : n + nm],
         vehicle_velocity=history[:, n + nm : 2 * n],
+        road=r,
+        road_slope=dr,
     )
 
 

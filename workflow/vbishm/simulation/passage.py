@@ -27,7 +27,7 @@ from vbishm.simulation.bridge.girder import Bridge, DamageZone, element_rigiditi
 from vbishm.simulation.bridge.modes import modal_analysis
 from vbishm.simulation.bridge.statics import flexibility, moment_lines
 from vbishm.simulation.bridge.supports import RIGID
-from vbishm.simulation.contacts import contact_forces
+from vbishm.simulation.contacts import contact_loads
 from vbishm.simulation.environment import Environment, passage_weather
 from vbishm.simulation.interaction import Crossing, integrate_event
 from vbishm.simulation.recording import (
@@ -326,27 +326,26 @@ def _gauges_and_wheel(
     from the contacts' exact forces, their noise after every other record's (:func:`_noisy`)."""
     sim = setup.simulation
     strain, wheel = None, None
-    forces = (
-        contact_forces(modes, crossings, response)
-        if sim.strain_gauge_depth is not None or sim.wheel_deflection
-        else None
-    )
+    # the records start at the front contact's arrival, less the decimation filter's reach
+    first = max(0, start - filter_half_length(sim.decimation))
+    wanted = sim.strain_gauge_depth is not None or sim.wheel_deflection
+    loads = contact_loads(modes, crossings, response, first) if wanted else None
     if sim.strain_gauge_depth is not None:
-        strain = _strain(setup, damage, modes, forces, response, start, count)
+        strain = _strain(setup, damage, modes, loads, response, start, count)
         # the gauges' noise after every other, so that a study without them draws those as before
         strain = _noisy(strain, sim.strain_noise_ratio, noise_rng)
     if sim.wheel_deflection:
         flex = flexibility(setup.bridge, damage)
-        wheel = wheel_deflection_record(setup, modes, response, forces, flex, start, count)
+        wheel = wheel_deflection_record(setup, modes, response, loads, flex, start, count)
         wheel = _noisy(wheel, sim.wheel_deflection_noise_ratio, noise_rng)  # the last draws
     return strain, wheel
 
 
-def _strain(setup: PassageSetup, damage, modes, forces, response, start: int, count: int) -> np.ndarray:
+def _strain(setup: PassageSetup, damage, modes, loads, response, start: int, count: int) -> np.ndarray:
     """The gauges' noise-free strains (m/m) of an integrated passage (:func:`strain_records`)."""
     bridge = setup.bridge
     sensors = np.asarray(setup.sensors, float)
     element, _ = hermite_basis(sensors, bridge.span, bridge.n_elements)
     rigidity = element_rigidities(bridge, damage)[element]
     lines = moment_lines(bridge, sensors, damage)
-    return strain_records(setup, modes, response, forces, lines, rigidity, start, count)
+    return strain_records(setup, modes, response, loads, lines, rigidity, start, count)

@@ -71,7 +71,7 @@ def sensor_records(setup, modes, response, start: int, count: int, noise_rng):
 
 
 def strain_records(
-    setup, modes, response, forces: np.ndarray, lines, rigidity: np.ndarray, start: int, count: int
+    setup, modes, response, loads, lines, rigidity: np.ndarray, start: int, count: int
 ) -> np.ndarray:
     """The sensors' strains (m/m, tension positive) at the sampling rate, noise-free.
 
@@ -84,8 +84,9 @@ def strain_records(
         The bridge's modes in the passage's state.
     response : Response
         The event's integration (:func:`vbishm.simulation.interaction.integrate_event`).
-    forces : ndarray (steps, contact)
-        The contacts' downward forces on the deck, N (:func:`~vbishm.simulation.interaction.contact_forces`).
+    loads : ContactLoads
+        The contacts' downward forces on the deck (N) and the modes under them
+        (:func:`~vbishm.simulation.contacts.contact_loads`).
     lines : MomentLines
         The sensors' moment influence lines in this state
         (:func:`~vbishm.simulation.bridge.statics.moment_lines`).
@@ -98,8 +99,8 @@ def strain_records(
     factor = sim.decimation
     half = filter_half_length(factor)
     pos = response.contact_position
-    moment = np.einsum("ksj,sj->sk", lines(pos), forces)  # sagging, N m: (steps, sensor)
-    q_static = static_share(modes, pos, forces)
+    moment = np.einsum("ksj,sj->sk", lines(pos), loads.forces)  # sagging, N m: (steps, sensor)
+    q_static = loads.static_share(modes)
     curvature_shapes = modes.shape(np.asarray(setup.sensors, float), derivative=2)  # (sensor, mode)
     curvature = moment / rigidity + (response.modal_displacement - q_static) @ curvature_shapes.T
     lead = max(0, half - start)
@@ -107,25 +108,7 @@ def strain_records(
     return sim.strain_gauge_depth * decimate(curvature, start + lead, count, factor).T
 
 
-def static_share(modes, pos: np.ndarray, forces: np.ndarray) -> np.ndarray:
-    """Each mode's static share under the contacts' forces, q_s = -phi^T P / omega^2, at each
-    step: what the mode-acceleration method takes out of the modal coordinates (steps, mode).
-
-    Parameters
-    ----------
-    modes : Modes
-        The bridge's modes.
-    pos : ndarray (steps, contact)
-        The contacts' positions, m.
-    forces : ndarray (steps, contact)
-        Their downward forces on the deck, N.
-    """
-    return -np.einsum("sjm,sj->sm", modes.shape(pos), forces) / modes.angular_frequencies**2
-
-
-def wheel_deflection_record(
-    setup, modes, response, forces: np.ndarray, flex, start: int, count: int
-) -> np.ndarray:
+def wheel_deflection_record(setup, modes, response, loads, flex, start: int, count: int) -> np.ndarray:
     """The deck's deflection under the crossing vehicle's front contact (m, upward positive) at
     the sampling rate, noise-free: what a traffic speed deflectometer's lasers give once the
     road's profile is differenced out [2]_, or a laser vibrometer's integrated velocity [3]_.
@@ -143,22 +126,32 @@ def wheel_deflection_record(
     response : Response
         The event's integration (:func:`vbishm.simulation.interaction.integrate_event`); its
         contact 0 is the crossing vehicle's front contact.
-    forces : ndarray (steps, contact)
-        The contacts' downward forces on the deck, N.
+    loads : ContactLoads
+        The contacts' downward forces on the deck (N) and the modes under them, from the
+        record's first step less the decimation filter's reach on
+        (:func:`~vbishm.simulation.contacts.contact_loads`).
     flex : Flexibility
         The FE model's flexibility in this state (:func:`~vbishm.simulation.bridge.statics.flexibility`).
     start, count : int
         The step of the record's first sample, and the samples recorded.
     """
     factor = setup.simulation.decimation
-    pos = response.contact_position
-    front = pos[:, 0]
-    static = np.einsum("sj,sj->s", flex(front[:, None], pos), forces)
-    dynamic = response.modal_displacement - static_share(modes, pos, forces)
-    w = static + np.einsum("sm,sm->s", modes.shape(front), dynamic)
-    lead = max(0, filter_half_length(factor) - start)
-    w = np.concatenate([np.zeros(lead), w])[:, None]
-    return decimate(w, start + lead, count, factor)[:, 0]
+    half = filter_half_length(factor)
+    # before the front contact's arrival (less the filter's reach) it is off the deck: w = 0
+    first = loads.from_step
+    pos, forces = response.contact_position[first:], loads.forces[first:]
+    # the flexibility between the wheels, continuous and smooth as they roll, at every
+    # sample's step and linearly between (the forces, which are not smooth, at every step)
+    steps = np.arange(pos.shape[0])
+    coarse = np.unique(np.r_[steps[::factor], steps[-1]])
+    g = flex.under(pos[coarse], 0)
+    g = np.stack([np.interp(steps, coarse, column) for column in g.T], axis=1)
+    static = np.einsum("sj,sj->s", g, forces)
+    dynamic = (response.modal_displacement - loads.static_share(modes))[first:]
+    lead = max(0, half - start)
+    w = np.zeros(response.contact_position.shape[0] + lead)
+    w[w.size - pos.shape[0] :] = static + np.einsum("sm,sm->s", loads.shapes[:, 0], dynamic)
+    return decimate(w[:, None], start + lead, count, factor)[:, 0]
 
 
 def vehicle_records(vsys, response, start: int, count: int, factor: int) -> VehicleRecords:

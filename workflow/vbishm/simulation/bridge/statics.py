@@ -305,13 +305,31 @@ class Flexibility:
         x, a : array_like
             Where the displacement is wanted and where the load stands, m from the first support.
         """
-        a = np.asarray(a, dtype=float)
-        x = np.broadcast_to(np.asarray(x, dtype=float), a.shape)
-        ex, bx = hermite_basis(x, self.span, self.n_elements)
+        a, x = np.asarray(a, dtype=float), np.asarray(x, dtype=float)
+        ex, bx = hermite_basis(x, self.span, self.n_elements)  # x's own shape: each once
         ea, ba = hermite_basis(a, self.span, self.n_elements)
+        return self._between(x, ex, bx, a, ea, ba)
+
+    def under(self, a: np.ndarray, k: int = 0) -> np.ndarray:
+        """``self(a[..., k:k + 1], a)``: the displacement under the load ``k`` of each row of
+        ``a`` for a unit load at each of the row's, m per N (one Hermite evaluation of ``a``).
+
+        Parameters
+        ----------
+        a : array_like (..., load)
+            Load positions, m from the first support.
+        k : int
+            The load under which the displacement is wanted.
+        """
+        a = np.asarray(a, dtype=float)
+        ea, ba = hermite_basis(a, self.span, self.n_elements)
+        pick = slice(k, k + 1)
+        return self._between(a[..., pick], ea[..., pick], ba[..., pick, :], a, ea, ba)
+
+    def _between(self, x, ex, bx, a, ea, ba) -> np.ndarray:
         dx, da = 2 * ex[..., None] + np.arange(4), 2 * ea[..., None] + np.arange(4)
         block = self.inverse[dx[..., :, None], da[..., None, :]]  # a.shape + (4, 4)
-        g = -np.einsum("...k,...kl,...l->...", bx, block, ba)
+        g = -(np.broadcast_to(bx, ba.shape) * np.einsum("...kl,...l->...k", block, ba)).sum(axis=-1)
         on = (x >= 0) & (x <= self.span) & (a >= 0) & (a <= self.span)
         return np.where(on, g, 0.0)
 
