@@ -79,6 +79,14 @@ def test_the_plugins_summary_has_the_builtin_arima_familys_columns(study):
     assert float(plugin[0]["n_valid"]) == 2
 
 
+def test_the_plugins_figures_are_the_builtin_ones_and_name_it(study):
+    figures = study / "results/tiny/plugins/modal/figures"
+    for name in ("existence", "location", "severity"):
+        assert (figures / f"{name}.png").stat().st_size > 0, name
+    assert "of the plug-in family modal's features" in (figures / "existence.rst").read_text()
+    assert not (figures / "deflection_change.png").exists()  # the deflection family's own
+
+
 def test_the_scrub_calls_a_plugin_studys_files_good(study, site):
     out = subprocess.run(
         [sys.executable, "-m", "vbishm.verify", "results/tiny"], cwd=study, capture_output=True, text=True,
@@ -100,7 +108,9 @@ def test_editing_the_plugins_source_reruns_its_stage_and_detection_only(study, s
     out = snakemake(wd, "-n", env=env_with_path(edited))
     planned = planned_jobs_of(out.stdout + out.stderr)
     stages = {rule for rule in planned if rule.startswith("plugin_modal")}
-    assert stages and set(planned) == stages | {"gather_plugin_modal", "detect_modal", "all"}, planned
+    assert stages and set(planned) == stages | {"gather_plugin_modal", "detect_modal", "plot_modal", "all"}, (
+        planned
+    )
     snakemake(wd, "-j2", env=env_with_path(edited))
     for path, (data, mtime) in before.items():
         if "plugin_modal" in path.parts or "plugins" in path.parts:

@@ -10,8 +10,8 @@ import yaml
 from helpers.workflow import REPO
 
 from vbishm.errors import ParameterError
+from vbishm.simulation.bridge.flexibility import flexibility
 from vbishm.simulation.bridge.girder import Bridge, DamageZone
-from vbishm.simulation.bridge.statics import flexibility
 from vbishm.simulation.bridge.supports import RIGID, Support
 from vbishm.simulation.passage import PassageSetup, Simulation, simulate_on_road
 from vbishm.simulation.roughness import RoadProfile

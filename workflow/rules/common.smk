@@ -77,12 +77,13 @@ def records(paths):
     return paths if config["keep_records"] else temp(paths)
 
 
-def figures(folder, category):
-    """A detection file's figures by name, each in the report under its own caption template,
-    and (``<name>_caption``) the captions the job writes with them: one job draws them all.
+def figures(folder, category, names=None):
+    """A detection file's figures by name (``names``; the study's detection figures where
+    None), each in the report under its own caption template, and (``<name>_caption``) the
+    captions the job writes with them: one job draws them all.
     """
     out = {}
-    for name in PLAN.detection_figures:
+    for name in PLAN.detection_figures if names is None else names:
         caption = figures_table.caption_template(name)
         png = results(f"{folder}/{name}.png")
         out[name] = report(

@@ -43,6 +43,38 @@ use rule plot_detection as plot_detection_in_sample with:
         results("logs/plots/in_sample/detection.log"),
 
 
+# each plug-in family's detection file: the figures every family's distances give
+for family in PLAN.plugin_families:
+
+    rule:
+        name:
+            f"plot_{family.name}"
+        input:
+            results(f"plugins/{family.name}/detection.nc"),
+        output:
+            **figures(
+                f"plugins/{family.name}/figures",
+                f"Plug-in family {family.name}",
+                PLAN.plugin_figures,
+            ),
+        log:
+            results(f"logs/plots/{family.name}.log"),
+        localrule: True
+        conda:
+            "../envs/vbishm.yaml"
+        threads: 1
+        resources:
+            mem_mb=500,
+            runtime=5,
+        params:
+            figures=PLAN.plugin_figures,
+            style=canonical(config["plots"]),
+            settings=aggregate_settings,
+            code=CODE["plot_detection"],
+        script:
+            "../scripts/plot_detection.py"
+
+
 rule plot_passage_overview:
     input:
         **PLAN.overview_passages(),

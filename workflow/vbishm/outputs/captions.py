@@ -42,6 +42,13 @@ def _metres(value: float) -> str:
     return "-" if not np.isfinite(value) else f"{value:.1f} m"
 
 
+def features_of(ds) -> str:
+    """Whose features a detection file's distances are: ``the ARIMA coefficients``, or a plug-in
+    family's (its detection files name it, ``plugin.name``)."""
+    name = ds.attrs.get("plugin.name")
+    return "the ARIMA coefficients" if name is None else f"the plug-in family {name}'s features"
+
+
 def existence(ds) -> str:
     s, h = existence_sensor(ds), healthy_row(ds)
     rates = "; ".join(
@@ -49,7 +56,7 @@ def existence(ds) -> str:
     )
     level = float(ds.attrs["threshold_level"])
     return (
-        f"**Is there damage?** Squared Mahalanobis distance D² of the ARIMA coefficients of every "
+        f"**Is there damage?** Squared Mahalanobis distance D² of {features_of(ds)} of every "
         f"test passage at the sensor at x = {ds.sensor_x.values[s]:g} m, one point per passage (they are "
         f"independent), one panel per severity; the red line is the {_threshold(ds, s)}. "
         f"{_passages(ds)}. Passages above the line: {rates}. Healthy test passages above it "

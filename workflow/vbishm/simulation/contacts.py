@@ -82,7 +82,13 @@ def contact_paths(
 
 
 def contact_rates(crossings: tuple[Crossing, ...]) -> np.ndarray:
-    """dx/dt of every contact of an event, m/s: its vehicle's speed, signed by its direction."""
+    """dx/dt of every contact of an event, m/s: its vehicle's speed, signed by its direction.
+
+    Parameters
+    ----------
+    crossings : tuple of Crossing
+        The event's vehicles (speeds m/s, directions), their contacts in turn.
+    """
     return np.concatenate(
         [np.full(c.vehicle.offsets.size, c.direction * c.speed, dtype=float) for c in crossings]
     )
@@ -108,7 +114,13 @@ class ContactLoads:
     def static_share(self, modes: Modes) -> np.ndarray:
         """Each mode's static share under the forces, q_s = -phi^T P / omega^2 (steps, mode):
         what the mode-acceleration method takes out of the modal coordinates; 0 before
-        ``from_step``."""
+        ``from_step``.
+
+        Parameters
+        ----------
+        modes : Modes
+            The bridge's modes the forces act on (their angular frequencies, rad/s).
+        """
         out = np.zeros((self.forces.shape[0], modes.frequencies.size))
         share = np.einsum("sjm,sj->sm", self.shapes, self.forces[self.from_step :])
         out[self.from_step :] = -share / modes.angular_frequencies**2
@@ -117,7 +129,19 @@ class ContactLoads:
 
 def contact_forces(modes: Modes, crossings: tuple[Crossing, ...], response, from_step: int = 0) -> np.ndarray:
     """The downward force of every contact on the deck at each step of an integrated event, N
-    (:func:`contact_loads`' forces)."""
+    (:func:`contact_loads`' forces).
+
+    Parameters
+    ----------
+    modes : Modes
+        The bridge's modes the event was integrated on.
+    crossings : tuple of Crossing
+        The event's vehicles, as integrated.
+    response : Response
+        Its integration.
+    from_step : int
+        The first step wanted (:func:`contact_loads`).
+    """
     return contact_loads(modes, crossings, response, from_step).forces
 
 

@@ -23,9 +23,10 @@ from vbishm import streams
 from vbishm.errors import ParameterError
 from vbishm.records import Passage, PassageVehicle
 from vbishm.simulation.bridge.elements import hermite_basis
+from vbishm.simulation.bridge.flexibility import flexibility
 from vbishm.simulation.bridge.girder import Bridge, DamageZone, element_rigidities
 from vbishm.simulation.bridge.modes import modal_analysis
-from vbishm.simulation.bridge.statics import flexibility, moment_lines
+from vbishm.simulation.bridge.statics import moment_lines
 from vbishm.simulation.bridge.supports import RIGID
 from vbishm.simulation.contacts import contact_loads
 from vbishm.simulation.environment import Environment, passage_weather

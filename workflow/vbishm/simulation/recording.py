@@ -131,7 +131,7 @@ def wheel_deflection_record(setup, modes, response, loads, flex, start: int, cou
         record's first step less the decimation filter's reach on
         (:func:`~vbishm.simulation.contacts.contact_loads`).
     flex : Flexibility
-        The FE model's flexibility in this state (:func:`~vbishm.simulation.bridge.statics.flexibility`).
+        The FE model's flexibility in this state (:func:`~vbishm.simulation.bridge.flexibility.flexibility`).
     start, count : int
         The step of the record's first sample, and the samples recorded.
     """

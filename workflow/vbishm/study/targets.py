@@ -52,9 +52,15 @@ class PlanOutputs:
         return [self.path(f) for f in ("monitoring.nc", "monitoring.csv", "figures/monitoring.png")]
 
     @property
+    def plugin_figures(self) -> list[str]:
+        """The figures of a plug-in family's detection file: the built-in ones every family's
+        distances give (existence, location, severity), none of a built-in family's own."""
+        return [f for f in self.detection_figures if figures.BY_NAME[f].family is None]
+
+    @property
     def plugin_outputs(self) -> list[str]:
-        """Each plug-in family's detection file and summary (``plugins/<name>/``)."""
-        names = ("detection.nc", "summary.csv")
+        """Each plug-in family's detection file, summary and figures (``plugins/<name>/``)."""
+        names = ("detection.nc", "summary.csv", *(f"figures/{n}.png" for n in self.plugin_figures))
         return [self.path(f"plugins/{f.name}/{n}") for f in self.plugin_families for n in names]
 
     @property

@@ -126,7 +126,10 @@ def _legend_beside(fig, axes):
 
 
 def _finish(fig, axes, title: str | None, path, style: Style, attrs, legend_title: str | None = None) -> None:
-    """Title (none: the panels' own), the legend beside the panels, and save cropped to both."""
+    """Title (none: the panels' own; a plug-in family's detection says whose it is), the legend
+    beside the panels, and save cropped to both."""
+    if title is not None and "plugin.name" in attrs:
+        title = f"plug-in {attrs['plugin.name']}: {title}"
     if title is not None:
         fig.suptitle(title, fontsize="medium")
     fig.tight_layout()
