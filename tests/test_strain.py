@@ -3,13 +3,13 @@ bridge's own equation, the simulated strain against a static closed form, and th
 
 import numpy as np
 import pytest
+from helpers.beams import elastic_two_spans, pycba_two_spans
 
 from vbishm.errors import ParameterError
 from vbishm.simulation.bridge.girder import Bridge, DamageZone
 from vbishm.simulation.bridge.modes import modal_analysis
 from vbishm.simulation.bridge.statics import moment_lines
-from vbishm.simulation.bridge.supports import RIGID, Support
-from vbishm.simulation.contacts import contact_forces
+from vbishm.simulation.contacts import contact_loads
 from vbishm.simulation.interaction import Crossing, integrate_event
 from vbishm.simulation.passage import PassageSetup, Simulation, simulate_on_road
 from vbishm.simulation.roughness import RoadProfile
@@ -36,29 +36,12 @@ def test_moment_lines_of_a_simple_span_are_the_closed_form():
 
 def test_moment_lines_of_an_indeterminate_damaged_girder_match_pycba():
     """Two spans on an elastic pier with a whole span softened: pycba takes the EI per span."""
-    import pycba
-
     ei = 6.96e10
-    bridge = Bridge(
-        span=50.0,
-        spans=(25.0, 25.0),
-        supports=(Support(), Support(5e7, 0.0), Support(RIGID, 1e10)),
-        n_elements=100,
-        flexural_rigidity=ei,
-    )
+    bridge = elastic_two_spans(ei)
     damage = [DamageZone(37.5, 25.0, 0.4)]
     for a in (3.3, 25.7, 45.9):
-        ba = pycba.BeamAnalysis(
-            [25.0, 25.0],
-            [ei, 0.6 * ei],
-            [-1, 0, 5e7, 0, -1, 1e10],
-            [[1 + (a > 25), 2, 1.0, a - 25.0 * (a > 25), 0]],
-        )
-        ba.analyze(npts=400)
-        x = ba.beam_results.results.x
-        inner = np.r_[True, np.diff(x) > 1e-12] & np.r_[np.diff(x) > 1e-12, True]
-        x = x[inner][::7]
-        theirs = ba.beam_results.results.M[inner][::7]
+        x, theirs, _ = pycba_two_spans(a, [ei, 0.6 * ei])
+        x, theirs = x[::7], theirs[::7]
         ours = moment_lines(bridge, x, damage)(np.array([a]))[:, 0]
         scale = np.abs(theirs).max()
         np.testing.assert_allclose(ours, theirs, atol=1e-6 * scale)
@@ -77,7 +60,7 @@ def test_contact_forces_satisfy_the_bridges_modal_equations(model):
     crossing = (Crossing(system, road, 15.0, 200),)
     n = 200 + int((50.0 + system.length) / 15.0 / 0.001) + 300
     response = integrate_event(modes, crossing, 0.001, n)
-    forces = contact_forces(modes, crossing, response)
+    forces = contact_loads(modes, crossing, response).forces
     om = modes.angular_frequencies
     lhs = (
         response.modal_acceleration

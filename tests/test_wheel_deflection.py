@@ -7,12 +7,12 @@ import functools
 import numpy as np
 import pytest
 import yaml
+from helpers.beams import elastic_two_spans, pycba_two_spans
 from helpers.workflow import REPO
 
 from vbishm.errors import ParameterError
 from vbishm.simulation.bridge.flexibility import flexibility
 from vbishm.simulation.bridge.girder import Bridge, DamageZone
-from vbishm.simulation.bridge.supports import RIGID, Support
 from vbishm.simulation.passage import PassageSetup, Simulation, simulate_on_road
 from vbishm.simulation.roughness import RoadProfile
 from vbishm.simulation.vehicle import HalfCar, MovingForce
@@ -57,29 +57,11 @@ def test_the_flexibility_of_a_simple_span_is_the_closed_form():
 
 
 def test_the_flexibility_of_an_elastic_two_span_girder_matches_pycba():
-    import pycba
-
-    bridge = Bridge(
-        span=50.0,
-        spans=(25.0, 25.0),
-        supports=(Support(), Support(5e7, 0.0), Support(RIGID, 1e10)),
-        n_elements=100,
-        flexural_rigidity=EI,
-    )
-    flex = flexibility(bridge)
+    flex = flexibility(elastic_two_spans(EI))
     for a in (3.3, 25.7, 45.9):
-        ba = pycba.BeamAnalysis(
-            [25.0, 25.0],
-            [EI, EI],
-            [-1, 0, 5e7, 0, -1, 1e10],
-            [[1 + (a > 25), 2, 1.0, a - 25.0 * (a > 25), 0]],
-        )
-        ba.analyze(npts=400)
-        x, d = ba.beam_results.results.x, ba.beam_results.results.D
-        keep = np.r_[True, np.diff(x) > 1e-12]
-        x, d = x[keep][::9], d[keep][::9]
-        ours = flex(x, np.full_like(x, a))
-        np.testing.assert_allclose(ours, d, atol=1e-4 * np.abs(d).max())
+        x, _, theirs = pycba_two_spans(a, [EI, EI])
+        x, theirs = x[::9], theirs[::9]
+        np.testing.assert_allclose(flex(x, np.full_like(x, a)), theirs, atol=1e-4 * np.abs(theirs).max())
 
 
 def test_a_crawling_wheels_deflection_is_the_static_deflection_under_it():

@@ -85,3 +85,31 @@ def mode_shape(l: float, spans, m: float, k_ends=(0.0, 0.0), ei: float = 1.0):
     y = at(fine) ** 2
     norm = np.sqrt(m * np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(fine)))
     return lambda x: at(x) / norm
+
+
+PIER_STIFFNESS, END_ROTATION_STIFFNESS = 5e7, 1e10
+"""The two-span girder the statics tests share: an elastic pier (N/m) at 25 m of 50, and a
+rotational spring (N m/rad) at the right end."""
+
+
+def elastic_two_spans(ei: float):
+    """That girder as vbishm's FE model (100 elements), EI ``ei`` (N m^2)."""
+    from vbishm.simulation.bridge.girder import Bridge
+    from vbishm.simulation.bridge.supports import RIGID, Support
+
+    supports = (Support(), Support(PIER_STIFFNESS, 0.0), Support(RIGID, END_ROTATION_STIFFNESS))
+    return Bridge(span=50.0, spans=(25.0, 25.0), supports=supports, n_elements=100, flexural_rigidity=ei)
+
+
+def pycba_two_spans(a: float, ei_spans) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """pycba's (x, moment, deflection) of that girder under a unit downward load at ``a`` (m),
+    EI per span (N m^2), at distinct positions (pycba repeats each span's ends)."""
+    import pycba
+
+    restraints = [-1, 0, PIER_STIFFNESS, 0, -1, END_ROTATION_STIFFNESS]
+    load = [1 + (a > 25), 2, 1.0, a - 25.0 * (a > 25), 0]  # span, point load, N, m into the span
+    ba = pycba.BeamAnalysis([25.0, 25.0], list(ei_spans), restraints, [load])
+    ba.analyze(npts=400)
+    r = ba.beam_results.results
+    inner = np.r_[True, np.diff(r.x) > 1e-12] & np.r_[np.diff(r.x) > 1e-12, True]
+    return r.x[inner], r.M[inner], r.D[inner]

@@ -127,24 +127,6 @@ class ContactLoads:
         return out
 
 
-def contact_forces(modes: Modes, crossings: tuple[Crossing, ...], response, from_step: int = 0) -> np.ndarray:
-    """The downward force of every contact on the deck at each step of an integrated event, N
-    (:func:`contact_loads`' forces).
-
-    Parameters
-    ----------
-    modes : Modes
-        The bridge's modes the event was integrated on.
-    crossings : tuple of Crossing
-        The event's vehicles, as integrated.
-    response : Response
-        Its integration.
-    from_step : int
-        The first step wanted (:func:`contact_loads`).
-    """
-    return contact_loads(modes, crossings, response, from_step).forces
-
-
 def contact_loads(
     modes: Modes, crossings: tuple[Crossing, ...], response, from_step: int = 0
 ) -> ContactLoads:

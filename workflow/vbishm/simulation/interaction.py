@@ -65,10 +65,10 @@ class Response:
     contact_position : ndarray, shape (n_steps, n_contact)
         m along the deck (x), every vehicle's contacts in turn.
     modal_velocity, vehicle_velocity : ndarray, shape (n_steps, n_modes / n_vehicle_dof)
-        q' and u' (for :func:`contact_forces`).
+        q' and u' (for :func:`~vbishm.simulation.contacts.contact_loads`).
     road, road_slope : ndarray, shape (n_steps, n_contact)
         The road's elevation (m) and slope under each contact, as integrated (for
-        :func:`contact_forces`).
+        :func:`~vbishm.simulation.contacts.contact_loads`).
     """
 
     time: np.ndarray
