@@ -40,6 +40,44 @@ def test_a_vehicles_channels_reach_the_passage_file_in_si_units(tmp_path):
     np.testing.assert_array_equal(rec.vehicle_acceleration, p.vehicle_records.measured)
 
 
+def test_a_wheel_deflectometers_record_reaches_the_wheel_family_in_si_units(tmp_path):
+    """A measured deflectometer column in mm: the passage file's wheel_deflection in m, and the
+    drive-by flexibility family reads it as it reads a simulation's (the nominal truck's weight)."""
+    from types import MappingProxyType
+
+    from vbishm.files.passage_file import read_passage, write_passage
+    from vbishm.plugins.driveby import wheel_flexibility
+    from vbishm.plugins.run import records_of
+
+    rng = np.random.default_rng(4)
+    bridge = ar_record(rng, 0.3, 600)  # 6 s at 100 Hz: the wheel's 5 s on the deck at 10 m/s
+    t = np.arange(bridge.shape[1]) / 100.0
+    a = np.clip(10.0 * t, 0.0, 50.0)
+    wheel_mm = -1e-5 * a**2 * (50.0 - a) ** 2  # mm: the line of a point load's flexibility in shape
+    names = [c["column"] for c in CHANNELS] + ["tsd"]
+    write_csv(tmp_path / "r.csv", np.vstack([bridge, wheel_mm]), names=names)
+    channels = [*CHANNELS, {"column": "tsd", "quantity": "wheel_deflection", "units": "mm"}]
+    s = declaration.spec(section(tmp_path, channels=channels))
+    p, _ = ingest.passage(str(tmp_path / "r.csv"), s, RECORD, 50)
+    assert p.wheel_deflection.tobytes() == (wheel_mm * 1e-3).tobytes()
+    attrs = {"case": "healthy", "severity": 0.0, "role": "test", "seed": 0, "bridge.span": 50.0}
+    write_passage(tmp_path / "p.nc", p, attrs)
+    back = read_passage(tmp_path / "p.nc", ("acceleration", "wheel_deflection"))
+    back["attrs"]["passage_speed"] = 10.0
+    rec = records_of(back, ("wheel_deflection",))
+    np.testing.assert_array_equal(rec.wheel_deflection, p.wheel_deflection)
+    out = wheel_flexibility(rec, weight_error=0.0)
+    assert out.values.shape == (len(s.sensor_x), 2) and np.all(np.isfinite(out.values))
+    assert np.all(out.values[:, 0] < 0)  # upward positive: the deck goes down under the wheel
+    assert isinstance(rec.attrs, MappingProxyType)
+
+
+def test_a_second_deflectometer_is_refused_by_key(tmp_path):
+    wheel = {"column": "tsd", "quantity": "wheel_deflection", "units": "mm"}
+    with pytest.raises(Exception, match=r"measured.channels\[4\].quantity"):
+        declaration.spec(section(tmp_path, channels=[*CHANNELS, wheel, {**wheel, "column": "tsd2"}]))
+
+
 def test_a_vehicle_channel_needs_its_dof_named_by_key(tmp_path):
     bad = [*CHANNELS, {"column": "front", "quantity": "vehicle_acceleration", "units": "g"}]
     with pytest.raises(Exception, match=r"measured.channels\[3\].dof"):

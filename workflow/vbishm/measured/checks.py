@@ -202,7 +202,9 @@ def _check_ranges(
 
     limits = {
         "acceleration": (MAX_ACCELERATION, "m s-2"),
+        "vehicle_acceleration": (MAX_ACCELERATION, "m s-2"),
         "displacement": (span, "m (the span)"),
+        "wheel_deflection": (span, "m (the span)"),
         "strain": (MAX_STRAIN, "m/m"),
     }
     for c, v in values.items():
@@ -219,9 +221,9 @@ def _check_ranges(
             )
 
 
-CHECKS_VERSION = 3
-"""Raised when the checks grow stricter (2: the values' ranges; 3: header units), so that cached
-passes expire."""
+CHECKS_VERSION = 4
+"""Raised when the checks grow stricter (2: the values' ranges; 3: header units; 4: the ranges of
+the vehicle's channels), so that cached passes expire."""
 CACHE = Path(".snakemake") / "vbishm-measured-checks.json"
 """Checks of records already read, by file identity (size, mtime) and declaration: a run's
 planning reads only new or changed records."""

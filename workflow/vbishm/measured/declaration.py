@@ -25,7 +25,8 @@ class Channel:
     quantity : str
         ``acceleration``, ``displacement`` or ``strain`` (at an accelerometer's position: a passage
         file's sensors carry each), ``force`` or ``inclination`` (anywhere: carried, not read),
-        or ``vehicle_acceleration`` (the crossing vehicle's accelerometer on DOF ``dof``).
+        ``vehicle_acceleration`` (the crossing vehicle's accelerometer on DOF ``dof``) or
+        ``wheel_deflection`` (its deflectometer under the front wheel; one, no position).
     units : str or None
         The unit of the stored values (:data:`vbishm.measured.units.FACTORS`); None: the unit each
         file's header states for the column (``name [unit]``), required there.
@@ -44,6 +45,8 @@ class Channel:
 
     @property
     def alias(self) -> str:
+        if self.quantity == "wheel_deflection":
+            return self.quantity
         return f"{self.quantity}@{self.dof}" if self.dof else channel_name(self.quantity, self.x)
 
 
@@ -100,6 +103,11 @@ class MeasuredSpec:
         """The crossing vehicle's accelerometers (drive-by records), in the declaration's order."""
         return tuple(c for c in self.channels if c.quantity == "vehicle_acceleration")
 
+    @property
+    def wheel_channel(self) -> Channel | None:
+        """The crossing vehicle's deflectometer under its front wheel (a drive-by record), if any."""
+        return next((c for c in self.channels if c.quantity == "wheel_deflection"), None)
+
     def channel(self, quantity: str, x: float) -> Channel | None:
         return next((c for c in self.channels if c.quantity == quantity and c.x == x), None)
 
@@ -124,6 +132,13 @@ def _channels(section: list) -> list[Channel]:
                     f"{key}.dof", c.get("dof"), "the vehicle's DOF it records (front_axle ...)"
                 )
             channels.append(Channel(str(c["column"]), float("nan"), quantity, unit, str(c["dof"])))
+            continue
+        if quantity == "wheel_deflection":
+            if any(d.quantity == quantity for d in channels):
+                raise ParameterError(
+                    f"{key}.quantity", quantity, "one wheel_deflection channel (the front wheel's)"
+                )
+            channels.append(Channel(str(c["column"]), float("nan"), quantity, unit))
             continue
         if "x" not in c:
             raise ParameterError(f"{key}.x", None, "the sensor's position, m from the first support")

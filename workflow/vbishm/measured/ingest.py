@@ -69,6 +69,7 @@ def passage(
         strain=_stack(values, s, "strain", checked.samples) if s.has_strain else None,
         carried=_carried(values, s),
         vehicle_records=_vehicle_records(values, s),
+        wheel_deflection=None if s.wheel_channel is None else np.asarray(values[s.wheel_channel], float),
     )
     attrs = {
         "source_file": str(path),

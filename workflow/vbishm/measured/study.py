@@ -122,6 +122,7 @@ def validate(cfg: Mapping[str, Any]):
         + ("displacement",) * s.has_displacement
         + ("strain",) * s.has_strain
         + ("vehicle_acceleration",) * bool(s.vehicle_channels)
+        + ("wheel_deflection",) * (s.wheel_channel is not None)
     )
     check_plugins(cfg, recorded)
     _check_cases(cfg, states)
@@ -210,11 +211,11 @@ def _check_counts(cfg: Mapping[str, Any], p: RecordPlan, n_coef: int, reference:
 
 def _check_driveby(s, p: RecordPlan) -> None:
     """A drive-by record needs its vehicle's speed: the crossing's time maps to the deck with it."""
-    if s.vehicle_channels:
+    if s.vehicle_channels or s.wheel_channel is not None:
         _require_speeds(
             p,
-            "a drive-by record (measured.channels has vehicle_acceleration channels) needs its "
-            "vehicle's speed, which maps the crossing to the deck",
+            "a drive-by record (measured.channels has vehicle_acceleration or wheel_deflection "
+            "channels) needs its vehicle's speed, which maps the crossing to the deck",
         )
 
 

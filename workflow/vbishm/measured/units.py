@@ -26,12 +26,13 @@ FACTORS: dict[str, dict[str, float]] = {
         "rad s-2": 1.0, "rad/s2": 1.0,
     },
     "inclination": {"rad": 1.0, "mrad": 1e-3, "urad": 1e-6, "µrad": 1e-6, "deg": pi / 180, "°": pi / 180},
+    "wheel_deflection": {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "micron": 1e-6},
 }  # fmt: skip
 """Quantity -> unit -> factor to the passage file's unit (m s-2, m, m/m, N, rad)."""
 
 SI = {
     "acceleration": "m s-2", "displacement": "m", "strain": "1", "force": "N", "inclination": "rad",
-    "vehicle_acceleration": "m s-2",
+    "vehicle_acceleration": "m s-2", "wheel_deflection": "m",
 }  # fmt: skip
 
 CARRIED = ("force", "inclination")

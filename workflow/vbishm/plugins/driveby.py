@@ -198,8 +198,8 @@ def wheel_flexibility(
     weighing error of ``weight_error`` (the std, a fraction) drawn from ``records.rng()``.
     Dividing by the line's own mean instead needs no scale, but takes the zone's rise out of the
     rest of the deck: every station away from the zone then falls, and the detection's largest
-    change can be a fall far from the zone. Records without a mass factor (measured ones) take
-    the nominal weight.
+    change can be a fall far from the zone. Records without a mass factor (a measured record's
+    is NaN) take the nominal weight.
 
     Parameters
     ----------
@@ -234,7 +234,8 @@ def wheel_flexibility(
     if not np.all(np.isfinite(signal)):
         return Features(names, units, values)
     weight = float(vehicle_of(records.attrs).system().static_loads.sum())
-    weight *= float(records.attrs.get("passage_mass_factor", 1.0)) * weighed
+    factor = float(records.attrs.get("passage_mass_factor", np.nan))  # a measured record's is NaN
+    weight *= (factor if np.isfinite(factor) else 1.0) * weighed
     grid = np.arange(position_step / 2, records.span, position_step)
     spec = DeflectionSpec(cutoff=cutoff, position_step=position_step)
     line = quasi_static(signal[None, :], records.time, records.speed, grid, spec)[0] / weight
