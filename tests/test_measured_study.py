@@ -59,6 +59,43 @@ def test_a_measured_study_runs_features_detection_and_monitoring(field):
     assert "monitoring" in printed and "ALARM" in printed
 
 
+LAG_FAMILY = """
+from vbishm.plugins.contract import Features, feature_family
+
+
+@feature_family("lag", "1")
+def lag(records):
+    a = records.acceleration - records.acceleration.mean(axis=1, keepdims=True)
+    r1 = (a[:, 1:] * a[:, :-1]).sum(axis=1) / (a * a).sum(axis=1)  # each record's lag-1 correlation
+    return Features(("r1",), ("1",), r1[:, None])
+"""
+
+
+@workflow
+def test_a_plugin_family_gets_its_own_control_chart_and_the_builtin_one_is_unchanged(field, tmp_path):
+    """The field's records with a plug-in (each sensor's lag-1 autocorrelation, which the AR(1)
+    records' 0.3 to 0.6 step raises): its chart alarms where the damage starts, in a job of its
+    own, and the built-in chart is the field study's to the byte."""
+    from helpers.workflow import make_workdir, snakemake
+
+    cfg = measured_config()
+    cfg["features"]["plugins"] = {"lag": {"family": "lag_family:lag"}}
+    wd = make_workdir(tmp_path / "study", cfg)
+    (wd / "lag_family.py").write_text(LAG_FAMILY)
+    write_campaign(wd / "data")
+    out = snakemake(wd, "-j2")
+    assert "plugins/lag/monitoring.csv" in out.stdout + out.stderr  # on the first screen too
+    res = wd / "results/field"
+    chart = list(csv.DictReader(line for line in open(res / "plugins/lag/monitoring.csv") if line[0] != "#"))
+    assert [r["family"] for r in chart] == ["lag"] * 3
+    for r in chart:
+        assert 6 <= int(r["first_alarm"]) <= 10 and r["verdict"].startswith("ALARM"), r
+    assert (res / "plugins/lag/figures/monitoring.png").stat().st_size > 5000
+    assert "plug-in lag D² at x =" in (res / "plugins/lag/figures/monitoring.rst").read_text()
+    builtin = field[0] / "results/field/monitoring.csv"
+    assert (res / "monitoring.csv").read_bytes() == builtin.read_bytes()
+
+
 @workflow
 def test_the_scrub_calls_no_valid_measured_file_bad_and_names_a_source_edited_in_place(field, tmp_path):
     import os

@@ -62,11 +62,17 @@ def headline(results: str, argv: list[str] | None = None) -> str:
     for plugin in sorted(Path(results).glob("plugins/*/summary.csv")):  # each plug-in family's own
         lines.append(f"  plug-in {plugin.parent.name} ({plugin.relative_to(results)}), rate/AUC per state:")
         lines.append("    " + "   ".join(_plugin_cell(r) for r in _checked_rows(plugin, lines) or []))
-    monitoring = Path(results) / "monitoring.csv"
-    if monitoring.exists():  # a measured study's unknown records
-        lines.append("  monitoring (monitoring.csv, figures/monitoring.png):")
-        from vbishm.detection.dataset.monitoring import chart_name
+    from vbishm.detection.dataset.monitoring import chart_name
 
+    # a measured study's unknown records: the built-in families' chart, then each plug-in's
+    for monitoring in [
+        Path(results) / "monitoring.csv",
+        *sorted(Path(results).glob("plugins/*/monitoring.csv")),
+    ]:
+        if not monitoring.exists():
+            continue
+        chart = monitoring.with_name("figures") / "monitoring.png"
+        lines.append(f"  monitoring ({monitoring.relative_to(results)}, {chart.relative_to(results)}):")
         for r in _checked_rows(monitoring, lines) or []:
             lines.append(f"    {chart_name(r['family'], r['sensor_x']):<32} {r['verdict']}")
     return "\n".join(lines)

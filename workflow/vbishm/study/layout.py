@@ -13,6 +13,8 @@ from typing import NamedTuple
 
 STATE = "{cell}/{case}/{severity}/{role}"
 """One state's passages of one role in one cell: the folder of their per-passage files."""
+NOMINAL = "nominal"
+"""The one cell of a study without a grid."""
 
 
 def per_passage(folder: str, suffix: str = ".nc") -> str:

@@ -24,20 +24,19 @@ from vbishm.simulation.from_config import environment as physics_environment
 from vbishm.simulation.from_config import states as physics_states
 from vbishm.states import HEALTHY, HEALTHY_STATE, State, severity_label
 from vbishm.study.grid import cell_physics, grid_cells
+from vbishm.study.job_inputs import PlanInputs
 from vbishm.study.layout import (
+    NOMINAL,
     Bundle,
     Key,
     bundles,
     passage_label,
     per_passage,
-    per_state,
 )
 from vbishm.study.targets import PlanOutputs
 
 SCHEMA = Path(__file__).resolve().parents[2] / "schemas" / "config.schema.yaml"
 """The config's JSON schema (its defaults and simple ranges)."""
-NOMINAL = "nominal"
-"""The one cell of a study without a grid."""
 MEASURED_PHYSICS = ("bridge", "vehicle", "sensors")
 
 
@@ -52,7 +51,7 @@ def canonical(value: Any) -> Any:
 
 
 @dataclass(frozen=True, eq=False)
-class Plan(PlanOutputs):
+class Plan(PlanOutputs, PlanInputs):
     """What a study runs, from its validated config (``config``, the schema's defaults filled)."""
 
     config: Mapping[str, Any]
@@ -288,37 +287,6 @@ class Plan(PlanOutputs):
     def stores(self, pattern: str) -> list[str]:
         """``pattern``'s store of every state of every cell."""
         return [self.store(pattern, cell, g) for cell in self.cells for g in self.store_groups()]
-
-    def detection_inputs(self, cell: str) -> dict[str, list[str]]:
-        """A cell's baseline and test stores of every family; detection groups the test
-        passages by the state their attributes name, so no order is implied."""
-        baseline, *tests = self.store_groups()
-        files = {}
-        for f in self.families:
-            if f.plugin:
-                continue  # each plug-in is detected by a job of its own (plugin_detection_inputs)
-            files[f"{f.input_prefix}baseline"] = [self.store(per_state(f.folder), cell, baseline)]
-            files[f"{f.input_prefix}test"] = [self.store(per_state(f.folder), cell, g) for g in tests]
-        return files
-
-    def plugin_detection_inputs(self, family: FeatureFamily) -> dict[str, list[str]]:
-        """A plug-in family's baseline and test stores (the nominal cell's)."""
-        baseline, *tests = self.store_groups()
-        return {
-            "baseline": [self.store(per_state(family.folder), NOMINAL, baseline)],
-            "test": [self.store(per_state(family.folder), NOMINAL, g) for g in tests],
-        }
-
-    def monitoring_inputs(self) -> dict[str, list[str]]:
-        """The healthy baseline's stores and the monitored records' feature files, in order."""
-        unknown, baseline = self.monitored_keys(), (HEALTHY, "0", "baseline")
-        files = {}
-        for f in self.families:
-            if f.plugin:
-                continue  # the control chart is the built-in families'
-            files[f"{f.input_prefix}baseline"] = [self.store(per_state(f.folder), NOMINAL, baseline)]
-            files[f"{f.input_prefix}unknown"] = self.files(per_passage(f.folder), unknown, NOMINAL)
-        return files
 
     # -- parameters ------------------------------------------------------------------------------
 

@@ -59,8 +59,11 @@ class PlanOutputs:
 
     @property
     def plugin_outputs(self) -> list[str]:
-        """Each plug-in family's detection file, summary and figures (``plugins/<name>/``)."""
-        names = ("detection.nc", "summary.csv", *(f"figures/{n}.png" for n in self.plugin_figures))
+        """Each plug-in family's detection file, summary and figures (``plugins/<name>/``), and
+        its control chart where the study monitors records."""
+        names = ["detection.nc", "summary.csv", *(f"figures/{n}.png" for n in self.plugin_figures)]
+        if self.monitored_keys():
+            names += ["monitoring.nc", "monitoring.csv", "figures/monitoring.png"]
         return [self.path(f"plugins/{f.name}/{n}") for f in self.plugin_families for n in names]
 
     @property

@@ -163,11 +163,9 @@ def chart_name(family: str, sensor_x: float) -> str:
     sensor_x : float
         The chart's sensor, m from the first support.
     """
-    return (
-        "deflection family (all sensors)"
-        if family == "deflection"
-        else f"ARIMA D² at x = {float(sensor_x):g} m"
-    )
+    if family == "deflection":
+        return "deflection family (all sensors)"
+    return f"{'ARIMA' if family == 'arima' else f'plug-in {family}'} D² at x = {float(sensor_x):g} m"
 
 
 SURPRISE = 1e-3
@@ -273,11 +271,10 @@ def dataset(charts: dict[str, tuple[Chart, Sequence[float]]], records: Sequence[
         dim = f"sensor_{family}"
         coords[dim] = (dim, np.asarray(sensor_x, dtype=float), {"units": "m", "long_name": "sensor position"})
         dims = ("record", dim)
-        what = (
-            "squared Mahalanobis distance of the ARIMA coefficients"
-            if family == "arima"
-            else ("deflection statistic (template gain over the healthy scatter)")
-        )
+        what = {
+            "arima": "squared Mahalanobis distance of the ARIMA coefficients",
+            "deflection": "deflection statistic (template gain over the healthy scatter)",
+        }.get(family, f"squared Mahalanobis distance of the plug-in family {family}'s features")
         variables[f"statistic_{family}"] = (dims, chart.statistic, {"units": "1", "long_name": what})
         variables[f"threshold_{family}"] = ((dim,), chart.threshold, {"units": "1", "long_name": "threshold"})
         variables[f"exceeds_{family}"] = (

@@ -15,12 +15,10 @@ from vbishm.outputs.plots.style import Style, _figure, _save
 
 
 def _families(ds) -> list[tuple[str, int]]:
-    return [
-        (f, s)
-        for f in ("arima", "deflection")
-        if f"statistic_{f}" in ds
-        for s in range(ds[f"statistic_{f}"].shape[1])
-    ]
+    """The file's (family, sensor) charts: ARIMA's and the deflection family's, or a plug-in's."""
+    names = [str(v)[len("statistic_") :] for v in ds.data_vars if str(v).startswith("statistic_")]
+    names.sort(key=lambda f: ("arima", "deflection").index(f) if f in ("arima", "deflection") else 2)
+    return [(f, s) for f in names for s in range(ds[f"statistic_{f}"].shape[1])]
 
 
 def control_chart(ds, path: str | os.PathLike, style: Style) -> None:
@@ -56,7 +54,7 @@ def control_chart(ds, path: str | os.PathLike, style: Style) -> None:
             # a simulated timeline: where the damage begins
             ax.axvline(int(ds.attrs["onset_record"]) - 0.5, color="tab:blue", ls=":", lw=1.5)
         where = "all sensors" if family == "deflection" else f"x = {ds[f'sensor_{family}'].values[s]:g} m"
-        ax.set_ylabel(f"{'D²' if family == 'arima' else 'deflection'}\n{where}", fontsize="small")
+        ax.set_ylabel(f"{'deflection' if family == 'deflection' else 'D²'}\n{where}", fontsize="small")
     axes[0, 0].legend(fontsize="xx-small", loc="upper left", ncol=2)
     ticks = index[:: max(1, n // 8)]
     axes[-1, 0].set_xticks(
