@@ -98,7 +98,7 @@ STUDIES = {
         Study(
             "strain-logger",
             REPO / "config" / "strain.yaml",
-            ("summary.csv", "plugins/strain/summary.csv", "monitoring.csv"),
+            ("summary.csv", "plugins/strain/summary.csv", "monitoring.csv", "plugins/strain/monitoring.csv"),
         ),
         Study("paper", REPO / "config" / "paper.yaml", ("summary.csv", "in_sample/summary.csv")),
         Study(
@@ -780,7 +780,8 @@ def logger_commands() -> list[str]:
 
 def logger_block(study: Study) -> str:
     """A logger's continuous files split into crossings and monitored (docs/measured.md)."""
-    rows, gauges, chart = study.rows(), study.rows("plugins/strain/summary.csv"), study.rows("monitoring.csv")
+    rows, gauges = study.rows(), study.rows("plugins/strain/summary.csv")
+    charts = [study.rows("monitoring.csv"), study.rows("plugins/strain/monitoring.csv")]
     lines = ["```bash", *logger_commands(), "```", ""]
     lines += [
         "| state (test crossings) | ARIMA rate / AUC | strain: rate / AUC, gauge |",
@@ -794,14 +795,16 @@ def logger_block(study: Study) -> str:
         )
     lines += [
         "",
-        "| chart (ARIMA D^2, unknown crossings) | exceedances (noise) | verdict |",
+        "| sensor (unknown crossings) | ARIMA D^2: exceedances (noise), verdict "
+        "| strain D^2: exceedances (noise), verdict |",
         "| --- | --- | --- |",
     ]
-    for c in chart:
-        lines.append(
-            f"| {num(c, 'sensor_x'):g} m ({int(num(c, 'records'))}) | {int(num(c, 'exceedances'))} "
-            f"({num(c, 'expected_by_noise'):.2f}) | {c['verdict']} |"
-        )
+    for a, g in zip(*charts, strict=True):
+        cells = [
+            f"{int(num(c, 'exceedances'))} ({num(c, 'expected_by_noise'):.2f}), {c['verdict']}"
+            for c in (a, g)
+        ]
+        lines.append(f"| {num(a, 'sensor_x'):g} m ({int(num(a, 'records'))}) | {cells[0]} | {cells[1]} |")
     return "\n".join(lines)
 
 

@@ -82,6 +82,7 @@ if PLAN.monitored_keys():
                 records=PLAN.monitored_records(),
                 onset=PLAN.onset(),
                 plugin=plugin_code(family),
+                plugin_key=family.name,
                 folder=family.folder,
                 code=CODE["monitor_plugin"],
             script:

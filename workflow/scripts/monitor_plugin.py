@@ -13,7 +13,7 @@ with job_log(snakemake) as log:
     from vbishm.files.store import flatten, write_dataset
     from vbishm.states import State
 
-    files, name = snakemake.input, snakemake.params.plugin["plugin.name"]
+    files, name = snakemake.input, snakemake.params.plugin_key  # the config's name, its folder's
     settings = DetectionSettings.from_config(snakemake.params.detection)
     section = snakemake.params.monitoring
     rule = alarms.AlarmRule(section["window"], section["exceedances"])
