@@ -43,6 +43,38 @@ def test_every_crossing_is_found_and_none_invented(record):
         assert e.first / RATE < entry and e.last / RATE > leaves  # the window holds the whole crossing
 
 
+def _speed_errors(strain, truth, bridge) -> np.ndarray:
+    """Each crossing's identified speed over its true one, less 1, found with the healthy lines."""
+    events = find_events(strain[GAUGES.index(25.0)], RATE)
+    time = np.arange(strain.shape[1]) / RATE
+    modes = modal_analysis(bridge)
+    lines, shapes = moment_lines(bridge, GAUGES), modes.shape(np.array(GAUGES), derivative=2)
+    found = [
+        identify(strain[:, e.first : e.last + 1], time[e.first : e.last + 1], time[e.rise], lines, shapes,
+                 modes.frequencies)
+        for e in events
+    ]  # fmt: skip
+    assert len(found) == len(truth)
+    return np.array([c.speed / speed - 1 for (_, speed, _), c in zip(truth, found, strict=True)])
+
+
+def test_a_zone_at_one_gauge_does_not_bias_the_speed(monkeypatch):
+    """A 60 % zone at the 25 m gauge scales its strain by 2.5 and leaves its shape: with each
+    gauge's own scale fitted, the speeds' mean error stays near that of the healthy bridge's
+    records (within 0.6 %; the damaged modes are not the healthy ones the fit projects out),
+    while a fit without the scales drifts at least three times as far."""
+    from vbishm.measured import events as module
+    from vbishm.simulation.bridge.girder import DamageZone
+
+    strain, truth, bridge, _ = continuous_record(n=6, seed=11, damage=(DamageZone(25.0, 1.0, 0.6),))
+    healthy = _speed_errors(*continuous_record(n=6, seed=11)[:3])
+    scaled = _speed_errors(strain, truth, bridge)
+    assert abs(scaled.mean() - healthy.mean()) < 0.006, (scaled, healthy)
+    monkeypatch.setattr(module, "GAUGE_SCALE_ROUNDS", 0)
+    plain = _speed_errors(strain, truth, bridge)
+    assert abs(plain.mean() - healthy.mean()) > 3 * abs(scaled.mean() - healthy.mean()), (plain, scaled)
+
+
 def test_each_crossings_speed_is_within_2_percent(record):
     truth, _, found = record
     errors = np.array([c.speed / speed - 1 for (_, speed, _), c in zip(truth, found, strict=True)])

@@ -18,12 +18,13 @@ MODELS = (HalfCar(), RigidTruck(), ArticulatedTruck())
 """The fleet's classes: two, three and five axles (the traffic study's)."""
 
 
-def continuous_record(n: int = 20, seed: int = 5, rate: float = 100.0, noise: float = 0.1e-6):
+def continuous_record(n: int = 20, seed: int = 5, rate: float = 100.0, noise: float = 0.1e-6, damage=()):
     """(strain (gauge, time), the truth as (entry time s, speed m/s, model) per crossing, the bridge,
     and the accelerations (gauge, time) at the gauges).
 
     Crossings at 8-20 m/s over class A roads, each the passage's record from the front axle's
-    arrival to the rear axle's exit, 4-15 s apart; white noise of ``noise`` (m/m) on every gauge.
+    arrival to the rear axle's exit, 4-15 s apart; white noise of ``noise`` (m/m) on every gauge;
+    the bridge in the state ``damage`` (DamageZone s).
     """
     rng = np.random.default_rng(seed)
     bridge = Bridge(n_modes=4)
@@ -37,7 +38,7 @@ def continuous_record(n: int = 20, seed: int = 5, rate: float = 100.0, noise: fl
         shaking.append(np.zeros((len(GAUGES), gap)))
         at += gap / rate
         model, speed = MODELS[rng.integers(len(MODELS))], float(rng.uniform(8.0, 20.0))
-        p = simulate_on_road(setup, (), road_profile(roughness, 200.0, rng), speed, vehicle=model)
+        p = simulate_on_road(setup, damage, road_profile(roughness, 200.0, rng), speed, vehicle=model)
         pieces.append(p.strain)
         shaking.append(p.acceleration)
         truth.append((at, speed, model))
