@@ -11,7 +11,7 @@ with job_log(snakemake) as log:
     from vbishm.detection.dataset.load import load_families
     from vbishm.detection.deflection.subspace import HealthyDirections, without_healthy_directions
     from vbishm.detection.mahalanobis import DetectionSettings
-    from vbishm.files.store import flatten, write_dataset
+    from vbishm.files.store import flatten
     from vbishm.states import State
 
     files = snakemake.input
@@ -34,17 +34,11 @@ with job_log(snakemake) as log:
     if dm is not None:
         chart = monitoring.deflection_chart(dm, dm.test[0], settings.level, dm.seed, rule)
         charts["deflection"] = (chart, [float("nan")])
-    records = snakemake.params.records
-    onset = snakemake.params.onset
-    rows = monitoring.summary_rows(charts, [r["order"] for r in records], onset.get("record"))
     attrs = {**flatten({"detection": snakemake.params.detection}), **job_metadata(snakemake)}
-    if onset:
-        # a simulated timeline: the damage's first record, to be marked on the chart
-        attrs.update(
-            {"onset_record": onset["record"], "onset_state": onset["state"], "onset_day": onset["day"]}
-        )
-    write_dataset(monitoring.dataset(charts, records, attrs), snakemake.output.monitoring)
-    monitoring.write_summary(rows, settings.level, rule, snakemake.output.summary)
+    out = (snakemake.output.monitoring, snakemake.output.summary)
+    # a simulated timeline's onset: the damage's first record, marked on the chart
+    rows = monitoring.write_charts(charts, snakemake.params.records, snakemake.params.onset, attrs,
+                                   settings.level, rule, out)  # fmt: skip
     for row in rows:
         log.info("%s at %s m: %s (%d of %d records exceed)", row["family"], row["sensor_x"], row["verdict"],
                  row["exceedances"], row["records"])  # fmt: skip

@@ -10,7 +10,7 @@ with job_log(snakemake) as log:
     from vbishm.detection.arima.compensation_settings import Compensation
     from vbishm.detection.dataset import alarms, monitoring
     from vbishm.detection.mahalanobis import DetectionSettings
-    from vbishm.files.store import flatten, write_dataset
+    from vbishm.files.store import flatten
     from vbishm.states import State
 
     files, name = snakemake.input, snakemake.params.plugin_key  # the config's name, its folder's
@@ -29,19 +29,14 @@ with job_log(snakemake) as log:
         mats.baseline, mats.baseline_ok, mats.test[0], mats.test_ok[0], settings, rule, distances
     )
     charts = {name: (chart, mats.sensor_x)}
-    records, onset = snakemake.params.records, snakemake.params.onset
-    rows = monitoring.summary_rows(charts, [r["order"] for r in records], onset.get("record"))
     attrs = {
         **flatten({"detection": snakemake.params.detection}),
         **snakemake.params.plugin,
         **job_metadata(snakemake),
     }
-    if onset:
-        attrs.update(
-            {"onset_record": onset["record"], "onset_state": onset["state"], "onset_day": onset["day"]}
-        )
-    write_dataset(monitoring.dataset(charts, records, attrs), snakemake.output.monitoring)
-    monitoring.write_summary(rows, settings.level, rule, snakemake.output.summary)
+    out = (snakemake.output.monitoring, snakemake.output.summary)
+    rows = monitoring.write_charts(charts, snakemake.params.records, snakemake.params.onset, attrs,
+                                   settings.level, rule, out)  # fmt: skip
     for row in rows:
         log.info("plug-in %s at %s m: %s (%d of %d records exceed)", name, row["sensor_x"], row["verdict"],
                  row["exceedances"], row["records"])  # fmt: skip

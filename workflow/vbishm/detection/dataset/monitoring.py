@@ -334,3 +334,48 @@ def write_summary(rows: Sequence[dict[str, Any]], level: float, rule: AlarmRule,
         writer.writeheader()
         for row in rows:
             writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+
+
+def write_charts(
+    charts: dict[str, tuple[Chart, Sequence[float]]],
+    records: Sequence[dict[str, Any]],
+    onset: dict[str, Any],
+    attrs: dict[str, Any],
+    level: float,
+    rule: AlarmRule,
+    paths: tuple[str, str],
+) -> list[dict[str, Any]]:
+    """Write a monitoring job's charts: the file (:func:`dataset`) and the table
+    (:func:`write_summary`); returns the table's rows.
+
+    Parameters
+    ----------
+    charts : dict
+        Family -> (chart, sensor positions m).
+    records : sequence of dict
+        The monitored records, in order (their ``order`` and ``path``).
+    onset : dict
+        A simulated timeline's damage onset (``record``, ``state``, ``day``), or {}: marked on
+        the chart.
+    attrs : dict
+        The file's attributes (the detection settings, the job's metadata).
+    level : float
+        The threshold's level.
+    rule : AlarmRule
+        The alarm run rule.
+    paths : (str, str)
+        The monitoring file's and the table's paths.
+    """
+    from vbishm.files.store import write_dataset
+
+    rows = summary_rows(charts, [r["order"] for r in records], onset.get("record"))
+    if onset:
+        attrs = {
+            **attrs,
+            "onset_record": onset["record"],
+            "onset_state": onset["state"],
+            "onset_day": onset["day"],
+        }
+    write_dataset(dataset(charts, records, attrs), paths[0])
+    write_summary(rows, level, rule, paths[1])
+    return rows
