@@ -36,6 +36,10 @@ def jobs(plan: Plan) -> Counter[str]:
         jobs["plot_passage_overview"] = 1
     if plan.monitoring:
         jobs.update({"monitor": 1, "plot_monitoring": 1})
+    for family in plan.plugin_families:  # a plug-in's figures, and its own control chart
+        jobs[f"plot_{family.name}"] = 1
+        if plan.monitoring:
+            jobs.update({f"monitor_{family.name}": 1, f"plot_monitoring_{family.name}": 1})
     return +jobs
 
 
