@@ -6,7 +6,8 @@ its function called directly on the records; the same call through the contract'
 file read and checked, the records made, the call checked, the feature file written). The
 overhead is the stage's work less the direct call. Measured beside it: the ARIMA stage's fit of
 the same passage, and that stage's own file work (the same passage read, its feature file
-written), which every family's stage pays, built-in or not.
+written), which every family's stage pays, built-in or not; and the netCDF-4 library's own floor
+of that work (one file opened and read, one written, with none of vbishm's checks).
 """
 
 from __future__ import annotations
@@ -23,6 +24,20 @@ OVERHEAD_TARGET_MS = 5.0
 
 def _median_ms(fn, repeat: int) -> float:
     return 1e3 * statistics.median(timeit.repeat(fn, number=1, repeat=repeat))
+
+
+def _bare_netcdf(out: Path, source: Path, values) -> None:
+    """The netCDF-4 floor of a stage's file work, with none of vbishm's: the passage file opened
+    and its first record read, the features written to a new file as one plain variable (no
+    checksum, no digest, no atomic rename, no fsync)."""
+    import netCDF4
+
+    with netCDF4.Dataset(source) as ds:
+        ds["time"][:]
+    with netCDF4.Dataset(out, "w", format="NETCDF4") as ds:
+        ds.createDimension("sensor", values.shape[0])
+        ds.createDimension("feature", values.shape[1])
+        ds.createVariable("value", "f8", ("sensor", "feature"))[:] = values
 
 
 def run(repeat: int = 21) -> list[dict]:
@@ -87,6 +102,7 @@ def run(repeat: int = 21) -> list[dict]:
             write_features(Path(tmp) / "arima.nc", x, fits, [0.01] * len(fits), spec, attrs)
 
         arima_io = _median_ms(arima_files, repeat)
+        floor = _median_ms(lambda: _bare_netcdf(Path(tmp) / "bare.nc", source, features.values), repeat)
     overhead, contract = whole - direct, checked - direct
     target = f"<= {OVERHEAD_TARGET_MS:g} ms"
     return [
@@ -101,6 +117,8 @@ def run(repeat: int = 21) -> list[dict]:
             "arima_fit_ms": arima,
             "arima_stage_files_ms": arima_io,
             "overhead_less_builtin_files_ms": overhead - arima_io,
+            "netcdf_floor_ms": floor,
+            "overhead_less_netcdf_floor_ms": overhead - floor,
             "target": target,
             "status": "met" if overhead <= OVERHEAD_TARGET_MS else "missed",
         },

@@ -837,7 +837,10 @@ def plugins_block(study: Study) -> str:
         f"{stage['target']}: {stage['status']}), of which the passage file's checked read is "
         f"{stage['passage_read_ms']:.1f} ms and the feature file's write {stage['feature_write_ms']:.1f} ms, "
         "what every stage pays for its files: the ARIMA stage's own file work on the same passage (its "
-        f"read and its feature file) is {stage['arima_stage_files_ms']:.1f} ms. The contract's own share "
+        f"read and its feature file) is {stage['arima_stage_files_ms']:.1f} ms. The netCDF-4 library's own "
+        f"floor of that work (the passage opened and read, one plain file written) is "
+        f"{stage['netcdf_floor_ms']:.1f} ms, and the stage's overhead beyond it "
+        f"{stage['overhead_less_netcdf_floor_ms']:.1f} ms. The contract's own share "
         f"(the records made, the answer checked) {1e3 * contract['overhead_ms']:.0f} µs "
         f"({contract['status']}). The ARIMA stage's fits of the same passage: {stage['arima_fit_ms']:.0f} ms."
     )

@@ -87,6 +87,26 @@ def test_the_plugins_figures_are_the_builtin_ones_and_name_it(study):
     assert not (figures / "deflection_change.png").exists()  # the deflection family's own
 
 
+def test_the_report_shows_the_plugins_answer_below_the_builtin_families(study, site, tmp_path):
+    """The report's first screen has the plug-in's table, named by the family and its package,
+    each state's detections those of its summary.csv (rate x valid passages)."""
+    import re
+
+    with open(study / "results/tiny/plugins/modal/summary.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    report = tmp_path / "report.html"
+    snakemake(study, "--report", str(report), env=env_with_path(site))
+    html = report.read_text()
+    assert "Plug-in family modal" in html and "Study tiny: the answer" in html
+    assert html.index("Study tiny: the answer") < html.index("Plug-in family modal")
+    section = (study / "results/tiny/plugins/modal/report.rst").read_text()
+    assert "plug-in modal 0.1.0 (vbishm-modal 0.1.0)" in section
+    assert "deflection family" not in section  # its summary has those columns, empty
+    cells = re.findall(r"<td>(\d+)/(\d+)</td>", section)
+    said = [round(float(r["detection_rate"]) * float(r["n_valid"])) for r in rows]
+    assert [int(k) for k, _ in cells] == said and {int(n) for _, n in cells} == {2}
+
+
 def test_the_scrub_calls_a_plugin_studys_files_good(study, site):
     out = subprocess.run(
         [sys.executable, "-m", "vbishm.verify", "results/tiny"], cwd=study, capture_output=True, text=True,

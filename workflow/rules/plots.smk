@@ -51,12 +51,15 @@ for family in PLAN.plugin_families:
             f"plot_{family.name}"
         input:
             results(f"plugins/{family.name}/detection.nc"),
+            summary=results(f"plugins/{family.name}/summary.csv"),
         output:
             **figures(
                 f"plugins/{family.name}/figures",
                 f"Plug-in family {family.name}",
                 PLAN.plugin_figures,
             ),
+            # its table on the report's first screen (workflow/report/workflow.rst includes it)
+            front=results(f"plugins/{family.name}/report.rst"),
         log:
             results(f"logs/plots/{family.name}.log"),
         localrule: True
@@ -67,6 +70,7 @@ for family in PLAN.plugin_families:
             mem_mb=500,
             runtime=5,
         params:
+            name=family.name,
             figures=PLAN.plugin_figures,
             style=canonical(config["plots"]),
             settings=aggregate_settings,

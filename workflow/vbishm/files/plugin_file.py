@@ -1,8 +1,9 @@
 """A plug-in family's feature file: one passage's named features per sensor, checked.
 
-The same layout for every plug-in (:mod:`vbishm.plugins`): ``value`` (sensor, feature) with
-each feature's name and unit, ``valid`` (sensor) where every feature of the sensor is finite,
-the passage's notes (numbers not detected on) and the plug-in's identity as attributes.
+The same layout for every plug-in (:mod:`vbishm.plugins`): ``value`` (sensor, feature),
+``valid`` (sensor) where every feature of the sensor is finite, and as attributes each
+feature's name and unit (``feature_names``, ``feature_units``), the passage's notes (numbers
+not detected on) and the plug-in's identity.
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ import numpy as np
 from vbishm.files.store import checked, flatten, require, set_attrs, variable, writing
 
 TITLE = "vbishm plug-in features of one passage"
+NAMES_ATTR, UNITS_ATTR = "feature_names", "feature_units"
+"""The attributes that hold the features' names and units, in ``value``'s order (JSON lists)."""
 
 
 def write_plugin_features(
@@ -36,10 +39,10 @@ def write_plugin_features(
         ds.createDimension("feature", values.shape[1])
         x = np.asarray(sensor_x, dtype=float)[: values.shape[0]]
         variable(ds, "sensor_x", "f8", ("sensor",), x, "m", "sensor position from the left support")
-        for name, dim, texts in (("feature", "feature", names), ("feature_units", "feature", units)):
-            var = ds.createVariable(name, str, (dim,))
-            for i, text in enumerate(texts):
-                var[i] = str(text)
+        # the names and units as attributes: a netCDF string variable costs a passage's file
+        # more than its numbers do (benchmarks/plugins.py)
+        ds.setncattr(NAMES_ATTR, json.dumps([str(t) for t in names]))
+        ds.setncattr(UNITS_ATTR, json.dumps([str(t) for t in units]))
         what = "plug-in feature (its unit: feature_units)"
         variable(ds, "value", "f8", ("sensor", "feature"), values, "1", what, coordinates="sensor_x")
         valid = np.all(np.isfinite(values), axis=1).astype("i1")
@@ -55,8 +58,8 @@ def write_plugin_features(
 def plugin_from(ds) -> dict[str, Any]:
     """What detection reads of an open plug-in feature file."""
     out = {name: ds[name][:].copy() for name in ("sensor_x", "value", "valid")}
-    out["feature"] = [str(t) for t in ds["feature"][:]]
     out["attrs"] = {k: ds.getncattr(k) for k in ds.ncattrs()}
+    out["feature"] = json.loads(out["attrs"][NAMES_ATTR])
     return out
 
 

@@ -48,14 +48,34 @@ def _family_cells(a: FamilyAnswer | None, with_extent: bool) -> list[Cell]:
     return cells
 
 
+def _ran(rows: Sequence[Mapping[str, str]], column: str) -> bool:
+    """Whether a family with this rate column ran: a value in some row (a plug-in's summary has
+    the deflection family's columns, empty)."""
+    return any(math.isfinite(float(r.get(column) or "nan")) for r in rows)
+
+
 def summary_cells(
-    rows: Sequence[Mapping[str, str]], passages: int, false_alarm: float
+    rows: Sequence[Mapping[str, str]],
+    passages: int,
+    false_alarm: float,
+    arima_title: str = "ARIMA (the paper's features)",
 ) -> tuple[list[tuple[str, int]], list[str], list[list[Cell]]]:
     """The summary table of the report and the README: column groups (family, columns), column
-    headings under them, and each state's cells (the state's name first)."""
-    has_deflection = bool(rows) and "detection_rate_deflection" in rows[0]
-    families = [("deflection", "deflection family")] if has_deflection else []
-    families.append(("ARIMA", "ARIMA (the paper's features)"))
+    headings under them, and each state's cells (the state's name first).
+
+    Parameters
+    ----------
+    rows : sequence of mapping
+        summary.csv's rows (:func:`vbishm.detection.dataset.summary.read_summary`).
+    passages : int
+        Test passages per state.
+    false_alarm : float
+        The threshold's nominal false-alarm rate.
+    arima_title : str
+        The heading of the ARIMA columns' group: a plug-in family's summary has its answer there.
+    """
+    families = [("deflection", "deflection family")] if _ran(rows, "detection_rate_deflection") else []
+    families.append(("ARIMA", arima_title))
     groups, head, body = [], [], []
     for family, title in families:
         with_extent = family == "deflection"
@@ -81,10 +101,9 @@ def _html_cell(cell: Cell) -> str:
     return f'<span class="vb-unreliable" title="{why}">{html.escape(cell.text)} {NOT_A_LOCATION}</span>'
 
 
-def summary_table(rows: Sequence[Mapping[str, str]], passages: int, false_alarm: float) -> str:
-    """Each state's detections, AUC and location per family, with units, as HTML; estimates that
-    are not locations marked."""
-    groups, head, body = summary_cells(rows, passages, false_alarm)
+def _html_table(
+    groups: Sequence[tuple[str, int]], head: Sequence[str], body: Sequence[Sequence[Cell]]
+) -> str:
     header = (
         '<tr><th rowspan="2">state</th>'
         + "".join(f'<th colspan="{n}">{html.escape(g)}</th>' for g, n in groups)
@@ -93,6 +112,13 @@ def summary_table(rows: Sequence[Mapping[str, str]], passages: int, false_alarm:
         + "</tr>"
     )
     lines = "".join("<tr>" + "".join(f"<td>{_html_cell(c)}</td>" for c in cells) + "</tr>" for cells in body)
+    return f'<table class="vb-summary"><thead>{header}</thead><tbody>{lines}</tbody></table>'
+
+
+def summary_table(rows: Sequence[Mapping[str, str]], passages: int, false_alarm: float) -> str:
+    """Each state's detections, AUC and location per family, with units, as HTML; estimates that
+    are not locations marked."""
+    table = _html_table(*summary_cells(rows, passages, false_alarm))
     # what the intervals cannot see, as summary.csv says it beside them
     left_out = next((r["intervals_leave_out"] for r in rows if r.get("intervals_leave_out")), "")
     left_out = f", which leaves out {left_out}" if left_out else ""
@@ -107,10 +133,7 @@ def summary_table(rows: Sequence[Mapping[str, str]], passages: int, false_alarm:
         "state's passages; "
         f"or single passages scatter by more than {LOCATION_TOLERANCE_M:g} m)."
     )
-    return (
-        f'<table class="vb-summary"><thead>{header}</thead><tbody>{lines}</tbody></table>'
-        f'<p class="vb-note">{html.escape(note)}</p>'
-    )
+    return f'{table}<p class="vb-note">{html.escape(note)}</p>'
 
 
 def markdown_table(rows: Sequence[Mapping[str, str]], passages: int, false_alarm: float) -> str:
@@ -183,3 +206,40 @@ def plain_page(
         summary_table(rows, passages, false_alarm),
         figures,
     )
+
+
+def plugin_section(
+    name: str, plugin: Mapping[str, str], rows: Sequence[Mapping[str, str]], passages: int, level: float
+) -> str:
+    """A plug-in family's part of the report's first screen, below the built-in families': its
+    table with the ARIMA family's columns (detected, AUC, centre by the robust rule), as a raw
+    HTML block of reStructuredText (``results/<study>/plugins/<name>/report.rst``).
+
+    Parameters
+    ----------
+    name : str
+        The family's name in the config (``features.plugins.<name>``).
+    plugin : mapping
+        Its identity as its detection file states it (``plugin.version``, ``plugin.distribution``).
+    rows : sequence of mapping
+        Its summary.csv's rows.
+    passages : int
+        Test passages per state.
+    level : float
+        The threshold's level (its nominal false-alarm rate is 1 - level).
+    """
+    false_alarm = 1.0 - level
+    where = plugin.get("plugin.distribution") or plugin.get("plugin.module", "")
+    title = f"plug-in {name} {plugin.get('plugin.version', '')}".strip()
+    table = _html_table(*summary_cells(rows, passages, false_alarm, f"{title} ({where})"))
+    note = (
+        f"detected: test passages above the threshold (healthy: false alarms, {false_alarm:.0%} nominal); "
+        "AUC 0.5: chance; centre: the sensor of the largest median D² over its healthy median, m from "
+        f"the left support. Its summary: plugins/{name}/summary.csv; its figures: Results, "
+        f"'Plug-in family {name}'."
+    )
+    page = (
+        f'<div class="vb-front"><h2>Plug-in family {html.escape(name)}</h2>'
+        f'<div class="vb-table">{table}<p class="vb-note">{html.escape(note)}</p></div></div>'
+    )
+    return ".. raw:: html\n\n" + textwrap.indent(page.replace("><", ">\n<"), "   ") + "\n"
