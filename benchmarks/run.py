@@ -134,7 +134,9 @@ def in_turns(reference, measured, repeat: int) -> tuple[float, float]:
 def _vehicle_records_cost(repeat: int) -> list[dict]:
     """Issue 48: a passage keeping the vehicle's own records (every DOF of the half car
     instrumented: filtered, decimated and noised as the bridge's), and one with its front
-    wheel's deflectometer too, each against one without, in turns."""
+    wheel's deflectometer too, each against one without, in turns. Warm: the FE flexibility the
+    deflectometer reads is computed once per bridge state in a process, as a job's passages of
+    one state share it (``state_flexibility``)."""
     from vbishm.simulation.passage import PassageSetup, Simulation, simulate
 
     plain = PassageSetup()

@@ -23,7 +23,7 @@ from vbishm import streams
 from vbishm.errors import ParameterError
 from vbishm.records import Passage, PassageVehicle
 from vbishm.simulation.bridge.elements import hermite_basis
-from vbishm.simulation.bridge.flexibility import flexibility
+from vbishm.simulation.bridge.flexibility import state_flexibility
 from vbishm.simulation.bridge.girder import Bridge, DamageZone, element_rigidities
 from vbishm.simulation.bridge.modes import modal_analysis
 from vbishm.simulation.bridge.statics import moment_lines
@@ -336,7 +336,7 @@ def _gauges_and_wheel(
         # the gauges' noise after every other, so that a study without them draws those as before
         strain = _noisy(strain, sim.strain_noise_ratio, noise_rng)
     if sim.wheel_deflection:
-        flex = flexibility(setup.bridge, damage)
+        flex = state_flexibility(setup.bridge, tuple(damage))
         wheel = wheel_deflection_record(setup, modes, response, loads, flex, start, count)
         wheel = _noisy(wheel, sim.wheel_deflection_noise_ratio, noise_rng)  # the last draws
     return strain, wheel

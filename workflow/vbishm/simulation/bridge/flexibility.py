@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -99,4 +100,22 @@ def flexibility(bridge: Bridge, damage: Sequence[DamageZone] = ()) -> Flexibilit
         Zones of lost stiffness and damaged bearings.
     """
     beam, springs, free, _ = assemble_full(bridge, damage)
-    return Flexibility(inverse_stiffness(beam + springs, free), float(bridge.span), int(bridge.n_elements))
+    inverse = inverse_stiffness(beam + springs, free)
+    inverse.setflags(write=False)  # shared by the passages of a state (state_flexibility)
+    return Flexibility(inverse, float(bridge.span), int(bridge.n_elements))
+
+
+@lru_cache(maxsize=4)
+def state_flexibility(bridge: Bridge, damage: tuple[DamageZone, ...] = ()) -> Flexibility:
+    """:func:`flexibility` of the last few bridge states a process asked for: the passages of
+    one state in one job (a bundle) share it, as they share the state (one assembly and one
+    inversion of the stiffness, 8 ms of a 40 ms default passage, where each passage had its own).
+
+    Parameters
+    ----------
+    bridge : Bridge
+        The girder (hashable: a frozen dataclass).
+    damage : tuple of DamageZone
+        Its zones and damaged bearings.
+    """
+    return flexibility(bridge, damage)
