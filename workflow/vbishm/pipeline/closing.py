@@ -45,7 +45,14 @@ def headline(results: str, argv: list[str] | None = None) -> str:
     study's report (with the run's own config options, ``argv`` its command line), and the
     answer per state."""
     summary = Path(results) / "summary.csv"
-    lines = [f"Results in {results}/: summary.csv, detection.nc, figures/*.png"]
+    if (Path(results) / "detectability.nc").exists():  # a grid study: its maps, a summary a cell
+        maps = [
+            "detectability.nc",
+            *sorted(str(p.relative_to(results)) for p in Path(results).glob("plugins/*/detectability.nc")),
+        ]
+        lines = [f"Results in {results}/: {', '.join(maps)}, cells/<cell>/summary.csv, figures/*.png"]
+    else:
+        lines = [f"Results in {results}/: summary.csv, detection.nc, figures/*.png"]
     lines.append(f"  report: {report_command(results, sys.argv[1:] if argv is None else argv)}")
     if not summary.exists():
         return "\n".join(lines)
@@ -93,16 +100,26 @@ def _checked_rows(path: Path, lines: list[str]) -> list[dict[str, str]] | None:
 
 
 def _plugin_cell(r: Mapping[str, str]) -> str:
-    return f"{r['case']} {float(r['severity']):.0%} {float(r['detection_rate']):.2f} / {float(r['auc']):.2f}"
+    from vbishm.outputs.verdict import state_name
+
+    return f"{state_name(r)} {float(r['detection_rate']):.2f} / {float(r['auc']):.2f}"
+
+
+def _metres(r: Mapping[str, str], column: str) -> str:
+    """A location column as the headline prints it: ``-`` where the family gives none."""
+    value = float(r[column])
+    return f"{value:6.2f}" if value == value else f"{'-':>6}"
 
 
 def _headline_row(r: Mapping[str, str]) -> str:
-    state = f"{r['case']} {float(r['severity']):.0%}"
-    where = f"{float(r['location_deflection_m']):6.2f}"
+    from vbishm.outputs.verdict import state_name
+
+    state = state_name(r)
+    where = _metres(r, "location_deflection_m")
     if r.get("bearing_or_zone_deflection") == "bearing":  # a bearing's change, not a zone's
         where = f"support {r['bearing_deflection'].rsplit(' ', 1)[-1]} ({r['bearing_deflection'].split()[0]})"
     return (
         f"  {state:<12} {float(r['detection_rate']):4.2f} / {float(r['auc']):4.2f}      "
         f"{float(r['detection_rate_deflection']):4.2f} / {float(r['auc_deflection']):4.2f}           "
-        f"{where} / {float(r['location_arima_robust_m']):6.2f}"
+        f"{where} / {_metres(r, 'location_arima_robust_m')}"
     )
