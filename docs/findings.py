@@ -64,10 +64,17 @@ class Study:
         return read_summary(SHIPPED / self.name / file, sealed=False)
 
 
-def _cells(config: Path) -> tuple[str, ...]:
+def _cells(config: Path, plugins: tuple[str, ...] = ()) -> tuple[str, ...]:
+    """A grid study's summaries: each cell's, and each plug-in family's in each cell."""
     import yaml
 
-    return tuple(f"cells/{c}/summary.csv" for c in grid_cells(yaml.safe_load(config.read_text())))
+    folders = ("", *(f"plugins/{name}/" for name in plugins))
+    cells = grid_cells(yaml.safe_load(config.read_text()))
+    return tuple(f"cells/{c}/{f}summary.csv" for f in folders for c in cells)
+
+
+DRIVEBY_PLUGINS = ("driveby", "truck_arima", "wheel")
+"""config/driveby.yaml's and driveby_map.yaml's plug-in families: the truck's three."""
 
 
 CAMPAIGN_MONITOR = (("healthy", 0.0, 6), ("D1", 0.4, 6))
@@ -91,6 +98,11 @@ STUDIES = {
                 "plugins/truck_arima/summary.csv",
                 "plugins/wheel/summary.csv",
             ),
+        ),
+        Study(
+            "driveby_map",
+            REPO / "config" / "driveby_map.yaml",
+            _cells(REPO / "config" / "driveby_map.yaml", DRIVEBY_PLUGINS),
         ),
         Study("strain", REPO / "config" / "strain.yaml", ("summary.csv", "plugins/strain/summary.csv")),
         # config/strain.yaml's passages as a logger's continuous files, split into crossings
@@ -718,6 +730,56 @@ def driveby_study_block(study: Study) -> str:
     return "\n".join([*lines, "", para(text)])
 
 
+def driveby_map_block(study: Study) -> str:
+    """The drive-by map: each family's rate / AUC over the truck's speed and the road's class, at
+    the smallest and the largest severity, and the cells where each family still sees the zone."""
+    cfg = study.cfg()
+    cells = grid_cells(cfg)
+    sevs = [float(x) for x in cfg["damage"]["severities"]]
+    (case,) = cfg["damage"]["cases"]
+    first = study.rows(f"cells/{next(iter(cells))}/summary.csv")
+    families = {
+        "deflection": ("", "_deflection"),
+        f"ARIMA at {num(healthy(first), 'sensor_x'):g} m": ("", ""),
+        "drive-by first frequency": ("plugins/driveby/", ""),
+        "ARIMA on the truck's body": ("plugins/truck_arima/", ""),
+        "under the truck's wheel": ("plugins/wheel/", ""),
+    }
+    iso = {2.5: "A", 3.5: "B"}
+
+    def cell_name(c: Mapping[str, float]) -> str:
+        return f"{c['vehicle.speed']:g} m/s, class {iso.get(c['roughness.k'], c['roughness.k'])}"
+
+    lines = [
+        "| speed, road | " + " | ".join(families) + " |",
+        "|" + " --- |" * (len(families) + 1),
+    ]
+    sees: dict[str, list[str]] = {name: [] for name in families}
+    false_alarms: list[float] = []
+    for label, c in cells.items():
+        out = []
+        for name, (folder, suffix) in families.items():
+            rows = study.rows(f"cells/{label}/{folder}summary.csv")
+            lo, hi = at(rows, case, sevs[0]), at(rows, case, sevs[-1])
+            false_alarms.append(num(healthy(rows), "detection_rate" + suffix))
+            out.append(f"{rate_auc(lo, suffix)}; {rate_auc(hi, suffix)}")
+            if num(hi, "auc" + suffix) >= 0.9:
+                sees[name].append(cell_name(c))
+        lines.append(f"| {cell_name(c)} | " + " | ".join(out) + " |")
+    said = "; ".join(
+        f"{name}: " + ("every cell" if len(v) == len(cells) else ", ".join(v) or "none")
+        for name, v in sees.items()
+    )
+    text = (
+        f"`config/driveby_map.yaml`: config/driveby.yaml's bridge, truck and families over "
+        f"{len(cells)} cells, its zone {case} at {pct(sevs[0])} and {pct(sevs[-1])} (each entry: rate / AUC "
+        f"at the smaller; at the larger), {cfg['observations']['test']} test passages a state. Where "
+        f"a family's AUC at {pct(sevs[-1])} is at least 0.9: {said}. False alarms (healthy test "
+        f"passages flagged) {min(false_alarms):.2f} to {max(false_alarms):.2f} over every family and cell."
+    )
+    return "\n".join([*lines, "", para(text)])
+
+
 def rate_auc(row: dict, family: str = "") -> str:
     """A state's detection rate and AUC, ``0.70 / 1.00`` (a family's columns by their suffix)."""
     return f"{num(row, 'detection_rate' + family):.2f} / {num(row, 'auc' + family):.2f}"
@@ -1170,6 +1232,7 @@ BLOCKS: dict[str, tuple[str, Callable[[Study], str]]] = {
     "continuous": ("continuous", continuous_block),
     "driveby": ("default", driveby_block),
     "driveby_study": ("driveby", driveby_study_block),
+    "driveby_map": ("driveby_map", driveby_map_block),
     "strain_study": ("strain", strain_study_block),
     "logger": ("strain-logger", logger_block),
     "events": ("default", events_block),

@@ -132,6 +132,15 @@ def detect_input(wildcards):
     return PLAN.detection_inputs(getattr(wildcards, "cell", NOMINAL))
 
 
+def plugin_detect_input(family):
+    """A plug-in family's baseline and test stores of a cell, for its own detect job."""
+
+    def inputs(wildcards):
+        return PLAN.plugin_detection_inputs(family, getattr(wildcards, "cell", NOMINAL))
+
+    return inputs
+
+
 def monitor_input(wildcards):
     """The healthy baseline's stores and the monitored records' feature files, in order."""
     return PLAN.monitoring_inputs()

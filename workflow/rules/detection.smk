@@ -60,19 +60,21 @@ use rule detect as detect_in_sample with:
 
 # each plug-in family's detection: the built-in detection (Mahalanobis with the study's
 # compensation, vbishm.detection.dataset.build) on its features, in a job of its own, so that a
-# broken plug-in leaves the built-in families' results complete (run with -k to let them finish)
+# broken plug-in leaves the built-in families' results complete (run with -k to let them finish);
+# in a grid study one per cell, gathered into its own detectability map
 for family in PLAN.plugin_families:
+    where = "cells/{cell}/" if PLAN.grid else ""
 
     rule:
         name:
             f"detect_{family.name}"
         input:
-            **PLAN.plugin_detection_inputs(family),
+            unpack(plugin_detect_input(family)),
         output:
-            detection=results(f"plugins/{family.name}/detection.nc"),
-            summary=results(f"plugins/{family.name}/summary.csv"),
+            detection=results(f"{where}plugins/{family.name}/detection.nc"),
+            summary=results(f"{where}plugins/{family.name}/summary.csv"),
         log:
-            results(f"logs/detect_{family.name}.log"),
+            results(f"logs/{where}detect_{family.name}.log"),
         conda:
             "../envs/vbishm.yaml"
         threads: 1
@@ -91,6 +93,40 @@ for family in PLAN.plugin_families:
             code=CODE["detect_plugin"],
         script:
             "../scripts/detect_plugin.py"
+
+    if PLAN.grid:
+
+        rule:
+            name:
+                f"detectability_{family.name}"
+            input:
+                [
+                    results(f"cells/{c}/plugins/{family.name}/detection.nc")
+                    for c in PLAN.cells
+                ],
+            output:
+                results(f"plugins/{family.name}/detectability.nc"),
+            log:
+                results(f"logs/detectability_{family.name}.log"),
+            localrule: True
+            conda:
+                "../envs/vbishm.yaml"
+            threads: 1
+            resources:
+                mem_mb=1000,
+                runtime=10,
+            params:
+                labels=list(PLAN.cells),
+                overrides=[canonical(v) for v in PLAN.cells.values()],
+                settings=[
+                    expected_settings(
+                        PLAN, f"cells/{c}/plugins/{family.name}/detection.nc"
+                    )
+                    for c in PLAN.cells
+                ],
+                code=CODE["detectability"],
+            script:
+                "../scripts/detectability.py"
 
 
 rule detectability:

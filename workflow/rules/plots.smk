@@ -50,8 +50,9 @@ for family in PLAN.plugin_families:
         name:
             f"plot_{family.name}"
         input:
-            results(f"plugins/{family.name}/detection.nc"),
-            summary=results(f"plugins/{family.name}/summary.csv"),
+            # a grid study's: its detectability map (and no summary)
+            PLAN.plugin_aggregate(family.name),
+            summary=[] if PLAN.grid else results(f"plugins/{family.name}/summary.csv"),
         output:
             **figures(
                 f"plugins/{family.name}/figures",

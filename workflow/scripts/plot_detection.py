@@ -22,9 +22,12 @@ with job_log(snakemake) as log:
         figure = BY_NAME[name]
         figure.draw(ds, snakemake.output[name], style)
         write_rst(snakemake.output[f"{name}_caption"], figure.caption(ds))
-    if section:
+    if hasattr(snakemake.output, "front"):  # a plug-in's: its table, or a grid's maps
+        from pathlib import Path
+
         plugin = {k: str(v) for k, v in ds.attrs.items() if k.startswith("plugin.")}
-        text = front.plugin_section(
-            snakemake.params.name, plugin, rows, ds.sizes["observation"], float(ds.attrs["threshold_level"])
-        )
+        drawn = snakemake.params.figures
+        maps = {} if section else {n: Path(snakemake.output[n]).read_bytes() for n in drawn}
+        passages, level = ds.sizes.get("observation", 0), float(ds.attrs["threshold_level"])
+        text = front.plugin_section(snakemake.params.name, plugin, rows, passages, level, maps)
         write_rst(snakemake.output.front, text)

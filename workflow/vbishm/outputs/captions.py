@@ -186,6 +186,7 @@ def grid_caption(name: str, what: str) -> Callable[[Any], str]:
             f"and every damage case and severity, at the sensor at x = {ds.sensor_x.values[s]:g} m; "
             f"{int(ds.attrs['observations.test'])} test passages per state, threshold level "
             f"{float(ds.attrs['threshold_level']):g} ({ds.attrs['threshold_method']})."
+            + (f" Of {features_of(ds)}, by the same rules." if "plugin.name" in ds.attrs else "")
         )
 
     return caption

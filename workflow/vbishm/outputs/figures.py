@@ -109,6 +109,7 @@ FIGURES: tuple[Figure, ...] = (
         ),
         "Location error, deflection family",
         2,
+        family="deflection",
     ),
     Figure(
         "location_map_arima",

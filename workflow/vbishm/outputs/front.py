@@ -209,11 +209,17 @@ def plain_page(
 
 
 def plugin_section(
-    name: str, plugin: Mapping[str, str], rows: Sequence[Mapping[str, str]], passages: int, level: float
+    name: str,
+    plugin: Mapping[str, str],
+    rows: Sequence[Mapping[str, str]],
+    passages: int,
+    level: float,
+    maps: Mapping[str, bytes] | None = None,
 ) -> str:
     """A plug-in family's part of the report's first screen, below the built-in families': its
-    table with the ARIMA family's columns (detected, AUC, centre by the robust rule), as a raw
-    HTML block of reStructuredText (``results/<study>/plugins/<name>/report.rst``).
+    table with the ARIMA family's columns (detected, AUC, centre by the robust rule), or in a
+    grid study its detectability maps, as a raw HTML block of reStructuredText
+    (``results/<study>/plugins/<name>/report.rst``).
 
     Parameters
     ----------
@@ -227,10 +233,20 @@ def plugin_section(
         Test passages per state.
     level : float
         The threshold's level (its nominal false-alarm rate is 1 - level).
+    maps : mapping of str to bytes, optional
+        A grid study's figures of the family's detectability map (PNG by name), shown in place
+        of a table (``rows`` empty).
     """
     false_alarm = 1.0 - level
     where = plugin.get("plugin.distribution") or plugin.get("plugin.module", "")
     title = f"plug-in {name} {plugin.get('plugin.version', '')}".strip()
+    if not rows:
+        page = (
+            f'<div class="vb-front"><h2>Plug-in family {html.escape(name)}</h2>'
+            f'<p class="vb-what">{html.escape(title)} ({html.escape(where)}): its detectability map, '
+            f"plugins/{html.escape(name)}/detectability.nc.</p>{_figures(dict(maps or {}))}</div>"
+        )
+        return ".. raw:: html\n\n" + textwrap.indent(page.replace("><", ">\n<"), "   ") + "\n"
     table = _html_table(*summary_cells(rows, passages, false_alarm, f"{title} ({where})"))
     note = (
         f"detected: test passages above the threshold (healthy: false alarms, {false_alarm:.0%} nominal); "

@@ -31,9 +31,10 @@ def _cell_settings(plan: Plan, cell: str, in_sample: bool = False) -> dict[str, 
 
 def expected_settings(plan: Plan, relative: str) -> str:
     """The settings digest the aggregate at ``relative`` (under results/<study>: a cell's
-    ``detection.nc`` or ``summary.csv``, the in-sample pair, or ``detectability.nc``) must carry."""
+    ``detection.nc`` or ``summary.csv``, the in-sample pair, or ``detectability.nc``, and a
+    plug-in family's under ``plugins/<name>/``) must carry."""
     parts = PurePosixPath(relative).parts
-    if relative == MAP:  # the cells' own settings are the first cell's and the cells' labels
+    if parts[-1] == MAP:  # the cells' own settings are the first cell's and the cells' labels
         first = next(iter(plan.cells))
         return settings_digest(_cell_settings(plan, first), cells=list(plan.cells))
     if parts[0] == "cells":

@@ -20,7 +20,10 @@ def jobs(plan: Plan) -> Counter[str]:
         jobs.update(_per_bundle(plan, stage))
     for family in plan.families:
         jobs.update(_per_bundle(plan, family.stage))
-    jobs.update({f"detect_{family.name}": 1 for family in plan.plugin_families})
+    for family in plan.plugin_families:  # a grid's: each cell's, then its map
+        jobs[f"detect_{family.name}"] = len(plan.cells) if plan.grid else 1
+        if plan.grid:
+            jobs[f"detectability_{family.name}"] = 1
     jobs["gather_state"] = len(plan.cells) * len(plan.store_groups())
     for family in plan.plugin_families:
         jobs[f"gather_{family.folder}"] = len(plan.cells) * len(plan.store_groups())

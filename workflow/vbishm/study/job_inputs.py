@@ -30,12 +30,12 @@ class PlanInputs:
             files[f"{f.input_prefix}test"] = [self.store(per_state(f.folder), cell, g) for g in tests]
         return files
 
-    def plugin_detection_inputs(self, family: FeatureFamily) -> dict[str, list[str]]:
-        """A plug-in family's baseline and test stores (the nominal cell's)."""
+    def plugin_detection_inputs(self, family: FeatureFamily, cell: str = NOMINAL) -> dict[str, list[str]]:
+        """A plug-in family's baseline and test stores of a cell (a plain study's one, nominal)."""
         baseline, *tests = self.store_groups()
         return {
-            "baseline": [self.store(per_state(family.folder), NOMINAL, baseline)],
-            "test": [self.store(per_state(family.folder), NOMINAL, g) for g in tests],
+            "baseline": [self.store(per_state(family.folder), cell, baseline)],
+            "test": [self.store(per_state(family.folder), cell, g) for g in tests],
         }
 
     def monitoring_inputs(self, plugin: FeatureFamily | None = None) -> dict[str, list[str]]:

@@ -59,12 +59,28 @@ class PlanOutputs:
 
     @property
     def plugin_outputs(self) -> list[str]:
-        """Each plug-in family's detection file, summary and figures (``plugins/<name>/``), and
-        its control chart where the study monitors records."""
-        names = ["detection.nc", "summary.csv", *(f"figures/{n}.png" for n in self.plugin_figures)]
+        """Each plug-in family's detection file and summary (a grid's: its detectability map,
+        and each cell's pair), its figures (``plugins/<name>/``), and its control chart where
+        the study monitors records."""
+        names = ["detectability.nc"] if self.grid else ["detection.nc", "summary.csv"]
+        names += [*(f"figures/{n}.png" for n in self.plugin_figures), "report.rst"]
         if self.monitored_keys():
             names += ["monitoring.nc", "monitoring.csv", "figures/monitoring.png"]
-        return [self.path(f"plugins/{f.name}/{n}") for f in self.plugin_families for n in names]
+        cells = [f"cells/{c}/" for c in self.cells] if self.grid else []
+        return [
+            *(self.path(f"plugins/{f.name}/{n}") for f in self.plugin_families for n in names),
+            *(
+                self.path(f"{c}plugins/{f.name}/{n}")
+                for f in self.plugin_families
+                for c in cells
+                for n in ("detection.nc", "summary.csv")
+            ),
+        ]
+
+    def plugin_aggregate(self, name: str) -> str:
+        """What a plug-in family's figures and report section are drawn from: its detection
+        file, or in a grid study its detectability map."""
+        return self.path(f"plugins/{name}/{'detectability.nc' if self.grid else 'detection.nc'}")
 
     @property
     def cell_outputs(self) -> list[str]:

@@ -6,7 +6,15 @@ import os
 
 import numpy as np
 
-from vbishm.outputs.plots.style import DEFAULT_STYLE, Style, _case_colours, _damaged_cases, _figure, _save
+from vbishm.outputs.plots.style import (
+    DEFAULT_STYLE,
+    Style,
+    _case_colours,
+    _damaged_cases,
+    _figure,
+    _save,
+    whose,
+)
 from vbishm.states import existence_sensor, healthy_row
 
 
@@ -50,7 +58,8 @@ def pod(ds, path: str | os.PathLike, style: Style = DEFAULT_STYLE) -> None:
         ax.set_ylabel("probability of detection (-)")
     axes.flat[0].legend(fontsize="x-small")
     fig.suptitle(
-        f"Detection at x = {ds.sensor_x.values[s]:g} m (severity 0: false alarms)", fontsize="medium"
+        whose(f"Detection at x = {ds.sensor_x.values[s]:g} m (severity 0: false alarms)", ds.attrs),
+        fontsize="medium",
     )
     _save(fig, path, style, ds.attrs)
 
@@ -75,7 +84,7 @@ def _cell_map(ds, values: np.ndarray, fmt: str, colour_range, cmap: str, label: 
         ax.set_title(f"{case}: {float(ds.damage_length.values[idx[0]]):g} m", fontsize="medium")
         ax.set_xlabel("severity")
     fig.colorbar(im, ax=axes[0, -1], label=label)
-    fig.suptitle(title, fontsize="medium")
+    fig.suptitle(whose(title, ds.attrs), fontsize="medium")
     _save(fig, path, style, ds.attrs)
 
 
@@ -110,4 +119,6 @@ def location_map(ds, path: str | os.PathLike, style: Style = DEFAULT_STYLE) -> N
 
 def location_map_arima(ds, path: str | os.PathLike, style: Style = DEFAULT_STYLE) -> None:
     """Location error of the robust ARIMA rule over grid cell x severity, one panel per damage case."""
-    _location_map(ds, "location_error_arima_robust_m", "robust ARIMA", path, style)
+    # a plug-in family's map holds its own location by the same rule
+    label = "robust rule" if "plugin.name" in ds.attrs else "robust ARIMA"
+    _location_map(ds, "location_error_arima_robust_m", label, path, style)

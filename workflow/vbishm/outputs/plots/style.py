@@ -125,12 +125,17 @@ def _legend_beside(fig, axes):
     )  # fmt: skip
 
 
+def whose(title: str, attrs: Mapping[str, Any]) -> str:
+    """A figure's title, prefixed with the plug-in family whose detection it draws (its files'
+    ``plugin.name``), as it is for a built-in family's."""
+    return f"plug-in {attrs['plugin.name']}: {title}" if "plugin.name" in attrs else title
+
+
 def _finish(fig, axes, title: str | None, path, style: Style, attrs, legend_title: str | None = None) -> None:
     """Title (none: the panels' own; a plug-in family's detection says whose it is), the legend
     beside the panels, and save cropped to both."""
-    if title is not None and "plugin.name" in attrs:
-        title = f"plug-in {attrs['plugin.name']}: {title}"
     if title is not None:
+        title = whose(title, attrs)
         fig.suptitle(title, fontsize="medium")
     fig.tight_layout()
     legend = _legend_beside(fig, axes)

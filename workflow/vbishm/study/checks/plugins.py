@@ -42,14 +42,10 @@ def check_plugins(cfg: Mapping[str, Any], channels: tuple[str, ...], folder: Pat
     ------
     ParameterError
         Naming the key: a name a built-in family has, a family not installed or not
-        importable (saying what is installed), parameters it does not take, a channel the
-        records lack, or plug-ins in a grid study (their detection is the nominal cell's).
+        importable (saying what is installed), parameters it does not take, or a channel the
+        records lack.
     """
     plugins = cfg["features"].get("plugins") or {}
-    if plugins and cfg.get("grid"):
-        raise ParameterError(
-            "features.plugins", sorted(plugins), "none in a grid study (a plug-in is detected on one cell)"
-        )
     builtin = {f.name for f in FAMILIES} | {f.folder for f in FAMILIES}
     for name, entry in plugins.items():
         if name in builtin:
