@@ -5,7 +5,8 @@ roads) placed at exponential headways (mean 60 s, at least the crossing's length
 white noise of 0.1 microstrain on every gauge. Timed: the events of the whole day on the
 midspan gauge (:func:`vbishm.measured.events.find_events`) against the target, beside numpy's
 median of the same nine channels as the machine's reference; then each crossing's speed, entry
-and axles (:func:`vbishm.measured.events.identify`) per crossing, and what the day's would take.
+and axles (:func:`vbishm.measured.events.identify`) per crossing, and what the day's would take,
+with the axles unknown and with the fleet's classes known (:mod:`vbishm.measured.axle_classes`).
 """
 
 from __future__ import annotations
@@ -14,6 +15,12 @@ import time
 
 import numpy as np
 
+from vbishm.measured.axle_classes import AxleClass
+from vbishm.simulation.trucks import ArticulatedTruck, RigidTruck
+from vbishm.simulation.vehicle import HalfCar
+
+MODELS = (HalfCar(), RigidTruck(), ArticulatedTruck())
+"""The traffic study's three classes (two, three and five axles)."""
 RATE = 100.0
 GAUGES = (2.0, 7.5, 12.5, 18.75, 25.0, 31.25, 37.5, 42.5, 48.0)
 HOURS = 24.0
@@ -25,18 +32,15 @@ def _bank(n: int = 12, seed: int = 3):
     from vbishm.simulation.passage import PassageSetup, simulate_on_road
     from vbishm.simulation.roughness import Roughness, road_profile
     from vbishm.simulation.settings import Simulation
-    from vbishm.simulation.trucks import ArticulatedTruck, RigidTruck
-    from vbishm.simulation.vehicle import HalfCar
 
     rng = np.random.default_rng(seed)
     bridge = Bridge(n_modes=4)
     quiet = Simulation(strain_gauge_depth=1.0, strain_noise_ratio=0.0, displacement_noise_ratio=0.0)
     setup = PassageSetup(bridge=bridge, simulation=quiet, sensors=GAUGES)
     roughness = Roughness(k=None, iso_class="A")
-    models = (HalfCar(), RigidTruck(), ArticulatedTruck())
     bank = []
     for _ in range(n):
-        model, speed = models[rng.integers(3)], float(rng.uniform(8.0, 20.0))
+        model, speed = MODELS[rng.integers(3)], float(rng.uniform(8.0, 20.0))
         p = simulate_on_road(setup, (), road_profile(roughness, 200.0, rng), speed, vehicle=model)
         bank.append((p.strain, speed, model.system().offsets.size))
     return bank, bridge
@@ -58,7 +62,7 @@ def _day(bank, seed: int = 4):
 
 
 def run() -> list[dict]:
-    from vbishm.measured.events import find_events, identify
+    from vbishm.measured.events import find_events
     from vbishm.simulation.bridge.modes import modal_analysis
     from vbishm.simulation.bridge.statics import moment_lines
 
@@ -98,33 +102,43 @@ def run() -> list[dict]:
     clock = np.arange(strain.shape[1]) / RATE
     chosen = range(0, len(events), max(1, len(events) // 40))[:40]
     entries = np.array([p[0] for p in placed])
+    rows.append(_identified(strain, events, chosen, clock, entries, placed, lines, shapes, modes, reference))
+    classes = [AxleClass.of(type(m).__name__, m) for m in MODELS]
+    rows.append(
+        _identified(strain, events, chosen, clock, entries, placed, lines, shapes, modes, reference, classes)
+    )
+    return rows
+
+
+def _identified(strain, events, chosen, clock, entries, placed, lines, shapes, modes, reference, classes=()):
+    """Each chosen crossing's speed, entry and axles against the truth, and the time it took."""
+    from vbishm.measured.events import identify
+
     t = time.perf_counter()
     errors = []
     for k in chosen:
         e = events[k]
         w = slice(e.first, e.last + 1)
-        c = identify(strain[:, w], clock[w], clock[e.rise], lines, shapes, modes.frequencies)
+        c = identify(strain[:, w], clock[w], clock[e.rise], lines, shapes, modes.frequencies, classes=classes)
         entry, speed, axles = placed[int(np.argmin(np.abs(entries - clock[e.rise])))]
         errors.append((c.speed / speed - 1, c.entry_time - entry, c.axles == axles))
     per = (time.perf_counter() - t) / len(chosen)
     errors = np.array(errors, dtype=float)
-    rows.append(
-        {
-            "section": "events",
-            "case": f"each crossing's speed, entry and axles (Moses' algorithm, 9 gauges, "
-            f"{len(chosen)} crossings)",
-            "identified": len(chosen),
-            "ms_per_crossing": 1e3 * per,
-            "day_s": per * len(events),
-            "reference_median_s": reference,
-            "speed_error_max": float(np.abs(errors[:, 0]).max()),
-            "entry_within_0_1_s": float(np.mean(np.abs(errors[:, 1]) < 0.1)),
-            "entry_error_max_s": float(np.abs(errors[:, 1]).max()),
-            "axles_right": float(errors[:, 2].mean()),
-            "target": "speeds within 2 %, entries within 0.1 s, axle counts right",
-            "status": "met"
-            if np.abs(errors[:, 0]).max() < 0.02 and np.all(np.abs(errors[:, 1]) < 0.1) and errors[:, 2].all()
-            else "missed",
-        }
-    )
-    return rows
+    how = "the fleet's classes known" if classes else "Moses' algorithm, the axles unknown"
+    return {
+        "section": "events",
+        "case": f"each crossing's speed, entry and axles ({how}, 9 gauges, {len(chosen)} crossings)",
+        "classes": len(classes),
+        "identified": len(chosen),
+        "ms_per_crossing": 1e3 * per,
+        "day_s": per * len(events),
+        "reference_median_s": reference,
+        "speed_error_max": float(np.abs(errors[:, 0]).max()),
+        "entry_within_0_1_s": float(np.mean(np.abs(errors[:, 1]) < 0.1)),
+        "entry_error_max_s": float(np.abs(errors[:, 1]).max()),
+        "axles_right": float(errors[:, 2].mean()),
+        "target": "speeds within 2 %, entries within 0.1 s, axle counts right",
+        "status": "met"
+        if np.abs(errors[:, 0]).max() < 0.02 and np.all(np.abs(errors[:, 1]) < 0.1) and errors[:, 2].all()
+        else "missed",
+    }

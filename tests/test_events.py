@@ -99,6 +99,61 @@ def test_the_load_is_the_vehicles_weight_over_ei(record):
     assert np.abs(ratios - 1).max() < 0.1, np.round(ratios, 3)
 
 
+@pytest.fixture(scope="module")
+def classified(record):
+    """Each crossing of the record identified with the fleet's classes known (the three models
+    the record was simulated with, each as its static axle loads and positions give it)."""
+    from helpers.continuous_record import MODELS
+
+    from vbishm.measured.axle_classes import AxleClass
+
+    strain, truth, bridge, _ = continuous_record()
+    classes = [AxleClass.of(type(m).__name__, m) for m in MODELS]
+    events = find_events(strain[GAUGES.index(25.0)], RATE)
+    time = np.arange(strain.shape[1]) / RATE
+    modes = modal_analysis(bridge)
+    lines, shapes = moment_lines(bridge, GAUGES), modes.shape(np.array(GAUGES), derivative=2)
+    w = [slice(e.first, e.last + 1) for e in events]
+    found = [
+        identify(strain[:, s], time[s], time[e.rise], lines, shapes, modes.frequencies, classes=classes)
+        for s, e in zip(w, events, strict=True)
+    ]
+    return truth, found
+
+
+def test_with_the_fleets_classes_the_axles_are_right(classified, record):
+    """The class, and so its axle count, right for 9 in 10 crossings where the axles found
+    unknown are right for fewer; every entry within 0.1 s, the light front axle no longer lost."""
+    truth, found = classified
+    models = [m for _, _, m in truth]
+
+    def share(cs, right) -> float:
+        return float(np.mean([right(c, m) for m, c in zip(models, cs, strict=True)]))
+
+    right = share(found, lambda c, m: c.vehicle_class == type(m).__name__)
+    counts = share(found, lambda c, m: c.axles == m.system().offsets.size)
+    unknown = share(record[2], lambda c, m: c.axles == m.system().offsets.size)
+    assert right >= 0.9 and counts >= right and unknown < counts, (right, counts, unknown)
+    errors = np.array([c.entry_time - entry for (entry, _, _), c in zip(truth, found, strict=True)])
+    assert np.abs(errors).max() < 0.1, np.round(errors, 3)
+    shares = [c.axle_shares for c in found]
+    assert all(np.isclose(s.sum(), 1.0) and np.all(s > 0) for s in shares)
+
+
+def test_a_class_is_its_models_axles_and_loads():
+    from vbishm.measured.axle_classes import AxleClass
+    from vbishm.simulation.trucks import RigidTruck
+
+    model = RigidTruck()
+    kind = AxleClass.of("rigid", model)
+    system = model.system()
+    assert kind.offsets[0] == 0 and np.all(np.diff(kind.offsets) > 0)
+    assert np.allclose(np.diff(kind.offsets), -np.diff(system.offsets))
+    assert np.isclose(sum(kind.shares), 1) and np.allclose(
+        kind.shares, system.static_loads / system.static_loads.sum()
+    )
+
+
 @pytest.mark.parametrize("seed", range(10))
 def test_a_record_without_traffic_has_no_event(seed):
     """Noise alone, its ends included (where a filter's padding can lift a stretch)."""

@@ -32,11 +32,13 @@ References
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from vbishm.errors import ParameterError, require_positive
+from vbishm.measured.axle_classes import AxleClass, classify
 
 
 @dataclass(frozen=True)
@@ -112,6 +114,9 @@ class Crossing:
         weight in N where the record's strains are divided by depth / EI).
     residual : float
         The fit's residual RMS over the gauges' RMS.
+    vehicle_class : str
+        The class of the fleet whose axles fit best (:class:`AxleClass`), or "" where
+        :func:`identify` was given none and found the axles unknown.
     """
 
     entry_time: float
@@ -120,6 +125,7 @@ class Crossing:
     axle_shares: np.ndarray
     load: float
     residual: float
+    vehicle_class: str = ""
 
     @property
     def axles(self) -> int:
@@ -182,6 +188,7 @@ def identify(
     mode_shapes: np.ndarray,
     frequencies: np.ndarray,
     spec: EventSpec = EventSpec(),
+    classes: Sequence[AxleClass] = (),
 ) -> Crossing:
     """One event's crossing from its gauges' records (:func:`find_events` gives the events).
 
@@ -202,6 +209,10 @@ def identify(
         The modes' frequencies, Hz.
     spec : EventSpec
         The speeds searched, the grid of trial axles, the clusters.
+    classes : sequence of AxleClass
+        The fleet's classes: given, the crossing is the class whose axles fit best
+        (:func:`vbishm.measured.axle_classes.classify`), its entry time from that fit; none,
+        the axles are found unknown.
     """
     from scipy.optimize import minimize_scalar
 
@@ -230,6 +241,14 @@ def identify(
     residual, w = fine.misfit(v, offsets)
     positions, shares = _axles(offsets, w, spec)
     front = positions[0]
+    chosen = classify(fine, v, front, classes) if classes else None
+    if chosen is not None:
+        kind, front, residual, w = chosen
+        return Crossing(
+            entry_time=anchor + front / abs(v), speed=v, axle_offsets=np.asarray(kind.offsets),
+            axle_shares=w / w.sum(), load=float(w.sum() * scale),
+            residual=float(np.sqrt(residual / fine.y.size)), vehicle_class=kind.name,
+        )  # fmt: skip
     return Crossing(
         entry_time=anchor + front / abs(v),
         speed=v,
