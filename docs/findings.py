@@ -872,7 +872,7 @@ def logger_block(study: Study) -> str:
 
 def events_block(study: Study) -> str:
     """Crossings in a day's record, from ``benchmarks/run.py --only events``."""
-    day, each = benchmark_rows("events")
+    day, each, known = benchmark_rows("events")
     text = (
         f"A day's record ({day['hours']:g} h at {day['rate_hz']:g} Hz on {day['gauges']} gauges, "
         f"{day['samples'] / 1e6:.0f} M samples): {day['crossings']} simulated crossings "
@@ -884,7 +884,12 @@ def events_block(study: Study) -> str:
         f"{each['identified']} of them: speeds within {100 * each['speed_error_max']:.1f} %, "
         f"entries within 0.1 s for {100 * each['entry_within_0_1_s']:.0f} % "
         f"({each['entry_error_max_s']:.2f} s "
-        f"at worst), axle counts right for {100 * each['axles_right']:.0f} % (target: {each['status']})."
+        f"at worst), axle counts right for {100 * each['axles_right']:.0f} % (target: {each['status']}). "
+        f"With the fleet's {known['classes']} classes known (each class's axles fitted, "
+        f"`vbishm.measured.axle_classes`): {known['ms_per_crossing'] / 1e3:.2f} s a crossing, speeds "
+        f"within {100 * known['speed_error_max']:.1f} %, entries within 0.1 s for "
+        f"{100 * known['entry_within_0_1_s']:.0f} % ({known['entry_error_max_s']:.2f} s at worst), axle "
+        f"counts right for {100 * known['axles_right']:.0f} % (target: {known['status']})."
     )
     return para(text)
 
