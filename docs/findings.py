@@ -855,7 +855,19 @@ def logger_block(study: Study) -> str:
             f"| {verdict.state_name(r)} ({int(num(r, 'n_valid'))}) | {num(r, 'detection_rate'):.2f} / "
             f"{num(r, 'auc'):.2f} | {num(g, 'detection_rate'):.2f} / {num(g, 'auc'):.2f}, {where} |"
         )
+    from scipy.stats import binom
+
+    nominal = 1.0 - float(study.cfg()["detection"]["threshold"]["level"])
+
+    def chance(r: Mapping[str, str]) -> str:
+        n = int(num(r, "n_valid"))
+        k = round(num(r, "false_alarm_rate") * n)
+        return f"{k} of {n} (P = {binom.sf(k - 1, n, nominal):.2f} of as many or more)"
+
     lines += [
+        "",
+        f"False alarms of the healthy test crossings at the threshold's nominal {pct(nominal)}: ARIMA "
+        f"{chance(healthy(rows))}, strain {chance(healthy(gauges))}.",
         "",
         "| sensor (unknown crossings) | ARIMA D^2: exceedances (noise), verdict "
         "| strain D^2: exceedances (noise), verdict |",
