@@ -30,7 +30,8 @@ NOISE = [0.01, 0.3]
 def study(tmp_path_factory):
     cfg = copy.deepcopy(TINY)
     cfg["features"] = {**cfg["features"], "plugins": {"peak": {"family": "peak_family:peak"}}}
-    cfg["grid"] = {"simulation.noise_ratio": NOISE}
+    # two keys, the first not the first in sorted order: the cells' labels keep the grid's order
+    cfg["grid"] = {"vehicle.speed": [TINY["vehicle"]["speed"]], "simulation.noise_ratio": NOISE}
     wd = make_workdir(tmp_path_factory.mktemp("grid"), cfg)
     (wd / "peak_family.py").write_text(PEAK)
     run = snakemake(wd, "-j2", env=env_with_path(wd))
@@ -39,7 +40,7 @@ def study(tmp_path_factory):
 
 
 def cells():
-    return [f"noise_ratio={n:g}" for n in NOISE]
+    return [f"speed={TINY['vehicle']['speed']:g},noise_ratio={n:g}" for n in NOISE]
 
 
 def test_each_cells_features_are_a_direct_call_on_that_cells_passages(study):
@@ -115,3 +116,18 @@ def test_the_runs_last_lines_name_the_grids_files_as_they_are(study):
             assert (study / "results/tiny" / name).is_file(), name
     for cell in cells():
         assert (study / "results/tiny/cells" / cell / "summary.csv").is_file()
+
+
+def test_the_scrub_calls_a_grid_studys_files_good(study):
+    """Every file of a grid study with a plug-in, its maps' and cells' settings checked against
+    the plan of its run record (whose cells must be labelled as the run labelled them)."""
+    import subprocess
+    import sys
+
+    from helpers.workflow import REPO
+
+    out = subprocess.run(
+        [sys.executable, "-m", "vbishm.verify", "results/tiny"], cwd=study, capture_output=True, text=True,
+        timeout=300, env=env_with_path(REPO / "workflow", study),
+    )  # fmt: skip
+    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]

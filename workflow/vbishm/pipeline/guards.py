@@ -179,7 +179,9 @@ def record_run(cfg: Mapping[str, Any], results: str, workflow) -> None:
     from vbishm.files.store import atomic_path
 
     record = Path(results) / RECORD
-    text = yaml.safe_dump({"config_files": _config_files(workflow), "config": dict(cfg)}, sort_keys=True)
+    # in the config's own order: a grid's cells are labelled in the order of its keys, which the
+    # scrub's plan of this record must give again
+    text = yaml.safe_dump({"config_files": _config_files(workflow), "config": dict(cfg)}, sort_keys=False)
     if not record.exists() or record.read_text() != text:
         with atomic_path(record) as tmp:
             tmp.write_text(text)
