@@ -3,10 +3,10 @@
 A bank of simulated crossings (the three classes of the traffic study at 8-20 m/s, class A
 roads) placed at exponential headways (mean 60 s, at least the crossing's length apart), with
 white noise of 0.1 microstrain on every gauge. Timed: the events of the whole day on the
-midspan gauge (:func:`vbishm.measured.events.find_events`) against the target, beside numpy's
+midspan gauge (:func:`vbishm.measured.crossings.events.find_events`) against the target, beside numpy's
 median of the same nine channels as the machine's reference; then each crossing's speed, entry
-and axles (:func:`vbishm.measured.events.identify`) per crossing, and what the day's would take,
-with the axles unknown and with the fleet's classes known (:mod:`vbishm.measured.axle_classes`).
+and axles (:func:`vbishm.measured.crossings.events.identify`) per crossing, and what the day's would take,
+with the axles unknown and with the fleet's classes known (:mod:`vbishm.measured.crossings.axle_classes`).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from vbishm.measured.axle_classes import AxleClass
+from vbishm.measured.crossings.axle_classes import AxleClass
 from vbishm.simulation.trucks import ArticulatedTruck, RigidTruck
 from vbishm.simulation.vehicle import HalfCar
 
@@ -62,7 +62,7 @@ def _day(bank, seed: int = 4):
 
 
 def run() -> list[dict]:
-    from vbishm.measured.events import find_events
+    from vbishm.measured.crossings.events import find_events
     from vbishm.simulation.bridge.modes import modal_analysis
     from vbishm.simulation.bridge.statics import moment_lines
 
@@ -112,7 +112,7 @@ def run() -> list[dict]:
 
 def _identified(strain, events, chosen, clock, entries, placed, lines, shapes, modes, reference, classes=()):
     """Each chosen crossing's speed, entry and axles against the truth, and the time it took."""
-    from vbishm.measured.events import identify
+    from vbishm.measured.crossings.events import identify
 
     t = time.perf_counter()
     errors = []

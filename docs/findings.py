@@ -898,8 +898,8 @@ def events_block(study: Study) -> str:
         f"({each['entry_error_max_s']:.2f} s "
         f"at worst), axle counts right for {100 * each['axles_right']:.0f} % (target: {each['status']}). "
         f"With the fleet's {known['classes']} classes known (each class's axles fitted, "
-        f"`vbishm.measured.axle_classes`): {known['ms_per_crossing'] / 1e3:.2f} s a crossing, speeds "
-        f"within {100 * known['speed_error_max']:.1f} %, entries within 0.1 s for "
+        f"`vbishm.measured.crossings.axle_classes`): {known['ms_per_crossing'] / 1e3:.2f} s a crossing, "
+        f"speeds within {100 * known['speed_error_max']:.1f} %, entries within 0.1 s for "
         f"{100 * known['entry_within_0_1_s']:.0f} % ({known['entry_error_max_s']:.2f} s at worst), axle "
         f"counts right for {100 * known['axles_right']:.0f} % (target: {known['status']})."
     )

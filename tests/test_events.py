@@ -6,7 +6,7 @@ import pytest
 from helpers.continuous_record import GAUGES, continuous_record
 
 from vbishm.errors import ParameterError
-from vbishm.measured.events import EventSpec, find_events, identify
+from vbishm.measured.crossings.events import EventSpec, find_events, identify
 from vbishm.simulation.bridge.modes import modal_analysis
 from vbishm.simulation.bridge.statics import moment_lines
 
@@ -63,7 +63,7 @@ def test_a_zone_at_one_gauge_does_not_bias_the_speed(monkeypatch):
     gauge's own scale fitted, the speeds' mean error stays near that of the healthy bridge's
     records (within 0.6 %; the damaged modes are not the healthy ones the fit projects out),
     while a fit without the scales drifts at least three times as far."""
-    from vbishm.measured import events as module
+    from vbishm.measured.crossings import events as module
     from vbishm.simulation.bridge.girder import DamageZone
 
     strain, truth, bridge, _ = continuous_record(n=6, seed=11, damage=(DamageZone(25.0, 1.0, 0.6),))
@@ -105,7 +105,7 @@ def classified(record):
     the record was simulated with, each as its static axle loads and positions give it)."""
     from helpers.continuous_record import MODELS
 
-    from vbishm.measured.axle_classes import AxleClass
+    from vbishm.measured.crossings.axle_classes import AxleClass
 
     strain, truth, bridge, _ = continuous_record()
     classes = [AxleClass.of(type(m).__name__, m) for m in MODELS]
@@ -141,7 +141,7 @@ def test_with_the_fleets_classes_the_axles_are_right(classified, record):
 
 
 def test_a_class_is_its_models_axles_and_loads():
-    from vbishm.measured.axle_classes import AxleClass
+    from vbishm.measured.crossings.axle_classes import AxleClass
     from vbishm.simulation.trucks import RigidTruck
 
     model = RigidTruck()

@@ -496,7 +496,7 @@ properties:
         type: object
         additionalProperties: false
         description: >-
-          how python -m vbishm.split finds crossings in continuous records (vbishm.measured.events);
+          how python -m vbishm.split finds crossings in continuous records (vbishm.measured.crossings.events);
           absent keys take EventSpec's defaults
         properties:
           cutoff: {type: number, exclusiveMinimum: 0, description: the trigger's low-pass corner, Hz}

@@ -12,6 +12,7 @@ contract's schema, and features and detection run on them unchanged.
 - :mod:`.ingest`: one record -> the passage file's arrays and attributes;
 - :mod:`.study`: a measured study's config checks;
 - :mod:`.export`: a simulated study written out as a monitoring system would write it.
+- :mod:`.crossings`: vehicle crossings found in continuous records (:mod:`.split` writes them).
 
 The monitoring view of ``unknown`` records lives with detection
 (:mod:`vbishm.detection.dataset.monitoring`), its figure with the figures

@@ -3,7 +3,7 @@
     python -m vbishm.measured.split config/bridge.yaml logger/2022-11-04.csv --out records/
 
 Reads each record as the study's ``measured`` section declares it (its channels, units, time
-column and encoding), finds the vehicle crossings in it (:mod:`vbishm.measured.events`: a
+column and encoding), finds the vehicle crossings in it (:mod:`vbishm.measured.crossings.events`: a
 trigger on the strain gauges' quasi-static part, each crossing's speed, entry time and axles
 by Moses' algorithm through the study's bridge), and writes each crossing as a record from the
 front axle's arrival at the bridge (time 0, seconds, under the declared time column) until
@@ -50,7 +50,7 @@ def split(
     """
     from vbishm.measured import declaration
     from vbishm.measured.checks import check_record, unit_of
-    from vbishm.measured.events import EventSpec, find_events, identify
+    from vbishm.measured.crossings.events import EventSpec, find_events, identify
     from vbishm.measured.readers import header_unit, read
     from vbishm.simulation.bridge.modes import modal_analysis
     from vbishm.simulation.bridge.statics import moment_lines

@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vbishm.errors import ParameterError, require_positive
-from vbishm.measured.axle_classes import AxleClass, classify
+from vbishm.measured.crossings.axle_classes import AxleClass, classify
 
 
 @dataclass(frozen=True)
@@ -211,7 +211,7 @@ def identify(
         The speeds searched, the grid of trial axles, the clusters.
     classes : sequence of AxleClass
         The fleet's classes: given, the crossing is the class whose axles fit best
-        (:func:`vbishm.measured.axle_classes.classify`), its entry time from that fit; none,
+        (:func:`vbishm.measured.crossings.axle_classes.classify`), its entry time from that fit; none,
         the axles are found unknown.
     """
     from scipy.optimize import minimize_scalar

@@ -2,7 +2,7 @@
 
 Weigh-in-motion systems name a crossing's class by its axles' spacings against a
 classification scheme's [1]_. A girder's gauges blur a tandem or a light front axle when the
-axles are unknown (:func:`vbishm.measured.events.identify`); with the fleet's classes known,
+axles are unknown (:func:`vbishm.measured.crossings.events.identify`); with the fleet's classes known,
 each class's axles are fitted at the crossing's speed, and the class that fits is its axles.
 
 References
@@ -80,7 +80,7 @@ def classify(fine, v: float, front: float, classes: Sequence[AxleClass]):
     ----------
     fine : object
         The crossing's least-squares problem, ``misfit(v, offsets) -> (residual, loads)``
-        (:func:`vbishm.measured.events.identify`'s).
+        (:func:`vbishm.measured.crossings.events.identify`'s).
     v : float
         Its speed, m/s.
     front : float
