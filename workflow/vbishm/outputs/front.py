@@ -164,6 +164,11 @@ def _figures(figures: Mapping[str, bytes], kind: str = "vb-figures") -> str:
     return f'<div class="{kind}">{"".join(items)}</div>'
 
 
+def _raw_html(page: str) -> str:
+    """An HTML page as a ``raw`` block of reStructuredText, a tag a line."""
+    return ".. raw:: html\n\n" + textwrap.indent(page.replace("><", ">\n<"), "   ") + "\n"
+
+
 def front_page(
     study: str,
     what: str,
@@ -185,7 +190,7 @@ def front_page(
         + (_figures(rest, "vb-figures vb-more") if rest else "")
         + "</div>"
     )
-    return ".. raw:: html\n\n" + textwrap.indent(page.replace("><", ">\n<"), "   ") + "\n"
+    return _raw_html(page)
 
 
 def plain_page(
@@ -246,7 +251,7 @@ def plugin_section(
             f'<p class="vb-what">{html.escape(title)} ({html.escape(where)}): its detectability map, '
             f"plugins/{html.escape(name)}/detectability.nc.</p>{_figures(dict(maps or {}))}</div>"
         )
-        return ".. raw:: html\n\n" + textwrap.indent(page.replace("><", ">\n<"), "   ") + "\n"
+        return _raw_html(page)
     table = _html_table(*summary_cells(rows, passages, false_alarm, f"{title} ({where})"))
     note = (
         f"detected: test passages above the threshold (healthy: false alarms, {false_alarm:.0%} nominal); "
@@ -258,4 +263,4 @@ def plugin_section(
         f'<div class="vb-front"><h2>Plug-in family {html.escape(name)}</h2>'
         f'<div class="vb-table">{table}<p class="vb-note">{html.escape(note)}</p></div></div>'
     )
-    return ".. raw:: html\n\n" + textwrap.indent(page.replace("><", ">\n<"), "   ") + "\n"
+    return _raw_html(page)

@@ -6,6 +6,7 @@ without them, ``snakemake --report`` would make the default config's report.
 
 from __future__ import annotations
 
+import math
 import sys
 from collections.abc import Mapping
 from pathlib import Path
@@ -108,7 +109,7 @@ def _plugin_cell(r: Mapping[str, str]) -> str:
 def _metres(r: Mapping[str, str], column: str) -> str:
     """A location column as the headline prints it: ``-`` where the family gives none."""
     value = float(r[column])
-    return f"{value:6.2f}" if value == value else f"{'-':>6}"
+    return f"{'-':>6}" if math.isnan(value) else f"{value:6.2f}"
 
 
 def _headline_row(r: Mapping[str, str]) -> str:
