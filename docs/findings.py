@@ -790,21 +790,33 @@ def placed(row: dict, column: str, family: str, digits: int) -> str:
     return f"{num(row, column):.{digits}f} m" if num(row, "detection_rate" + family) >= 0.5 else "-"
 
 
+def strain_zone(row: dict) -> str:
+    """The strain family's zone: ``25.25 m [24.62, 25.88], s 0.199 [0.198, 0.200]``; ``-`` for none."""
+    if num(row, "located_established") != 1:
+        return "-"
+    low, high = num(row, "located_low_m"), num(row, "located_high_m")
+    centre = f"{num(row, 'located_m'):.2f} m [{low:.2f}, {high:.2f}]"
+    low, high = num(row, "located_severity_low"), num(row, "located_severity_high")
+    return f"{centre}, s {num(row, 'located_severity'):.3f} [{low:.3f}, {high:.3f}]"
+
+
 def strain_study_block(study: Study) -> str:
     """Strain gauges beside displacement sensors: each state's rate / AUC and where each family puts it."""
     rows, gauges = study.rows(), study.rows("plugins/strain/summary.csv")
     h = healthy(rows)
+    cfg = study.cfg()
+    level = pct(float(cfg["detection"].get("zones", {}).get("confidence", 0.95)))
     lines = [
-        "| state | deflection: rate / AUC, location | strain: rate / AUC, gauge | ARIMA: rate / AUC |",
-        "| --- | --- | --- | --- |",
+        f"| state | deflection: rate / AUC, location | strain: rate / AUC "
+        f"| strain's zone [{level} interval], severity [interval] | ARIMA: rate / AUC |",
+        "| --- | --- | --- | --- | --- |",
     ]
     for r, g in zip(rows, gauges, strict=True):
         lines.append(
             f"| {verdict.state_name(r)} | {rate_auc(r, '_deflection')}, "
-            f"{placed(r, 'location_deflection_m', '_deflection', 2)} | {rate_auc(g)}, "
-            f"{placed(g, 'location_arima_robust_m', '', 1)} | {rate_auc(r)} |"
+            f"{placed(r, 'location_deflection_m', '_deflection', 2)} | {rate_auc(g)} | {strain_zone(g)} "
+            f"| {rate_auc(r)} |"
         )
-    cfg = study.cfg()
     gauge_x = ", ".join(f"{x:g}" for x in cfg["sensors"])
     text = (
         f"`config/strain.yaml`: the default study with a strain gauge at every sensor ({gauge_x} m), "
@@ -846,14 +858,14 @@ def logger_block(study: Study) -> str:
     charts = [study.rows("monitoring.csv"), study.rows("plugins/strain/monitoring.csv")]
     lines = ["```bash", *logger_commands(), "```", ""]
     lines += [
-        "| state (test crossings) | ARIMA rate / AUC | strain: rate / AUC, gauge |",
-        "| --- | --- | --- |",
+        "| state (test crossings) | ARIMA rate / AUC | strain: rate / AUC | strain's zone [interval], "
+        "severity [interval] |",
+        "| --- | --- | --- | --- |",
     ]
     for r, g in zip(rows, gauges, strict=True):
-        where = f"{num(g, 'location_arima_robust_m'):.1f} m" if num(g, "detection_rate") >= 0.5 else "-"
         lines.append(
             f"| {verdict.state_name(r)} ({int(num(r, 'n_valid'))}) | {num(r, 'detection_rate'):.2f} / "
-            f"{num(r, 'auc'):.2f} | {num(g, 'detection_rate'):.2f} / {num(g, 'auc'):.2f}, {where} |"
+            f"{num(r, 'auc'):.2f} | {num(g, 'detection_rate'):.2f} / {num(g, 'auc'):.2f} | {strain_zone(g)} |"
         )
     from scipy.stats import binom
 

@@ -80,3 +80,27 @@ def test_a_record_without_crossings_is_named_and_left_out(tmp_path):
     assert "night.csv: no crossing found, left out" in run.stdout
     assert list(csv.DictReader(open(tmp_path / "crossings" / "manifest.csv"))) == []
     assert sorted(p.name for p in (tmp_path / "crossings").iterdir()) == ["manifest.csv"]
+
+
+def test_the_split_fits_each_crossing_as_one_of_the_studys_classes(tmp_path):
+    """A study with config/traffic.yaml's fleet: each crossing's printed class has the true model's
+    axle count (5 of 6 at least), and with --unknown-axles the axles are found unknown instead."""
+    strain, truth, _, acceleration = continuous_record(n=6, seed=11)
+    _logger_export(tmp_path / "day.csv", strain, acceleration)
+    config, cfg = _config(tmp_path)
+    from helpers.workflow import REPO
+
+    fleet = yaml.safe_load((REPO / "config/traffic.yaml").read_text())["traffic"]
+    cfg["traffic"] = {"speed": fleet["speed"], "classes": fleet["classes"]}
+    config.write_text(yaml.safe_dump(cfg, allow_unicode=True))
+    run = _split(config, tmp_path / "day.csv", tmp_path / "crossings")
+    assert run.returncode == 0, run.stderr
+    said = [line for line in run.stdout.splitlines() if " m/s, " in line]
+    assert len(said) == len(truth), run.stdout
+    counts = [int(line.split(" axle(s)")[0].rsplit(" ", 1)[1]) for line in said]
+    right = sum(n == model.system().offsets.size for n, (_, _, model) in zip(counts, truth, strict=True))
+    assert right >= 5, run.stdout
+    argv = [sys.executable, "-m", "vbishm.measured.split", str(config), str(tmp_path / "day.csv"),
+            "--out", str(tmp_path / "unknown"), "--unknown-axles"]  # fmt: skip
+    unknown = subprocess.run(argv, capture_output=True, text=True, timeout=600)
+    assert unknown.returncode == 0 and "axle group(s)" in unknown.stdout, unknown.stderr

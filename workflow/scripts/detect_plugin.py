@@ -13,8 +13,10 @@ with job_log(snakemake) as log:
     from vbishm.files.store import flatten, write_dataset
     from vbishm.plugins.contract import PluginError
     from vbishm.plugins.detectors import as_distances
+    from vbishm.plugins.locators import LocateContext, as_variables
+    from vbishm.plugins.run import info_of
     from vbishm.states import State
-    from vbishm.study.checks.plugins import load_detector
+    from vbishm.study.checks.plugins import load_detector, load_family
 
     det, name = snakemake.params.detection, snakemake.params.plugin["plugin.name"]
     states = [State.from_dict(s) for s in snakemake.params.states]
@@ -38,6 +40,14 @@ with job_log(snakemake) as log:
     compensation = Compensation.from_config(det["compensation"] if detector is None else {"method": "none"})
     ds = build_dataset(mats, DetectionSettings.from_config(det), det["existence_sensor"], attrs, None,
                        compensation=compensation, distances=distances)  # fmt: skip
+    # a family that knows what a zone does to its features locates it (FamilyInfo.locate)
+    info = info_of(load_family(snakemake.config, snakemake.params.plugin_key, Path.cwd()))
+    if info.locate is not None:
+        context = LocateContext.of(snakemake.config, mats.sensor_x, mats.terms, [st.label for st in states],
+                                   snakemake.params.folder)  # fmt: skip
+        ds = ds.assign(as_variables(info.locate(mats.baseline, mats.test, context)))
+        log.info("%s: its locator placed a zone in %d of %d states", name, int(ds.located_established.sum()),
+                 len(states))  # fmt: skip
     if ds.attrs["notes"] != "none":
         log.warning("%s: %s", name, ds.attrs["notes"])
     write_dataset(ds, snakemake.output.detection)

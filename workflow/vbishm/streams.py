@@ -58,6 +58,7 @@ PURPOSES = {
 }
 """A passage's streams by purpose: the last entry of its spawn key (append new ones only)."""
 ROAD, WEATHER, DEFLECTION_NULL, DEFLECTION_ZONES, LATENT, PLUGIN, DEFLECTION_BEARING = 2, 3, 4, 5, 6, 7, 8
+FAMILY_ZONES = 9
 """The study-wide streams' first spawn-key entries."""
 
 
@@ -104,6 +105,12 @@ def deflection_bearing(study_seed: int, label: str) -> np.random.SeedSequence:
     label as :func:`deflection_zones` is (its own stream: studies that fit no bearing keep every
     zone draw they had)."""
     return _sequence(study_seed, DEFLECTION_BEARING, zlib.crc32(label.encode()))
+
+
+def family_zones(study_seed: int, family: str, label: str) -> np.random.SeedSequence:
+    """A family's locator's draws for one state (:attr:`vbishm.plugins.contract.FamilyInfo.locate`),
+    keyed by the family's folder name and the state's label as :func:`deflection_zones` is."""
+    return _sequence(study_seed, FAMILY_ZONES, zlib.crc32(family.encode()), zlib.crc32(label.encode()))
 
 
 def latent(study_seed: int, sensor: int) -> np.random.SeedSequence:

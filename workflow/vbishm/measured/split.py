@@ -5,7 +5,9 @@
 Reads each record as the study's ``measured`` section declares it (its channels, units, time
 column and encoding), finds the vehicle crossings in it (:mod:`vbishm.measured.crossings.events`: a
 trigger on the strain gauges' quasi-static part, each crossing's speed, entry time and axles
-by Moses' algorithm through the study's bridge), and writes each crossing as a record from the
+by Moses' algorithm through the study's bridge, each crossing fitted as one of the study's
+vehicle classes, :func:`vbishm.measured.crossings.axle_classes.study_classes`, unless
+``--unknown-axles``), and writes each crossing as a record from the
 front axle's arrival at the bridge (time 0, seconds, under the declared time column) until
 ``measured.events.post`` seconds after the rear axle's exit, its columns as the declaration
 names them (the ignored ones too), and a manifest (``manifest.csv`` in ``--out``)
@@ -33,7 +35,12 @@ from vbishm.errors import ParameterError, StudyError
 
 
 def split(
-    cfg: dict[str, Any], record: Path, out: Path, state: str = "unknown", role: str = "test"
+    cfg: dict[str, Any],
+    record: Path,
+    out: Path,
+    state: str = "unknown",
+    role: str = "test",
+    classes: Sequence | None = None,
 ) -> list[dict]:
     """The manifest rows of one record's crossings, their records written to ``out``.
 
@@ -47,23 +54,22 @@ def split(
         Where the crossings' records go.
     state, role : str
         Their manifest's ``state`` and ``role``.
+    classes : sequence of AxleClass, optional
+        The vehicle classes the crossings are fitted as
+        (:func:`vbishm.measured.crossings.axle_classes.study_classes` of ``cfg`` where None; empty:
+        each crossing's axles are found unknown).
     """
     from vbishm.measured import declaration
     from vbishm.measured.checks import check_record, unit_of
+    from vbishm.measured.crossings.axle_classes import study_classes
     from vbishm.measured.crossings.events import EventSpec, find_events, identify
-    from vbishm.measured.readers import header_unit, read
+    from vbishm.measured.readers import read
     from vbishm.simulation.bridge.modes import modal_analysis
     from vbishm.simulation.bridge.statics import moment_lines
     from vbishm.simulation.from_config import bridge as bridge_of
 
     s = declaration.spec(cfg["measured"])
-    gauges = sorted((c for c in s.channels if c.quantity == "strain"), key=lambda c: c.x)
-    if len({c.x for c in gauges}) < 2:
-        raise ParameterError(
-            "measured.channels",
-            [c.column for c in gauges],
-            "strain gauges at two positions at least (a speed)",
-        )
+    gauges = _gauges(s)
     bridge = bridge_of(cfg)
     raw = read(record, s.time_column, s.encoding)
     # the ingest's checks: declared and ignored columns, units, finite values in range, the rate
@@ -77,10 +83,13 @@ def split(
     x = np.array([c.x for c in gauges])
     lines, shapes = moment_lines(bridge, x), modes.shape(x, derivative=2)
     trigger = int(np.argmax(np.std(strain, axis=1)))
+    classes = study_classes(cfg) if classes is None else tuple(classes)
     rows = []
     for k, e in enumerate(find_events(strain[trigger], rate, spec)):
         window = slice(e.first, e.last + 1)
-        c = identify(strain[:, window], time[window], time[e.rise], lines, shapes, modes.frequencies, spec)
+        c = identify(
+            strain[:, window], time[window], time[e.rise], lines, shapes, modes.frequencies, spec, classes
+        )
         at = f"{record.name} at {time[e.rise]:.2f} s"
         if c.speed < 0:
             print(f"{at}: a vehicle from the far end, left out (a passage starts at the first support)")
@@ -89,21 +98,38 @@ def split(
         # from the last sample before the entry, so that time 0 lies inside the record
         keep = (time > c.entry_time - 1.0 / rate) & (time <= exit_time)
         name = f"{record.stem}_{k:04d}.csv"
-        # every declared column, and the ignored ones (the declaration reads the crossing as it read the day)
-        columns = {ch.column: raw.columns[ch.column][keep] for ch in s.channels}
-        ignored = [header_unit(n)[0] for n in s.ignore]
-        columns |= {n: raw.columns[n][keep] for n in ignored if n in raw.columns}
-        units_of = {ch.column: unit[ch] for ch in s.channels} | {n: raw.units.get(n) for n in ignored}
-        _write(out / name, s.time_column, time[keep] - c.entry_time, columns, units_of)
+        _write(out / name, s.time_column, time[keep] - c.entry_time, *_columns(raw, s, unit, keep))
         order = _order(raw.start, time, c.entry_time)
         rows.append({"file": name, "state": state, "role": role, "order": order, "speed": f"{c.speed:.4g}"})
-        print(
-            f"{at}: {name}, {c.speed:.2f} m/s, {c.axles} axle group(s) at "
-            f"{np.round(c.axle_offsets, 2).tolist()} m"
-        )
+        kind = f"{c.vehicle_class}, {c.axles} axle(s)" if c.vehicle_class else f"{c.axles} axle group(s)"
+        print(f"{at}: {name}, {c.speed:.2f} m/s, {kind} at {np.round(c.axle_offsets, 2).tolist()} m")
     if not rows:
         print(f"{record.name}: no crossing found, left out")
     return rows
+
+
+def _gauges(s) -> list:
+    """The declaration's strain channels by position; refused with fewer than two positions."""
+    gauges = sorted((c for c in s.channels if c.quantity == "strain"), key=lambda c: c.x)
+    if len({c.x for c in gauges}) < 2:
+        raise ParameterError(
+            "measured.channels",
+            [c.column for c in gauges],
+            "strain gauges at two positions at least (a speed)",
+        )
+    return gauges
+
+
+def _columns(raw, s, unit: dict, keep: np.ndarray) -> tuple[dict, dict]:
+    """A crossing's columns and their units: every declared one, and the ignored ones (the
+    declaration reads the crossing as it read the day)."""
+    from vbishm.measured.readers import header_unit
+
+    columns = {ch.column: raw.columns[ch.column][keep] for ch in s.channels}
+    ignored = [header_unit(n)[0] for n in s.ignore]
+    columns |= {n: raw.columns[n][keep] for n in ignored if n in raw.columns}
+    units_of = {ch.column: unit[ch] for ch in s.channels} | {n: raw.units.get(n) for n in ignored}
+    return columns, units_of
 
 
 def _order(start: str | None, time: np.ndarray, entry: float) -> str:
@@ -139,6 +165,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument("--state", default="unknown", help="the crossings' state (manifest)")
     parser.add_argument("--role", default="test", help="their role (manifest)")
+    parser.add_argument(
+        "--unknown-axles",
+        action="store_true",
+        help="find each crossing's axles unknown, not as one of the study's vehicle classes "
+        "(its traffic's classes, or its vehicle)",
+    )
     args = parser.parse_args(argv)
     import yaml
 
@@ -150,7 +182,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         prepare_config(cfg)
         check_schema(cfg, str(SCHEMA))
         args.out.mkdir(parents=True, exist_ok=True)
-        rows = [row for r in args.records for row in split(cfg, r, args.out, args.state, args.role)]
+        classes = () if args.unknown_axles else None
+        rows = [row for r in args.records for row in split(cfg, r, args.out, args.state, args.role, classes)]
     except (ParameterError, StudyError, OSError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

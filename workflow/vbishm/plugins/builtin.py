@@ -17,6 +17,7 @@ import numpy as np
 
 from vbishm.features.arima import ArimaSpec, fit
 from vbishm.plugins.contract import Features, Records, feature_family
+from vbishm.plugins.locators import strain_zones
 
 ARIMA_VERSION = "1"
 DEFLECTION_VERSION = "1"
@@ -95,7 +96,7 @@ def deflection_lines(records: Records, cutoff: float = 1.0, position_step: float
     return _lines(records, records.displacement, "w", "m", cutoff, position_step)
 
 
-@feature_family("strain_lines", STRAIN_VERSION, channels=("strain",))
+@feature_family("strain_lines", STRAIN_VERSION, channels=("strain",), locate=strain_zones)
 def strain_lines(records: Records, cutoff: float = 1.0, position_step: float = 0.5) -> Features:
     """Each gauge's quasi-static strain line, by its area and its peak: the moment's influence
     line under the axles over the section's EI, times the gauge's depth.
@@ -111,7 +112,9 @@ def strain_lines(records: Records, cutoff: float = 1.0, position_step: float = 0
     girder (one simple span) the moment does not depend on the stiffness, so a gauge's line
     changes only where the gauge stands inside the zone (by 1 / (1 - severity)); a zone between
     gauges leaves every line as it was. On a continuous girder the zone sheds moment to the
-    rest of the girder, and every gauge's line moves, as the deflection's do.
+    rest of the girder, and every gauge's line moves, as the deflection's do. Its locator
+    (:func:`vbishm.plugins.locators.strain_zones`) fits the FE statics' templates of the areas
+    to each state's mean change, with intervals.
 
     Parameters
     ----------

@@ -133,6 +133,13 @@ class FamilyInfo:
     check: Callable[..., None] | None = None
     """``check(sampling_rate, **params)``, called before any job: raises ValueError where the
     parameters ask what records at that rate cannot give (a band above the Nyquist frequency)."""
+    locate: Callable[..., Any] | None = None
+    """``locate(baseline, test, context)``, optional: where, how sure and how severe a zone is
+    for each state, from the family's features (baseline (passage, sensor, feature), test
+    (state, passage, sensor, feature), NaN-padded) and a
+    :class:`vbishm.plugins.locators.LocateContext`; a sequence of
+    :class:`vbishm.detection.strain.zone.StrainZone`, one per state, whose columns join the
+    family's summary.csv (:data:`vbishm.detection.dataset.columns.LOCATED`)."""
 
 
 def feature_family(
@@ -142,6 +149,7 @@ def feature_family(
     deterministic: bool = True,
     per: str = "sensor",
     check: Callable[..., None] | None = None,
+    locate: Callable[..., Any] | None = None,
 ) -> Callable[[Callable[..., Features]], Callable[..., Features]]:
     """Declare a function a feature family: ``@feature_family("modal", "1.0", ("acceleration",))``.
 
@@ -160,8 +168,11 @@ def feature_family(
     check : callable, optional
         ``check(sampling_rate, **params)``: the parameters' check against the records' rate
         before any job (:attr:`FamilyInfo.check`).
+    locate : callable, optional
+        ``locate(baseline, test, context)``: each state's zone from the features
+        (:attr:`FamilyInfo.locate`).
     """
-    info = FamilyInfo(name, version, tuple(channels), deterministic, per, check)
+    info = FamilyInfo(name, version, tuple(channels), deterministic, per, check, locate)
 
     def declare(func: Callable[..., Features]) -> Callable[..., Features]:
         func.vbishm_family = info

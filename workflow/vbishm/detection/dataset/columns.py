@@ -142,6 +142,31 @@ def weather_columns(ds) -> list[str]:
     return list(WEATHER_COLUMNS) if "temperature" in ds or "auc_uncompensated" in ds else []
 
 
+LOCATED = {
+    "located_established": "located_established",
+    "located_centre_m": "located_m",
+    "located_centre_low_m": "located_low_m",
+    "located_centre_high_m": "located_high_m",
+    "located_severity": "located_severity",
+    "located_severity_low": "located_severity_low",
+    "located_severity_high": "located_severity_high",
+}
+"""A family locator's variables in detection.nc -> their summary.csv columns
+(:mod:`vbishm.plugins.locators`): whether its zone is established, its centre with its interval
+(m) and its severity (fraction of EI lost) with its interval."""
+
+
+def located_columns(ds) -> list[str]:
+    """A family locator's columns of a detection dataset's summary (none without a locator).
+
+    Parameters
+    ----------
+    ds : object
+        A detection dataset (:func:`vbishm.files.detection_file.detection_dataset`).
+    """
+    return list(LOCATED.values()) if "located_centre_m" in ds else []
+
+
 TRAFFIC_COLUMNS = ("vehicle_classes", "conditioning_deflection")
 """A fleet study's columns in summary.csv (none with one vehicle): the state's test passages by
 class, and how the deflection family took the vehicles into account."""

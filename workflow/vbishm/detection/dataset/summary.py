@@ -15,9 +15,11 @@ from vbishm.detection.dataset.columns import (
     BY_CLASS,
     DEFLECTION_ANSWER,
     DEFLECTION_MORE,
+    LOCATED,
     PER_STATE,
     STATE_COLUMNS,
     bearing_columns,
+    located_columns,
     traffic_columns,
     weather_columns,
     zone_columns,
@@ -153,10 +155,16 @@ def summary_rows(ds) -> list[dict[str, Any]]:
                 **_method_columns(ds, k, h),
                 **_weather(ds, k, h, s),
                 **_traffic(ds, k),
+                **({c: _located(ds[v].values[k]) for v, c in LOCATED.items()} if located_columns(ds) else {}),
                 **{c: _bearing_value(ds[c].values[k]) for c in bearing_columns(ds)},
             }
         )
     return rows
+
+
+def _located(value) -> Any:
+    """A locator column's value: 0/1 for whether the zone is established, else its number."""
+    return int(value) if isinstance(value, bool | np.bool_) else float(value)
 
 
 def _bearing_value(value) -> Any:
@@ -241,6 +249,7 @@ def summary_columns(ds) -> list[str]:
     return [
         *STATE_COLUMNS,
         *bearing_columns(ds),
+        *located_columns(ds),
         *DEFLECTION_ANSWER,
         *zone_columns(ds),
         *DEFLECTION_MORE,

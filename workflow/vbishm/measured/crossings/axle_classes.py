@@ -13,8 +13,9 @@ References
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -53,6 +54,23 @@ class AxleClass:
         offsets = float(system.offsets[0]) - np.asarray(system.offsets, float)
         loads = np.asarray(system.static_loads, float)
         return cls(name, tuple(map(float, offsets)), tuple(map(float, loads / loads.sum())))
+
+
+def study_classes(cfg: Mapping[str, Any]) -> tuple[AxleClass, ...]:
+    """The classes a study says cross its bridge: its fleet's (``traffic.classes``), or its one
+    vehicle's (``vehicle``, named by its model).
+
+    Parameters
+    ----------
+    cfg : Mapping
+        A study config, checked by the schema (its defaults filled).
+    """
+    from vbishm.simulation import from_config
+
+    fleet = from_config.traffic(cfg)
+    if fleet is not None:
+        return tuple(AxleClass.of(c.name, c.model) for c in fleet.classes)
+    return (AxleClass.of(str(cfg["vehicle"].get("model", "vehicle")), from_config.vehicle(cfg)),)
 
 
 CLASS_SHARE = 0.5
