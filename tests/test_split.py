@@ -104,3 +104,40 @@ def test_the_split_fits_each_crossing_as_one_of_the_studys_classes(tmp_path):
             "--out", str(tmp_path / "unknown"), "--unknown-axles"]  # fmt: skip
     unknown = subprocess.run(argv, capture_output=True, text=True, timeout=600)
     assert unknown.returncode == 0 and "axle group(s)" in unknown.stdout, unknown.stderr
+
+
+def test_fixed_windows_for_ambient_vibration_leave_out_the_crossings(tmp_path):
+    """--windows 2: consecutive 2 s windows of the day, each its samples to the bit with time 0 at
+    its start and its start time as order; none overlaps a true crossing, and those between
+    crossings are all there."""
+    from vbishm.measured.readers import read
+
+    strain, truth, bridge, acceleration = continuous_record(n=3, seed=4)
+    _logger_export(tmp_path / "day.csv", strain, acceleration)
+    config, cfg = _config(tmp_path)
+    argv = [sys.executable, "-m", "vbishm.measured.split", str(config), str(tmp_path / "day.csv"),
+            "--out", str(tmp_path / "ambient"), "--windows", "2"]  # fmt: skip
+    run = subprocess.run(argv, capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr
+    rows = list(csv.DictReader(open(tmp_path / "ambient" / "manifest.csv")))
+    day = read(tmp_path / "day.csv", "Time (-)", "auto")
+    busy = [(entry, entry + (bridge.span + model.system().length) / speed) for entry, speed, model in truth]
+    starts = []
+    for row in rows:
+        start = (datetime.fromisoformat(row["order"]) - START).total_seconds()
+        k = int(round(start * 100))
+        window = read(tmp_path / "ambient" / row["file"], "Time (-)", "auto")
+        assert window.time[0] == 0 and window.time.size == 200 and row["speed"] == ""
+        for column, values in window.columns.items():
+            assert values.tobytes() == day.columns[column][k : k + 200].tobytes(), column
+        assert all(start + 2 <= a or start >= b for a, b in busy)
+        starts.append(start)
+    s = declaration.spec(cfg["measured"])
+    p, _ = ingest.passage(str(tmp_path / "ambient" / rows[0]["file"]), s, {**rows[0], "speed": None}, 50)
+    assert p.time[0] == 0 and p.acceleration.shape == (len(GAUGES), 200)
+    # the events' pre- and post-windows (measured.events: 2 s each), and a second of the trigger's rise
+    margin = 3.0
+    quiet = [2.0 * k for k in range(strain.shape[1] // 200)
+             if all(2 * k + 2 + margin <= a or 2 * k >= b + margin for a, b in busy)]  # fmt: skip
+    assert set(quiet) <= set(starts) and len(starts) < strain.shape[1] // 200, run.stdout
+    assert "with a vehicle crossing, left out" in run.stdout

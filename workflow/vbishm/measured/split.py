@@ -17,6 +17,12 @@ that manifest. A manifest already in ``--out`` keeps its rows (a day of baseline
 monitored days), but those of the crossings written again. A record with no crossing is named
 and left out; a vehicle from the far end is named and left out too (a passage's time 0 is its
 front axle at the first support).
+
+    python -m vbishm.measured.split config/bridge.yaml logger/2022-11-04.csv --out ambient/ --windows 60
+
+cuts the records into consecutive fixed windows instead (:func:`windows`), for ambient-vibration
+features: each window from time 0, its start as ``order`` and no speed, those a crossing
+overlaps left out where the study declares strain gauges.
 """
 
 from __future__ import annotations
@@ -25,6 +31,7 @@ import argparse
 import csv
 import sys
 from collections.abc import Sequence
+from dataclasses import dataclass
 from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Any
@@ -59,25 +66,15 @@ def split(
         (:func:`vbishm.measured.crossings.axle_classes.study_classes` of ``cfg`` where None; empty:
         each crossing's axles are found unknown).
     """
-    from vbishm.measured import declaration
-    from vbishm.measured.checks import check_record, unit_of
     from vbishm.measured.crossings.axle_classes import study_classes
     from vbishm.measured.crossings.events import EventSpec, find_events, identify
-    from vbishm.measured.readers import read
     from vbishm.simulation.bridge.modes import modal_analysis
     from vbishm.simulation.bridge.statics import moment_lines
-    from vbishm.simulation.from_config import bridge as bridge_of
 
-    s = declaration.spec(cfg["measured"])
+    r = _read(cfg, record)
+    s, raw, time, rate, unit, bridge = r.spec, r.raw, r.time, r.rate, r.unit, r.bridge
     gauges = _gauges(s)
-    bridge = bridge_of(cfg)
-    raw = read(record, s.time_column, s.encoding)
-    # the ingest's checks: declared and ignored columns, units, finite values in range, the rate
-    si, checked = check_record(raw, s, 2, bridge.span)
-    rate = checked.sampling_rate
-    time = raw.time if raw.time is not None else np.arange(checked.samples) / rate
-    unit = {c: unit_of(c, raw) for c in s.channels}
-    strain = np.stack([si[c] for c in gauges])
+    strain = np.stack([r.si[c] for c in gauges])
     spec = EventSpec(**(cfg["measured"].get("events") or {}))
     modes = modal_analysis(bridge)
     x = np.array([c.x for c in gauges])
@@ -106,6 +103,93 @@ def split(
     if not rows:
         print(f"{record.name}: no crossing found, left out")
     return rows
+
+
+def windows(
+    cfg: dict[str, Any], record: Path, out: Path, seconds: float, state: str = "unknown", role: str = "test"
+) -> list[dict]:
+    """The manifest rows of one record's fixed windows, their records written to ``out``: for
+    ambient-vibration features, consecutive windows of ``seconds`` from the record's start (a
+    shorter rest is left out), each with its start as ``order`` and no speed. Where the study
+    declares strain gauges, a window that a vehicle crossing overlaps (an event of
+    :func:`vbishm.measured.crossings.events.find_events`, with its pre- and post-window) is named
+    and left out: what a vehicle does is not ambient.
+
+    Parameters
+    ----------
+    cfg : dict
+        The study's config (its schema's defaults filled in): ``measured`` and ``bridge``.
+    record : Path
+        A continuous record.
+    out : Path
+        Where the windows' records go.
+    seconds : float
+        Each window's length, s.
+    state, role : str
+        Their manifest's ``state`` and ``role``.
+    """
+    from vbishm.measured.crossings.events import EventSpec, find_events
+
+    r = _read(cfg, record)
+    n = int(round(seconds * r.rate))
+    if n < 2:
+        raise ParameterError("--windows", seconds, f"at least two samples long ({2 / r.rate:g} s)")
+    gauges = [c for c in r.spec.channels if c.quantity == "strain"]
+    busy = np.zeros(r.time.size, bool)
+    if gauges:
+        trigger = max((r.si[c] for c in gauges), key=np.std)
+        for e in find_events(trigger, r.rate, EventSpec(**(cfg["measured"].get("events") or {}))):
+            busy[e.first : e.last + 1] = True
+    rows, left = [], 0
+    for k in range(r.time.size // n):
+        keep = np.zeros(r.time.size, bool)
+        keep[k * n : (k + 1) * n] = True
+        if busy[keep].any():
+            left += 1
+            continue
+        name = f"{record.stem}_w{k:04d}.csv"
+        t = r.time[keep]
+        _write(out / name, r.spec.time_column, t - t[0], *_columns(r.raw, r.spec, r.unit, keep))
+        rows.append({"file": name, "state": state, "role": role, "order": _order(r.raw.start, r.time, t[0]),
+                     "speed": ""})  # fmt: skip
+    rest = r.time.size % n
+    print(
+        f"{record.name}: {len(rows)} window(s) of {seconds:g} s"
+        + (f"; {left} with a vehicle crossing, left out" if left else "")
+        + (f"; the last {rest / r.rate:g} s, shorter than a window, left out" if rest else "")
+        + ("" if gauges else " (no strain gauge declared: windows with traffic are not told apart)")
+    )
+    return rows
+
+
+@dataclass(frozen=True, eq=False)
+class _Record:
+    """A continuous record read and checked as the ingest checks a record."""
+
+    spec: Any
+    raw: Any
+    si: dict
+    time: np.ndarray
+    rate: float
+    unit: dict
+    bridge: Any
+
+
+def _read(cfg: dict[str, Any], record: Path) -> _Record:
+    """The record read as the study's ``measured`` section declares it, with the ingest's checks
+    (declared and ignored columns, units, finite values in range, the rate)."""
+    from vbishm.measured import declaration
+    from vbishm.measured.checks import check_record, unit_of
+    from vbishm.measured.readers import read
+    from vbishm.simulation.from_config import bridge as bridge_of
+
+    s = declaration.spec(cfg["measured"])
+    bridge = bridge_of(cfg)
+    raw = read(record, s.time_column, s.encoding)
+    si, checked = check_record(raw, s, 2, bridge.span)
+    rate = checked.sampling_rate
+    time = raw.time if raw.time is not None else np.arange(checked.samples) / rate
+    return _Record(s, raw, si, time, rate, {c: unit_of(c, raw) for c in s.channels}, bridge)
 
 
 def _gauges(s) -> list:
@@ -166,6 +250,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--state", default="unknown", help="the crossings' state (manifest)")
     parser.add_argument("--role", default="test", help="their role (manifest)")
     parser.add_argument(
+        "--windows",
+        type=float,
+        metavar="SECONDS",
+        help="cut the records into fixed windows of this length for ambient-vibration features, "
+        "not into crossings (windows a crossing overlaps are left out where strain gauges see it)",
+    )
+    parser.add_argument(
         "--unknown-axles",
         action="store_true",
         help="find each crossing's axles unknown, not as one of the study's vehicle classes "
@@ -183,7 +274,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         check_schema(cfg, str(SCHEMA))
         args.out.mkdir(parents=True, exist_ok=True)
         classes = () if args.unknown_axles else None
-        rows = [row for r in args.records for row in split(cfg, r, args.out, args.state, args.role, classes)]
+
+        def cut(r: Path) -> list[dict]:
+            if args.windows is not None:
+                return windows(cfg, r, args.out, args.windows, args.state, args.role)
+            return split(cfg, r, args.out, args.state, args.role, classes)
+
+        rows = [row for r in args.records for row in cut(r)]
     except (ParameterError, StudyError, OSError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -195,7 +292,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         w = csv.DictWriter(f, ["file", "state", "role", "order", "speed"])
         w.writeheader()
         w.writerows([r for r in kept if r["file"] not in fresh] + rows)
-    print(f"{len(rows)} crossing(s) of {len(args.records)} record(s): {args.out / 'manifest.csv'}")
+    what = "window(s)" if args.windows is not None else "crossing(s)"
+    print(f"{len(rows)} {what} of {len(args.records)} record(s): {args.out / 'manifest.csv'}")
     return 0
 
 
