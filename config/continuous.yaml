@@ -4,7 +4,9 @@
 # VBI-2D's beam properties use). Damage in each span, 2 m from the pier (its hogging region),
 # and a seized abutment bearing; the default study's truck, road, noise and passages. The
 # deflection family's template, zone fit and bound come from the girder's own FE statics, and
-# it asks of each state whether a bearing or a zone explains it. Every key: config/README.md.
+# it asks of each state whether a bearing or a zone explains it. A strain gauge at every sensor
+# and the strain family beside them: every zone lies between gauges, which one redundant lets
+# the gauges detect but not place (docs/findings.md, strain). Every key: config/README.md.
 study: continuous
 bridge:
   span: 50.0
@@ -41,6 +43,8 @@ simulation:
   free_vibration: 0.0
   noise_ratio: 0.05
   displacement_noise_ratio: 0.02
+  strain_gauge_depth: 1.0      # a gauge at every sensor, 1 m below the neutral axis (as config/strain.yaml)
+  strain_noise_ratio: 0.02
 sensors: [5.0, 10.0, 15.0, 20.0, 30.0, 35.0, 40.0, 45.0]  # none on the pier (it does not deflect)
 damage:
   length: 1.0
@@ -57,6 +61,8 @@ observations:
 features:
   arima: {order: [3, 0, 2], trend: c, engine: kalman}
   deflection: {enabled: true, source: displacement, cutoff: 1.0, position_step: 0.5, speed_error: 0.0}
+  plugins:
+    strain: {family: strain_lines, params: {cutoff: 1.0, position_step: 0.5}}  # the gauges' lines
 detection:
   existence_sensor: 15.0
   reference: baseline

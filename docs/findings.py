@@ -88,7 +88,9 @@ STUDIES = {
     for s in (
         Study("default", REPO / "config" / "config.yaml", ("summary.csv",)),
         Study("multiple", REPO / "config" / "multiple.yaml", ("summary.csv",)),
-        Study("continuous", REPO / "config" / "continuous.yaml", ("summary.csv",)),
+        Study(
+            "continuous", REPO / "config" / "continuous.yaml", ("summary.csv", "plugins/strain/summary.csv")
+        ),
         Study(
             "driveby",
             REPO / "config" / "driveby.yaml",
@@ -791,13 +793,42 @@ def placed(row: dict, column: str, family: str, digits: int) -> str:
 
 
 def strain_zone(row: dict) -> str:
-    """The strain family's zone: ``25.25 m [24.62, 25.88], s 0.199 [0.198, 0.200]``; ``-`` for none."""
+    """The strain family's zone: ``25.25 m [24.62, 25.88], s 0.199 [0.198, 0.200]``; ``-`` for none,
+    ``not placed [1.12, 48.88], s [0.115, 0.848]`` for a zone between gauges the interval spans,
+    and ``no one zone explains it`` where the best zone's residual is beyond the noise's."""
     if num(row, "located_established") != 1:
         return "-"
     low, high = num(row, "located_low_m"), num(row, "located_high_m")
+    if math.isnan(low):
+        return "no one zone explains it"
+    s_low, s_high = num(row, "located_severity_low"), num(row, "located_severity_high")
+    if math.isnan(num(row, "located_m")):
+        return f"not placed [{low:.2f}, {high:.2f}], s [{s_low:.3f}, {s_high:.3f}]"
     centre = f"{num(row, 'located_m'):.2f} m [{low:.2f}, {high:.2f}]"
-    low, high = num(row, "located_severity_low"), num(row, "located_severity_high")
-    return f"{centre}, s {num(row, 'located_severity'):.3f} [{low:.3f}, {high:.3f}]"
+    return f"{centre}, s {num(row, 'located_severity'):.3f} [{s_low:.3f}, {s_high:.3f}]"
+
+
+def strain_two_spans_block(study: Study) -> str:
+    """The strain family on two spans: each state's rate / AUC and its zone, or why it has none."""
+    cfg, gauges = study.cfg(), study.rows("plugins/strain/summary.csv")
+    level = pct(float(cfg["detection"].get("zones", {}).get("confidence", 0.95)))
+    lines = [
+        f"| state (true) | strain: rate / AUC | strain's zone [{level} interval], severity [interval] |",
+        "| --- | --- | --- |",
+    ]
+    for g in gauges:
+        if g["case"] == HEALTHY:
+            truth = "-"
+        else:
+            where = cfg["damage"]["cases"][g["case"]]
+            truth = f"support {where['support']}" if isinstance(where, dict) else f"{float(where):g} m"
+        lines.append(f"| {verdict.state_name(g)} ({truth}) | {rate_auc(g)} | {strain_zone(g)} |")
+    gauge_x = ", ".join(f"{x:g}" for x in cfg["sensors"])
+    text = (
+        f"`config/continuous.yaml`: two spans over one pier, a strain gauge at every sensor ({gauge_x} m), "
+        f"{cfg['simulation']['strain_gauge_depth']:g} m below the neutral axis."
+    )
+    return "\n".join([*lines, "", para(text)])
 
 
 def strain_study_block(study: Study) -> str:
@@ -1263,6 +1294,7 @@ BLOCKS: dict[str, tuple[str, Callable[[Study], str]]] = {
     "driveby_study": ("driveby", driveby_study_block),
     "driveby_map": ("driveby_map", driveby_map_block),
     "strain_study": ("strain", strain_study_block),
+    "strain_two_spans": ("continuous", strain_two_spans_block),
     "logger": ("strain-logger", logger_block),
     "events": ("default", events_block),
     "location": ("default", location_block),

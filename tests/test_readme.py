@@ -167,11 +167,12 @@ def test_the_two_span_study_gives_its_shipped_summary(tmp_path):
     cfg = yaml.safe_load((REPO / "config/continuous.yaml").read_text())
     wd = make_workdir(tmp_path / "study", cfg)
     snakemake(wd, "-j2", timeout=1200)
-    fresh = findings.read_summary(wd / "results/continuous/summary.csv")
-    shipped = findings.read_summary(findings.SHIPPED / "continuous/summary.csv", sealed=False)
-    assert [r.keys() for r in fresh] == [r.keys() for r in shipped]
-    for x, y in zip(fresh, shipped, strict=True):
-        assert all(same_value(x[k], y[k]) for k in x), (x["case"], x["severity"])
+    for file in findings.STUDIES["continuous"].files:  # the strain family's beside the built-ins'
+        fresh = findings.read_summary(wd / "results/continuous" / file)
+        shipped = findings.read_summary(findings.SHIPPED / "continuous" / file, sealed=False)
+        assert [r.keys() for r in fresh] == [r.keys() for r in shipped], file
+        for x, y in zip(fresh, shipped, strict=True):
+            assert all(same_value(x[k], y[k]) for k in x), (file, x["case"], x["severity"])
 
 
 @pytest.mark.parametrize("study", ["driveby", "strain"])

@@ -104,6 +104,59 @@ def test_healthy_states_and_zones_no_gauge_sees_get_no_zone_more_often_than_the_
     assert max(given) / 100 <= 0.115
 
 
+def _two_spans():
+    from vbishm.simulation.bridge.supports import Support
+
+    return Bridge(span=SPAN, spans=(25.0, 25.0), supports=(Support(),) * 3, n_elements=100)
+
+
+def _drawn(rng, n, clean, weight_spread=0.02, noise=0.002):
+    """n passages' areas about ``clean``: a weight 1 +- weight_spread (uniform), each area with its
+    own relative noise (the continuous study's gauges away from the pier scatter by about 0.2 %)."""
+    weight = 1 + weight_spread * rng.uniform(-1, 1, (n, 1))
+    return weight * clean * (1 + noise * rng.standard_normal((n, clean.size)))
+
+
+def test_on_two_spans_a_zone_between_gauges_is_detected_not_placed_and_its_severity_bounded():
+    """100 studies of a 30 % zone at 12.5 m on two spans over one pier (between the gauges at 10
+    and 15 m), areas from the FE statics (line_areas, against pycba above): each is established
+    with the note that its centre cannot be placed, an interval over the candidates it cannot be
+    told from (12.5 m among them), and a severity interval that holds 0.3 in at least 0.90 (bar
+    the misfit test's false refusals, 3 at most)."""
+    from vbishm.detection.strain.zone import APART
+
+    girder, gauges = _two_spans(), np.array([5.0, 10.0, 15.0, 20.0, 30.0, 35.0, 40.0, 45.0])
+    t = area_templates(girder, gauges, 1.0)
+    healthy = line_areas(girder, gauges)
+    damaged = line_areas(girder, gauges, (DamageZone(12.5, 1.0, 0.3),))
+    rng = np.random.default_rng(12)
+    held = apart = 0
+    for _ in range(100):
+        z = locate(_drawn(rng, 20, healthy), _drawn(rng, 10, damaged), t, 0.95, 0.05, rng, draws=400)
+        assert z.established and np.isnan(z.centre_m)
+        if z.note == APART:  # else the misfit test's own false refusals (0.5 % nominal)
+            apart += 1
+            assert z.centre_low_m <= 12.5 <= z.centre_high_m
+            held += z.severity_low <= 0.3 <= z.severity_high
+    assert apart >= 97 and held >= 0.90 * apart
+
+
+def test_a_seized_bearing_is_not_placed_as_a_zone():
+    """Two spans, the first abutment's bearing seized (config/continuous.yaml's B1 at 40 %): the
+    change is established, and in at least 9 of 10 studies no one zone is said to explain it."""
+    from vbishm.detection.strain.zone import MISFIT
+    from vbishm.simulation.bridge.supports import BearingChange
+
+    girder, gauges = _two_spans(), np.array([5.0, 10.0, 15.0, 20.0, 30.0, 35.0, 40.0, 45.0])
+    t = area_templates(girder, gauges, 1.0)
+    healthy = line_areas(girder, gauges)
+    seized = line_areas(girder, gauges, (BearingChange(0, "seized", 0.4),))
+    rng = np.random.default_rng(3)
+    notes = [locate(_drawn(rng, 20, healthy), _drawn(rng, 10, seized), t, 0.95, 0.05, rng, draws=400).note
+             for _ in range(10)]  # fmt: skip
+    assert sum(note == MISFIT for note in notes) >= 9, notes
+
+
 def test_too_few_baseline_passages_are_refused():
     t = area_templates(Bridge(n_elements=100), GAUGES, 1.0)
     rng = np.random.default_rng(0)

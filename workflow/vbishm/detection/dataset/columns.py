@@ -150,10 +150,12 @@ LOCATED = {
     "located_severity": "located_severity",
     "located_severity_low": "located_severity_low",
     "located_severity_high": "located_severity_high",
+    "located_note": "located_note",
 }
 """A family locator's variables in detection.nc -> their summary.csv columns
 (:mod:`vbishm.plugins.locators`): whether its zone is established, its centre with its interval
-(m) and its severity (fraction of EI lost) with its interval."""
+(m) and its severity (fraction of EI lost) with its interval, and why an established zone has
+no centre ("" where it has one)."""
 
 
 def located_columns(ds) -> list[str]:

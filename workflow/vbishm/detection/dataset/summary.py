@@ -163,7 +163,9 @@ def summary_rows(ds) -> list[dict[str, Any]]:
 
 
 def _located(value) -> Any:
-    """A locator column's value: 0/1 for whether the zone is established, else its number."""
+    """A locator column's value: 0/1 for whether the zone is established, its note, or its number."""
+    if isinstance(value, str | np.str_):
+        return str(value)
     return int(value) if isinstance(value, bool | np.bool_) else float(value)
 
 

@@ -30,6 +30,11 @@ interval is no narrower than the candidates' grid (the deflection family's floor
 
 Candidates that no gauge sees (templates below :data:`UNSEEN` of the largest) are left out: a
 zone there leaves every area as it was, and its place is not a question the gauges answer.
+An established zone gets no centre where its interval's candidates lie in separate stretches
+(:data:`APART`: on two spans over one pier every zone between gauges moves the areas in one
+shape, so the set spans them all; its severity interval is then the union of theirs), nor where
+even the best zone leaves a residual above the ``1 - false_zone_rate / 10`` quantile of what
+the simulated studies from it leave (:data:`MISFIT`: a bearing's change, or several zones).
 
 References
 ----------
@@ -57,6 +62,23 @@ ALIKE = 1e-3
 """Templates that differ by less than this fraction of their largest entry are one zone's, as the
 gauges see it (on one simple span every zone over one gauge; their FE round-off is about 1e-6)."""
 
+APART = (
+    "not placed: the zones the gauges cannot tell from it lie apart (between gauges they see its "
+    "size times its place, not its place); the interval spans them"
+)
+"""An established zone's note where its interval's candidates do not form one stretch."""
+
+MISFIT = (
+    "not placed: no one zone explains the change (the best leaves more than noise does: a bearing, "
+    "or several zones)"
+)
+"""An established zone's note where even the best zone's residual exceeds what noise leaves."""
+
+MISFIT_STRICTER = 10
+"""The misfit test's level: a zone that does explain the change is refused its place with
+probability ``false_zone_rate`` / 10 (a bearing's change leaves residuals thousands of times
+the noise's: ``tests/test_strain_zones.py``)."""
+
 DRAWS = 1000
 """Simulated studies for each threshold and interval: the 95 % point of 1000 draws is within
 about +-1.4 percentage points of coverage of its true quantile (binomial)."""
@@ -76,6 +98,8 @@ class StrainZone:
         The fitted fraction of EI lost, s = A / (1 + A), and its interval.
     gain, threshold : float
         The gain (a squared Mahalanobis distance) and what it must exceed.
+    note : str
+        Why an established zone has no centre (:data:`APART`, :data:`MISFIT`), else "".
     """
 
     established: bool
@@ -87,6 +111,7 @@ class StrainZone:
     severity_high: float
     gain: float
     threshold: float
+    note: str = ""
 
 
 def locate(
@@ -134,29 +159,32 @@ def locate(
     x, t = _seen(templates, mean)
     n = tst.shape[0]
     fit = _fitter(t, mean, cov, n, n_b)
-    gain, best, amp, rss = fit(tst.mean(axis=0) - mean)
+    gain, best, amp, rss, a = fit(tst.mean(axis=0) - mean)
     # the healthy state's gain in simulated studies: the threshold
     null = _simulate(rng, draws, mean, cov, np.zeros(p), n, n_b, t)
     threshold = float(np.quantile(null[0], 1 - false_zone_rate))
     if not (gain > threshold):
         return _none(gain, threshold)
     model = amp * t[best]
-    # candidates whose templates are the best's (a zone seen by the same gauges alike): the
-    # centre is their middle
-    tied = x[_alike(t, t[best])]
-    sim_gain, sim_best, sim_amp, sim_excess = _simulate(rng, draws, mean, cov, model, n, n_b, t, best)
-    limit = float(np.quantile(sim_excess, confidence))
-    accepted = np.flatnonzero(rss - rss.min() <= limit)
+    sim = _simulate(rng, draws, mean, cov, model, n, n_b, t, best)
+    accepted = np.flatnonzero(rss - rss.min() <= float(np.quantile(sim[3], confidence)))
     # with every candidate whose template is an accepted one's: what the gauges cannot tell apart
     # (templates alike to round-off, whose residuals differ by that round-off times the signal)
-    inside = x[np.any([_alike(t, t[i]) for i in accepted], axis=0)]
+    inside = np.flatnonzero(np.any([_alike(t, t[i]) for i in accepted], axis=0))
     step = float(np.min(np.diff(templates.centres))) if templates.centres.size > 1 else 0.0
     tail = (1 - confidence) / 2
-    a_low, a_high = np.quantile(sim_amp[np.isfinite(sim_amp)], [tail, 1 - tail])
-    return StrainZone(
-        True, float(tied.mean()), float(inside.min() - step / 2), float(inside.max() + step / 2),
-        _severity(amp), _severity(max(a_low, 0.0)), _severity(a_high), float(gain), threshold,
-    )  # fmt: skip
+    a_low, a_high = np.quantile(sim[2][np.isfinite(sim[2])], [tail, 1 - tail])
+    # each accepted candidate's severity with the refits' relative spread at a fixed centre (the
+    # union over the centre's set: a joint set projected [1]_)
+    low = _severity(max(float(np.min(a[inside])) * a_low / amp, 0.0))
+    high = _severity(float(np.max(a[inside])) * a_high / amp)
+    hull = (float(x[inside].min() - step / 2), float(x[inside].max() + step / 2))
+    if rss.min() > float(np.quantile(sim[4], 1 - false_zone_rate / MISFIT_STRICTER)):
+        return StrainZone(True, np.nan, np.nan, np.nan, np.nan, np.nan, np.nan, gain, threshold, MISFIT)
+    if np.any(np.diff(x[inside]) > 1.5 * step):
+        return StrainZone(True, np.nan, *hull, np.nan, low, high, gain, threshold, APART)
+    centre = float(x[_alike(t, t[best])].mean())  # the middle of the candidates alike to the best
+    return StrainZone(True, centre, *hull, _severity(amp), low, high, gain, threshold)
 
 
 def weight_and_gauges(areas: np.ndarray) -> np.ndarray:
@@ -213,7 +241,8 @@ def _seen(templates: AreaTemplates, mean: np.ndarray) -> tuple[np.ndarray, np.nd
 
 def _fitter(t: np.ndarray, ref: np.ndarray, cov: np.ndarray, n: int, n_b: int):
     """The fit of one mean change at every candidate, whitened by ``cov`` (1/n + 1/n_b):
-    (gain, best candidate, its amplitude, every candidate's residual)."""
+    (gain, best candidate, its amplitude, every candidate's residual, every candidate's amplitude
+    (0 where negative))."""
     w = np.linalg.inv(np.linalg.cholesky(cov * (1 / n + 1 / n_b)))
     wt, wr = t @ w.T, w @ ref  # (cand, gauge), (gauge,)
     # each candidate's templates off the nuisance direction
@@ -228,19 +257,20 @@ def _fitter(t: np.ndarray, ref: np.ndarray, cov: np.ndarray, n: int, n_b: int):
         gained = np.where(a > 0, a * (ut @ uy), 0.0)
         rss = base - gained
         best = int(np.argmax(gained))
-        return float(gained[best]), best, float(a[best]) if a[best] > 0 else 0.0, rss
+        return float(gained[best]), best, float(a[best]) if a[best] > 0 else 0.0, rss, np.maximum(a, 0.0)
 
     return fit
 
 
 def _simulate(rng, draws, mean, cov, model, n, n_b, t, truth=None):
     """``draws`` studies of n_b baseline and n test passages drawn from N(mean (+ model), cov),
-    each fitted with its own baseline's covariance: (gain, best, amplitude, excess at ``truth``)."""
+    each fitted with its own baseline's covariance: (gain, best, amplitude (at ``truth`` where
+    given, else the best's), residual's excess at ``truth``, least residual)."""
     p = mean.size
     first = np.linalg.cholesky(cov)
     with np.errstate(invalid="ignore", divide="ignore"):
         scale = np.where(np.abs(mean) > 0, (mean + model) / mean, 1.0)  # the noise is relative
-    out = np.full((4, draws), np.nan)
+    out = np.full((5, draws), np.nan)
     for d in range(draws):
         # the covariance itself as uncertain as the baseline left it: each study's own, as the
         # baseline's estimate from n_b passages of the estimated one would be
@@ -249,7 +279,9 @@ def _simulate(rng, draws, mean, cov, model, n, n_b, t, truth=None):
         test = mean + model + scale * (rng.standard_normal((n, p)) @ root.T)
         m = base.mean(axis=0)
         fit = _fitter(t, m, weight_and_gauges(base), n, n_b)
-        gain, best, amp, rss = fit(test.mean(axis=0) - m)
-        excess = np.nan if truth is None else rss[truth] - rss.min()
-        out[:, d] = gain, best, amp if gain > 0 else np.nan, excess
+        gain, best, amp, rss, a = fit(test.mean(axis=0) - m)
+        if truth is None:
+            out[:, d] = gain, best, amp if gain > 0 else np.nan, np.nan, rss.min()
+        else:  # the amplitude at the true centre: the refit's best may be another it cannot tell apart
+            out[:, d] = gain, best, a[truth], rss[truth] - rss.min(), rss.min()
     return out
