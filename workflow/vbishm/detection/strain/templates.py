@@ -60,8 +60,9 @@ class AreaTemplates:
     zone_length: float
 
 
-def line_areas(bridge: Bridge, gauges: np.ndarray, damage: tuple[DamageZone, ...] = ()) -> np.ndarray:
-    """int_0^L m(x_g; a) / EI(x_g) da for each gauge, 1/N (m per N m^2 of rigidity times m).
+def line_areas(bridge: Bridge, gauges: np.ndarray, damage: tuple = ()) -> np.ndarray:
+    """int_0^L m(x_g; a) / EI(x_g) da for each gauge, 1/N (the moment per unit load, m, times the
+    load's travel, m, over the rigidity, N m^2).
 
     Parameters
     ----------
@@ -69,8 +70,8 @@ def line_areas(bridge: Bridge, gauges: np.ndarray, damage: tuple[DamageZone, ...
         The girder: spans (m), supports, EI (N m^2), elements.
     gauges : ndarray
         The gauges' positions, m from the first support.
-    damage : tuple of DamageZone
-        The state's zones of lost stiffness.
+    damage : tuple of DamageZone or BearingChange
+        The state's zones of lost stiffness and damaged bearings.
     """
     h = bridge.element_length
     # the lines are cubic between nodes: Simpson's rule on 8 panels per element is exact
