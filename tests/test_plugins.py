@@ -96,6 +96,44 @@ def test_each_broken_family_fails_the_suite_for_its_stated_reason(family, reason
         check_family(family)
 
 
+def _answer(
+    established=False, centre=float("nan"), low=float("nan"), high=float("nan"), severity=float("nan")
+):
+    from vbishm.detection.strain.zone import StrainZone
+
+    nan = float("nan")
+    return StrainZone(established, centre, low, high, severity, nan, nan, 0.0, 1.0)
+
+
+def _one_answer(baseline, test, context):
+    return [_answer()]
+
+
+def _zone_everywhere(baseline, test, context):
+    return [_answer(True, 25.0, 24.0, 26.0, 0.3) for _ in context.labels]
+
+
+def _centre_outside(baseline, test, context):
+    return [_answer(True, 30.0, 24.0, 26.0, 0.3), _answer()]
+
+
+def _raises(baseline, test, context):
+    raise KeyError("area")
+
+
+@pytest.mark.parametrize("locate", [_one_answer, _zone_everywhere, _centre_outside, _raises])
+def test_each_broken_locator_fails_the_suite(locate):
+    """A family's declared locator is checked too: one answer per state, none for a state without
+    passages, a centre inside its interval, no exception."""
+
+    @feature_family("located", "1", locate=locate)
+    def located(records):
+        return good(records)
+
+    with pytest.raises(ConformanceError, match="fails 'locator answers every state'"):
+        check_family(located)
+
+
 def test_a_family_that_draws_from_its_passages_stream_passes():
     assert "no unseeded random numbers" in check_family(seeded)
     a, b = synthetic_records(2)

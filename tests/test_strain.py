@@ -170,7 +170,8 @@ def test_the_strain_family_passes_the_conformance_suite():
     from vbishm.plugins.builtin import strain_lines
     from vbishm.plugins.conformance import check_family
 
-    assert "NaN handling" in check_family(strain_lines)
+    passed = check_family(strain_lines)
+    assert "NaN handling" in passed and passed[-1] == "locator answers every state"
 
 
 def test_the_passage_file_keeps_the_strain_and_finds_it_corrupt(tmp_path):

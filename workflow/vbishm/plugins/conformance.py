@@ -109,7 +109,71 @@ def check_family(
         )
     passed.append("invariance to passage order")
     passed.append(_check_nan(family, info, records[0], params, first[0], name))
+    if info.locate is not None:
+        passed.append(_check_locator(family, info, params, name))
     return passed
+
+
+LOCATOR_PASSAGES = (8, 4)
+"""The locator check's baseline and test passages of the suite's records (a strain family's
+locator needs more baseline passages than gauges + 1)."""
+
+
+def _check_locator(family, info, params, name: str) -> str:
+    """'locator answers every state': a declared ``locate`` gives one answer per state, as
+    :class:`~vbishm.detection.strain.zone.StrainZone` fields (an established flag, a centre
+    inside its interval where it has one, severities in [0, 1] in order, a note), the same
+    answers from the same context (its draws are the context seed's), and for a state without
+    passages an answer that establishes nothing, not an exception."""
+    from dataclasses import fields
+
+    from vbishm.detection.strain.zone import StrainZone
+    from vbishm.plugins.locators import LocateContext
+    from vbishm.simulation.bridge.girder import Bridge
+
+    n_b, n_t = LOCATOR_PASSAGES
+    recs = [_with_channels(r, info.channels) for r in synthetic_records(n_b + n_t)]
+    values = np.array([compute(family, r, params, f"passage {i}").values for i, r in enumerate(recs)])
+    names = compute(family, recs[0], params, "names").names
+    test = np.stack([values[n_b:], np.full_like(values[n_b:], np.nan)])
+    labels = ("healthy", "none/0")
+    context = LocateContext(
+        recs[0].sensor_x, names, labels, Bridge(span=recs[0].span), 1.0, 0.95, 0.05, 1, name
+    )
+    try:
+        answers = [list(info.locate(values[:n_b], test, context)) for _ in range(2)]
+    except Exception as exc:  # noqa: BLE001 - whatever a user's locator raises is the finding
+        _fail(name, "locator answers every state", f"it raised {type(exc).__name__}: {exc}")
+    first, again = answers
+    if len(first) != len(labels):
+        _fail(name, "locator answers every state", f"{len(first)} answers for {len(labels)} states")
+    wanted = {f.name for f in fields(StrainZone)}
+    for label, z, z2 in zip(labels, first, again, strict=True):
+        missing = {m for m in wanted if not hasattr(z, m)}
+        if missing:
+            _fail(name, "locator answers every state", f"state {label}: no {sorted(missing)}")
+        if repr(z) != repr(z2):
+            _fail(name, "locator answers every state", f"state {label}: another answer from the same context")
+        _check_answer(z, label, name)
+    if bool(first[1].established):
+        _fail(name, "locator answers every state", "a state without passages was given a zone")
+    return "locator answers every state"
+
+
+def _check_answer(z, label: str, name: str) -> None:
+    """One answer's own consistency (NaN where it has none)."""
+
+    def ordered(*v: float) -> bool:
+        finite = [x for x in v if np.isfinite(x)]
+        return finite == sorted(finite)
+
+    severities = [z.severity_low, z.severity, z.severity_high]
+    if not ordered(z.centre_low_m, z.centre_m, z.centre_high_m) or not ordered(*severities):
+        _fail(name, "locator answers every state", f"state {label}: a value outside its interval")
+    if any(np.isfinite(v) and not 0 <= v <= 1 for v in severities):
+        _fail(name, "locator answers every state", f"state {label}: a severity outside [0, 1]")
+    if not isinstance(z.note, str):
+        _fail(name, "locator answers every state", f"state {label}: its note is not text")
 
 
 def _check_randomness(family, one: Records, params, name: str) -> list[str]:
