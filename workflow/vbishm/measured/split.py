@@ -67,7 +67,7 @@ def split(
         each crossing's axles are found unknown).
     """
     from vbishm.measured.crossings.axle_classes import study_classes
-    from vbishm.measured.crossings.events import EventSpec, find_events, identify
+    from vbishm.measured.crossings.events import identify
     from vbishm.simulation.bridge.modes import modal_analysis
     from vbishm.simulation.bridge.statics import moment_lines
 
@@ -75,14 +75,13 @@ def split(
     s, raw, time, rate, unit, bridge = r.spec, r.raw, r.time, r.rate, r.unit, r.bridge
     gauges = _gauges(s)
     strain = np.stack([r.si[c] for c in gauges])
-    spec = EventSpec(**(cfg["measured"].get("events") or {}))
+    spec, events = _events(cfg, strain, rate)
     modes = modal_analysis(bridge)
     x = np.array([c.x for c in gauges])
     lines, shapes = moment_lines(bridge, x), modes.shape(x, derivative=2)
-    trigger = int(np.argmax(np.std(strain, axis=1)))
     classes = study_classes(cfg) if classes is None else tuple(classes)
     rows = []
-    for k, e in enumerate(find_events(strain[trigger], rate, spec)):
+    for k, e in enumerate(events):
         window = slice(e.first, e.last + 1)
         c = identify(
             strain[:, window], time[window], time[e.rise], lines, shapes, modes.frequencies, spec, classes
@@ -128,8 +127,6 @@ def windows(
     state, role : str
         Their manifest's ``state`` and ``role``.
     """
-    from vbishm.measured.crossings.events import EventSpec, find_events
-
     r = _read(cfg, record)
     n = int(round(seconds * r.rate))
     if n < 2:
@@ -137,13 +134,11 @@ def windows(
     gauges = [c for c in r.spec.channels if c.quantity == "strain"]
     busy = np.zeros(r.time.size, bool)
     if gauges:
-        trigger = max((r.si[c] for c in gauges), key=np.std)
-        for e in find_events(trigger, r.rate, EventSpec(**(cfg["measured"].get("events") or {}))):
+        for e in _events(cfg, np.stack([r.si[c] for c in gauges]), r.rate)[1]:
             busy[e.first : e.last + 1] = True
     rows, left = [], 0
     for k in range(r.time.size // n):
-        keep = np.zeros(r.time.size, bool)
-        keep[k * n : (k + 1) * n] = True
+        keep = slice(k * n, (k + 1) * n)
         if busy[keep].any():
             left += 1
             continue
@@ -192,6 +187,15 @@ def _read(cfg: dict[str, Any], record: Path) -> _Record:
     return _Record(s, raw, si, time, rate, {c: unit_of(c, raw) for c in s.channels}, bridge)
 
 
+def _events(cfg: dict[str, Any], strain: np.ndarray, rate: float) -> tuple[Any, list]:
+    """The study's event settings (``measured.events``) and the record's events, triggered on the
+    gauge whose strain (gauge, time) spreads the most."""
+    from vbishm.measured.crossings.events import EventSpec, find_events
+
+    spec = EventSpec(**(cfg["measured"].get("events") or {}))
+    return spec, find_events(strain[int(np.argmax(np.std(strain, axis=1)))], rate, spec)
+
+
 def _gauges(s) -> list:
     """The declaration's strain channels by position; refused with fewer than two positions."""
     gauges = sorted((c for c in s.channels if c.quantity == "strain"), key=lambda c: c.x)
@@ -204,7 +208,7 @@ def _gauges(s) -> list:
     return gauges
 
 
-def _columns(raw, s, unit: dict, keep: np.ndarray) -> tuple[dict, dict]:
+def _columns(raw, s, unit: dict, keep: np.ndarray | slice) -> tuple[dict, dict]:
     """A crossing's columns and their units: every declared one, and the ignored ones (the
     declaration reads the crossing as it read the day)."""
     from vbishm.measured.readers import header_unit

@@ -133,8 +133,8 @@ def _check_locator(family, info, params, name: str) -> str:
 
     n_b, n_t = LOCATOR_PASSAGES
     recs = [_with_channels(r, info.channels) for r in synthetic_records(n_b + n_t)]
-    values = np.array([compute(family, r, params, f"passage {i}").values for i, r in enumerate(recs)])
-    names = compute(family, recs[0], params, "names").names
+    features = [compute(family, r, params, f"passage {i}") for i, r in enumerate(recs)]
+    values, names = np.array([f.values for f in features]), features[0].names
     test = np.stack([values[n_b:], np.full_like(values[n_b:], np.nan)])
     labels = ("healthy", "none/0")
     context = LocateContext(

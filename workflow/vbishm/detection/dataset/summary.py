@@ -155,25 +155,18 @@ def summary_rows(ds) -> list[dict[str, Any]]:
                 **_method_columns(ds, k, h),
                 **_weather(ds, k, h, s),
                 **_traffic(ds, k),
-                **({c: _located(ds[v].values[k]) for v, c in LOCATED.items()} if located_columns(ds) else {}),
-                **{c: _bearing_value(ds[c].values[k]) for c in bearing_columns(ds)},
+                **({c: _cell(ds[v].values[k]) for v, c in LOCATED.items()} if located_columns(ds) else {}),
+                **{c: _cell(ds[c].values[k]) for c in bearing_columns(ds)},
             }
         )
     return rows
 
 
-def _located(value) -> Any:
-    """A locator column's value: 0/1 for whether the zone is established, its note, or its number."""
-    if isinstance(value, str | np.str_):
-        return str(value)
-    return int(value) if isinstance(value, bool | np.bool_) else float(value)
-
-
-def _bearing_value(value) -> Any:
-    """A bearing column's value: its words, or its number."""
+def _cell(value) -> Any:
+    """A bearing's or a locator's column value: its words, a count or flag (0/1), or its number."""
     if isinstance(value, str):
         return str(value)
-    return int(value) if isinstance(value, int | np.integer) else float(value)
+    return int(value) if isinstance(value, bool | int | np.bool_ | np.integer) else float(value)
 
 
 def _method_columns(ds, k: int, h: int) -> dict[str, Any]:

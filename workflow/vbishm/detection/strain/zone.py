@@ -14,9 +14,10 @@ Existence: the residual the best template removes beyond the nuisance term alone
 centre's is a confidence set by test inversion [1]_, every candidate whose residual exceeds the
 least by no more than the ``confidence`` quantile of the same excess at the true centre in
 studies simulated from the fitted zone [2]_; the severity's the percentile interval of those
-studies' refitted severities. Every simulated study draws its own baseline and test passages
-from the fitted model with the baseline's covariance and re-estimates that covariance, so the
-intervals carry what a covariance estimated from a few tens of passages costs (a Hotelling
+studies' refitted severities at the true centre, joined over the centre's set. Every simulated
+study draws its own baseline and test passages from the fitted model with the baseline's
+covariance and re-estimates that covariance, so the intervals carry what a covariance
+estimated from a few tens of passages costs (a Hotelling
 effect of about (n_b - 1) / (n_b - p - 2) on every squared distance [3]_), each from a
 covariance drawn as uncertain as the baseline's estimate of it is (the estimate's own sampling
 spread, which a plug-in bootstrap leaves out and which made its severity intervals hold the
@@ -93,9 +94,10 @@ class StrainZone:
     established : bool
         The best template's gain exceeds its threshold.
     centre_m, centre_low_m, centre_high_m : float
-        The fitted centre and its interval, m (NaN where not established).
+        The fitted centre and its interval, m (NaN where not established; the centre alone NaN
+        where not placed, :attr:`note`).
     severity, severity_low, severity_high : float
-        The fitted fraction of EI lost, s = A / (1 + A), and its interval.
+        The fitted fraction of EI lost, s = A / (1 + A), and its interval (NaN as the centre).
     gain, threshold : float
         The gain (a squared Mahalanobis distance) and what it must exceed.
     note : str
@@ -165,8 +167,9 @@ def locate(
     threshold = float(np.quantile(null[0], 1 - false_zone_rate))
     if not (gain > threshold):
         return _none(gain, threshold)
-    model = amp * t[best]
-    sim = _simulate(rng, draws, mean, cov, model, n, n_b, t, best)
+    sim = _simulate(rng, draws, mean, cov, amp * t[best], n, n_b, t, best)
+    if rss.min() > float(np.quantile(sim[4], 1 - false_zone_rate / MISFIT_STRICTER)):
+        return StrainZone(True, np.nan, np.nan, np.nan, np.nan, np.nan, np.nan, gain, threshold, MISFIT)
     accepted = np.flatnonzero(rss - rss.min() <= float(np.quantile(sim[3], confidence)))
     # with every candidate whose template is an accepted one's: what the gauges cannot tell apart
     # (templates alike to round-off, whose residuals differ by that round-off times the signal)
@@ -179,8 +182,6 @@ def locate(
     low = _severity(max(float(np.min(a[inside])) * a_low / amp, 0.0))
     high = _severity(float(np.max(a[inside])) * a_high / amp)
     hull = (float(x[inside].min() - step / 2), float(x[inside].max() + step / 2))
-    if rss.min() > float(np.quantile(sim[4], 1 - false_zone_rate / MISFIT_STRICTER)):
-        return StrainZone(True, np.nan, np.nan, np.nan, np.nan, np.nan, np.nan, gain, threshold, MISFIT)
     if np.any(np.diff(x[inside]) > 1.5 * step):
         return StrainZone(True, np.nan, *hull, np.nan, low, high, gain, threshold, APART)
     centre = float(x[_alike(t, t[best])].mean())  # the middle of the candidates alike to the best
